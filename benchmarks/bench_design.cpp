@@ -13,34 +13,31 @@ const lqdg::RigConfig& cfg() {
   return c;
 }
 
-void BM_DesignRollGame(benchmark::State& state) {  // LQIR-DG: ZOH + SDA + checks
-  const auto model = lqdg::axis_game_model3<double>(cfg().rig.ixx, cfg().design.game[0]);
+/// Designs `model` at 2 ms in every iteration (ZOH + discrete Riccati + all checks).
+template <typename Model>
+void design_each_iteration(benchmark::State& state, const Model& model) {
+  using S = typename decltype(model.A)::Scalar;
   for (auto _ : state) {
-    auto s = lqdg::design_discrete(model, 0.002);
+    auto s = lqdg::design_discrete(model, S(0.002));
     benchmark::DoNotOptimize(s);
     if (!s.ok()) state.SkipWithError(s.message.c_str());
   }
+}
+
+void BM_DesignRollGame(benchmark::State& state) {  // LQIR-DG
+  design_each_iteration(state,
+                        lqdg::axis_game_model3<double>(cfg().rig.ixx, cfg().design.game[0]));
 }
 BENCHMARK(BM_DesignRollGame);
 
 void BM_DesignRollLqir(benchmark::State& state) {  // the same 3-state model, plain LQR
-  const auto model = lqdg::without_disturbance(
-      lqdg::axis_game_model3<double>(cfg().rig.ixx, cfg().design.game[0]));
-  for (auto _ : state) {
-    auto s = lqdg::design_discrete(model, 0.002);
-    benchmark::DoNotOptimize(s);
-    if (!s.ok()) state.SkipWithError(s.message.c_str());
-  }
+  design_each_iteration(state, lqdg::without_disturbance(lqdg::axis_game_model3<double>(
+                                   cfg().rig.ixx, cfg().design.game[0])));
 }
 BENCHMARK(BM_DesignRollLqir);
 
 void BM_DesignRollLqr(benchmark::State& state) {  // the LQR paper's 2-state baseline
-  const auto model = lqdg::axis_lqr_model<double>(cfg().rig.ixx, cfg().design.lqr[0]);
-  for (auto _ : state) {
-    auto s = lqdg::design_discrete(model, 0.002);
-    benchmark::DoNotOptimize(s);
-    if (!s.ok()) state.SkipWithError(s.message.c_str());
-  }
+  design_each_iteration(state, lqdg::axis_lqr_model<double>(cfg().rig.ixx, cfg().design.lqr[0]));
 }
 BENCHMARK(BM_DesignRollLqr);
 
@@ -66,13 +63,8 @@ void BM_SolveRollGameDiscrete(benchmark::State& state) {  // SDA + checks, no ZO
 BENCHMARK(BM_SolveRollGameDiscrete);
 
 void BM_DesignRollGameFloat(benchmark::State& state) {  // single precision (Cortex-M4F scalar)
-  const auto model =
-      lqdg::axis_game_model3<float>(static_cast<float>(cfg().rig.ixx), cfg().design.game[0]);
-  for (auto _ : state) {
-    auto s = lqdg::design_discrete(model, 0.002f);
-    benchmark::DoNotOptimize(s);
-    if (!s.ok()) state.SkipWithError(s.message.c_str());
-  }
+  design_each_iteration(state, lqdg::axis_game_model3<float>(static_cast<float>(cfg().rig.ixx),
+                                                             cfg().design.game[0]));
 }
 BENCHMARK(BM_DesignRollGameFloat);
 

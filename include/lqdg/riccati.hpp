@@ -195,6 +195,18 @@ typename Dims<S, N, M, D>::NN coupling_matrix(const RiccatiProblem<S, N, M, D>& 
   return (g + g.transpose()) * S(0.5);
 }
 
+/// Detectability of (Q, A); on failure `msg` names the unweighted unstable mode.
+template <typename S, int N, int M, int D>
+bool detectable(const RiccatiProblem<S, N, M, D>& p, TimeDomain time, Message& msg) {
+  const auto de = check_detectable(p.Q, p.A, time);
+  if (!de.ok)
+    msg.set("(Q, A) is not detectable: the unstable mode %s = %.6g%+.6gi is not weighted by Q. "
+            "Give that state (or one that sees it) a positive weight",
+            time == TimeDomain::discrete ? "z" : "s", double(de.worst_mode.real()),
+            double(de.worst_mode.imag()));
+  return de.ok;
+}
+
 /// When the solve failed, find the most fundamental reason.
 template <typename S, int N, int M, int D>
 Status diagnose_failure(const RiccatiProblem<S, N, M, D>& p, TimeDomain time, Status fallback,
@@ -208,14 +220,7 @@ Status diagnose_failure(const RiccatiProblem<S, N, M, D>& p, TimeDomain time, St
             double(st.worst_mode.imag()), st.reachable_dim, long(p.A.rows()));
     return Status::not_stabilizable;
   }
-  const auto de = check_detectable(p.Q, p.A, time);
-  if (!de.ok) {
-    msg.set("(Q, A) is not detectable: the unstable mode %s = %.6g%+.6gi is not weighted by Q. "
-            "Give that state (or one that sees it) a positive weight",
-            time == TimeDomain::discrete ? "z" : "s", double(de.worst_mode.real()),
-            double(de.worst_mode.imag()));
-    return Status::not_detectable;
-  }
+  if (!detectable(p, time, msg)) return Status::not_detectable;
   if (p.is_game()) {
     msg.set("the game has no saddle point: R_d is below the admissible bound for this model, "
             "Q and R%s. Increase R_d (lqdg-design gamma prints the smallest admissible scale) "
@@ -342,13 +347,8 @@ void finish_solution(const RiccatiProblem<S, N, M, D>& p, TimeDomain time,
   }
   // Detectability is not implied by a stabilizing solution; check it unless Q > 0 proves it.
   if (Eigen::LLT<typename Dm::NN>(p.Q).info() != Eigen::Success) {
-    const auto de = check_detectable(p.Q, p.A, time);
-    if (!de.ok) {
+    if (!detectable(p, time, sol.message)) {
       sol.status = Status::not_detectable;
-      sol.message.set("(Q, A) is not detectable: the unstable mode %s = %.6g%+.6gi is not "
-                      "weighted by Q. Give that state (or one that sees it) a positive weight",
-                      time == TimeDomain::discrete ? "z" : "s", double(de.worst_mode.real()),
-                      double(de.worst_mode.imag()));
       return;
     }
   }
