@@ -68,7 +68,9 @@ std::string dotted(std::string_view prefix, std::string_view name) {
   return s;
 }
 
-std::string list_of(std::initializer_list<std::string_view> names, bool quoted) {
+/// "a, b, c" (or "\"a\", \"b\"" when `quoted`) from any range of string-likes.
+template <typename Names>
+std::string list_of(const Names& names, bool quoted) {
   std::string s;
   for (std::string_view n : names) {
     if (!s.empty()) s += ", ";
@@ -85,7 +87,9 @@ class Loader {
   explicit Loader(std::string_view source) : source_(source) {}
 
   bool load(const toml::table& root, RigConfig& out) {
-    if (!only_keys(root, "", {"rig", "loop", "design"})) return false;
+    if (!only_keys(root, "", {"rig", "loop", "design", "control", "mixer", "esc", "failsafe"})) {
+      return false;
+    }
 
     const toml::table* rig = table(root, "", "rig");
     if (rig == nullptr) return false;
@@ -159,7 +163,57 @@ class Loader {
         return false;
       }
     }
+    return load_control(root, out.control) && load_mixer(root, out.mixer) &&
+           load_esc(root, out.esc) && load_failsafe(root, out.failsafe);
+  }
+
+  bool load_control(const toml::table& root, ControlConfig& out) {
+    const toml::table* t = table(root, "", "control");
+    constexpr std::string_view axes = "[roll, pitch, yaw]";
+    std::size_t controller = 0;
+    if (t == nullptr ||
+        !only_keys(*t, "control",
+                   {"controller", "angle_limit_deg", "rate_limit_dps", "integral_limit_nm",
+                    "bumpless_tau_s"}) ||
+        !choice(*t, "control", "controller", "controller", kControllerNames, controller) ||
+        !numbers(*t, "control", "angle_limit_deg", 3, axes, out.angle_limit_deg.data(),
+                 "an angle limit in deg") ||
+        !numbers(*t, "control", "rate_limit_dps", 3, axes, out.rate_limit_dps.data(),
+                 "a rate limit in deg/s") ||
+        !numbers(*t, "control", "integral_limit_nm", 3, axes, out.integral_limit_nm.data(),
+                 "a torque limit in N m") ||
+        !number(*t, "control", "bumpless_tau_s", "s", out.bumpless_tau_s)) {
+      return false;
+    }
+    out.controller = static_cast<ControllerKind>(controller);
     return true;
+  }
+
+  bool load_mixer(const toml::table& root, MixerConfig& out) {
+    const toml::table* t = table(root, "", "mixer");
+    return t != nullptr &&
+           only_keys(*t, "mixer", {"omega_min_rpm", "omega_max_rpm", "collective_shift_max"}) &&
+           number(*t, "mixer", "omega_min_rpm", "rpm", out.omega_min_rpm) &&
+           number(*t, "mixer", "omega_max_rpm", "rpm", out.omega_max_rpm) &&
+           number(*t, "mixer", "collective_shift_max", "fraction of Omega_mean^2",
+                  out.collective_shift_max);
+  }
+
+  bool load_esc(const toml::table& root, EscConfig& out) {
+    const toml::table* t = table(root, "", "esc");
+    return t != nullptr && only_keys(*t, "esc", {"full_scale_rpm"}) &&
+           number(*t, "esc", "full_scale_rpm", "rpm", out.full_scale_rpm);
+  }
+
+  bool load_failsafe(const toml::table& root, FailsafeConfig& out) {
+    const toml::table* t = table(root, "", "failsafe");
+    return t != nullptr &&
+           only_keys(*t, "failsafe",
+                     {"ahrs_timeout_s", "esc_timeout_s", "loop_late_s", "arming_ramp_s"}) &&
+           number(*t, "failsafe", "ahrs_timeout_s", "s", out.ahrs_timeout_s) &&
+           number(*t, "failsafe", "esc_timeout_s", "s", out.esc_timeout_s) &&
+           number(*t, "failsafe", "loop_late_s", "s", out.loop_late_s) &&
+           number(*t, "failsafe", "arming_ramp_s", "s", out.arming_ramp_s);
   }
 
   /// Reports a validate() failure at the location of the value it names.
@@ -273,7 +327,7 @@ class Loader {
   }
 
   bool numbers(const toml::table& t, std::string_view prefix, std::string_view name, std::size_t n,
-               std::string_view layout, double* out) {
+               std::string_view layout, double* out, std::string_view element = "a weight") {
     const std::string key = dotted(prefix, name);
     const std::string expected =
         "an array of " + std::to_string(n) + " numbers " + std::string(layout);
@@ -296,37 +350,51 @@ class Loader {
     }
     locations_.insert_or_assign(key, node->source());
     for (std::size_t i = 0; i < n; ++i) {
-      const std::string element = key + "[" + std::to_string(i) + "]";
-      if (!to_double(*arr->get(i), element, "a weight", out[i])) return false;
+      if (!to_double(*arr->get(i), key + "[" + std::to_string(i) + "]", element, out[i])) {
+        return false;
+      }
     }
     return true;
   }
 
   bool augmentation(const toml::table& design, Augmentation& out) {
-    constexpr std::string_view key = "design.augmentation";
-    const std::string valid = list_of({kAugmentationNames[0], kAugmentationNames[1]}, true);
-    const toml::node* node = design.get("augmentation");
-    if (node == nullptr) {
-      return fail(&design.source(), key,
-                  "missing required key; add 'augmentation = \"angle_integral\"' to [design] "
-                  "(valid values: " +
-                      valid + ")");
+    std::size_t i = 0;
+    if (!choice(design, "design", "augmentation", "augmentation", kAugmentationNames, i)) {
+      return false;
     }
-    locations_.insert_or_assign(std::string(key), node->source());
+    out = kAugmentations[i];
+    return true;
+  }
+
+  /// The string key `name` of `t`, one of `names` (its index in `index`); the first name is
+  /// the example of the "missing" message. `noun` names the kind of value in the errors.
+  template <typename Names>
+  bool choice(const toml::table& t, std::string_view prefix, std::string_view name,
+              std::string_view noun, const Names& names, std::size_t& index) {
+    const std::string key = dotted(prefix, name);
+    const std::string valid = list_of(names, true);
+    const toml::node* node = t.get(name);
+    if (node == nullptr) {
+      return fail(&t.source(), key,
+                  "missing required key; add '" + std::string(name) + " = \"" +
+                      std::string(std::string_view(names[0])) + "\"' to [" + std::string(prefix) +
+                      "] (valid values: " + valid + ")");
+    }
+    locations_.insert_or_assign(key, node->source());
     const auto* s = node->as_string();
     if (s == nullptr) {
       return fail(
           &node->source(), key,
           "expected a string (one of " + valid + "), got " + std::string(type_name(node->type())));
     }
-    for (std::size_t i = 0; i < kAugmentationNames.size(); ++i) {
-      if (s->get() == kAugmentationNames[i]) {
-        out = kAugmentations[i];
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (s->get() == std::string_view(names[i])) {
+        index = i;
         return true;
       }
     }
     return fail(&node->source(), key,
-                "unknown augmentation '" + s->get() + "'; valid values are " + valid);
+                "unknown " + std::string(noun) + " '" + s->get() + "'; valid values are " + valid);
   }
 
   std::string source_;
@@ -472,6 +540,28 @@ std::string to_toml(const RigConfig& cfg) {
     s += "q = " + array_text(l.q, 2) + "\n";
     s += "r = " + number_text(l.r) + "\n";
   }
+  const ControlConfig& k = cfg.control;
+  s += "\n[control]\n";
+  s += "controller = \"";
+  s += to_string(k.controller);
+  s += "\"\n";
+  s += "angle_limit_deg = " + array_text(k.angle_limit_deg, k.angle_limit_deg.size()) + "\n";
+  s += "rate_limit_dps = " + array_text(k.rate_limit_dps, k.rate_limit_dps.size()) + "\n";
+  s += "integral_limit_nm = " + array_text(k.integral_limit_nm, k.integral_limit_nm.size()) + "\n";
+  s += "bumpless_tau_s = " + number_text(k.bumpless_tau_s) + "\n";
+  const MixerConfig& m = cfg.mixer;
+  s += "\n[mixer]\n";
+  s += "omega_min_rpm = " + number_text(m.omega_min_rpm) + "\n";
+  s += "omega_max_rpm = " + number_text(m.omega_max_rpm) + "\n";
+  s += "collective_shift_max = " + number_text(m.collective_shift_max) + "\n";
+  s += "\n[esc]\n";
+  s += "full_scale_rpm = " + number_text(cfg.esc.full_scale_rpm) + "\n";
+  const FailsafeConfig& f = cfg.failsafe;
+  s += "\n[failsafe]\n";
+  s += "ahrs_timeout_s = " + number_text(f.ahrs_timeout_s) + "\n";
+  s += "esc_timeout_s = " + number_text(f.esc_timeout_s) + "\n";
+  s += "loop_late_s = " + number_text(f.loop_late_s) + "\n";
+  s += "arming_ramp_s = " + number_text(f.arming_ramp_s) + "\n";
   return s;
 }
 

@@ -1,8 +1,11 @@
 // Rig configuration: the shipped config/rig.toml, the strict TOML loader and validate().
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <ostream>
 #include <sstream>
@@ -90,7 +93,17 @@ ConfigResult load(const std::string& text) {
 
 // ---------------------------------------------------------------- the shipped configuration
 
-TEST(ConfigFile, ShippedFileLoadsWithThePapersNumbers) {
+std::string paper_table1_path() {
+  return std::string(LQDG_SOURCE_DIR) + "/config/paper-table1.toml";
+}
+
+/// `c` with the design weights of `d` (everything else of `c` kept).
+RigConfig with_design_of(RigConfig c, const RigConfig& d) {
+  c.design = d.design;
+  return c;
+}
+
+TEST(ConfigFile, ShippedFileLoadsWithTheDefaults) {
   const ConfigResult r = load_config_file(default_config_path());
   ASSERT_TRUE(r.ok) << r.error;
   EXPECT_TRUE(r.error.empty());
@@ -107,6 +120,48 @@ TEST(ConfigFile, ShippedFileLoadsWithThePapersNumbers) {
   EXPECT_EQ(c.loop.period_s, 0.002);
   EXPECT_EQ(c.design.augmentation, Augmentation::angle_integral);
   EXPECT_EQ(c.design.game_state_count(), 3);
+  // Bryson's rule, the same on every axis: rate 0.5 rad/s, angle 0.05 rad, integral 0.02 rad s,
+  // torque 0.5 N m; R_d = 2R.
+  const double q[3] = {1.0 / (0.5 * 0.5), 1.0 / (0.05 * 0.05), 1.0 / (0.02 * 0.02)};
+  const double r_bryson = 1.0 / (0.5 * 0.5);
+  for (std::size_t a = 0; a < 3; ++a) {
+    SCOPED_TRACE(kAxisNames[a]);
+    for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(c.design.game[a].q[i], q[i], 1e-12 * q[i]);
+    EXPECT_EQ(c.design.game[a].q[0], 4.0);
+    EXPECT_EQ(c.design.game[a].q[1], 400.0);
+    EXPECT_EQ(c.design.game[a].q[2], 2500.0);
+    EXPECT_EQ(c.design.game[a].q[3], 0.0);
+    EXPECT_EQ(c.design.game[a].r, 4.0);
+    EXPECT_NEAR(c.design.game[a].r, r_bryson, 1e-12);
+    EXPECT_EQ(c.design.game[a].rd, 2.0 * c.design.game[a].r);
+    EXPECT_EQ(c.design.game[a].rd, 8.0);
+    // The LQR baseline: the first two game weights, the same R.
+    EXPECT_EQ(c.design.lqr[a].q[0], c.design.game[a].q[0]);
+    EXPECT_EQ(c.design.lqr[a].q[1], c.design.game[a].q[1]);
+    EXPECT_EQ(c.design.lqr[a].r, c.design.game[a].r);
+  }
+  EXPECT_EQ(c.control.controller, ControllerKind::lqdg);
+  EXPECT_EQ(c.control.angle_limit_deg, (std::array<double, 3>{30.0, 30.0, 180.0}));
+  EXPECT_EQ(c.control.rate_limit_dps, (std::array<double, 3>{30.0, 30.0, 30.0}));
+  EXPECT_EQ(c.control.integral_limit_nm, (std::array<double, 3>{0.5, 0.5, 0.5}));
+  EXPECT_EQ(c.control.bumpless_tau_s, 0.5);
+  EXPECT_EQ(c.mixer.omega_min_rpm, 1000.0);
+  EXPECT_EQ(c.mixer.omega_max_rpm, 5000.0);
+  EXPECT_EQ(c.mixer.collective_shift_max, 0.25);
+  EXPECT_EQ(c.esc.full_scale_rpm, 6000.0);
+  EXPECT_EQ(c.failsafe.ahrs_timeout_s, 0.02);
+  EXPECT_EQ(c.failsafe.esc_timeout_s, 0.1);
+  EXPECT_EQ(c.failsafe.loop_late_s, 0.01);
+  EXPECT_EQ(c.failsafe.arming_ramp_s, 2.0);
+  // The firmware's constexpr copy is the same configuration.
+  EXPECT_EQ(c, default_rig_config());
+}
+
+TEST(ConfigFile, PaperTable1FileLoadsWithThePapersNumbers) {
+  const ConfigResult r = load_config_file(paper_table1_path());
+  ASSERT_TRUE(r.ok) << r.error;
+  const RigConfig& c = r.config;
+  EXPECT_EQ(c.design.augmentation, Augmentation::angle_integral);
   // Table 1 folded onto [rate, angle, ∫(ref - angle)]: angle weight += ∫rate weight.
   const double roll[3] = {7.91, 0.01 + 631.85, 214.28};
   const double pitch[3] = {9853.09, 0.12 + 0.01, 873.93};
@@ -120,14 +175,18 @@ TEST(ConfigFile, ShippedFileLoadsWithThePapersNumbers) {
     EXPECT_EQ(c.design.game[a].q[3], 0.0);
     EXPECT_EQ(c.design.game[a].r, 1.0);
     // The paper's R_d, except pitch: 1.2577 has no saddle point for the pitch weights at 2 ms
-    // (see config/rig.toml and the rig cases of tests/data/riccati_reference.json).
+    // (see config/paper-table1.toml and the rig cases of tests/data/riccati_reference.json).
     EXPECT_EQ(c.design.game[a].rd, a == 1 ? 55.0 : 1.2577);
     EXPECT_NEAR(c.design.lqr[a].q[0], game[a][0], 1e-12 * (1.0 + game[a][0]));
     EXPECT_NEAR(c.design.lqr[a].q[1], game[a][1], 1e-12 * (1.0 + game[a][1]));
     EXPECT_EQ(c.design.lqr[a].r, 1.0);
   }
-  // The firmware's constexpr copy is the same configuration.
-  EXPECT_EQ(c, default_rig_config());
+  EXPECT_EQ(c.design.game[0].q[1], 631.86);
+  EXPECT_EQ(c.design.game[1].q[1], 0.13);
+  EXPECT_EQ(c.design.game[2].q[1], 4.53e-4);
+  // Everything outside [design] is the shipped configuration.
+  EXPECT_NE(c.design, default_rig_config().design);
+  EXPECT_EQ(with_design_of(default_rig_config(), c), c);
 }
 
 TEST(ConfigFile, DefaultPathIsTheSourceTreeConfig) {
@@ -138,12 +197,37 @@ TEST(ConfigFile, IntegersAreAcceptedForFloats) {
   std::string text = with_value(shipped_text(), "rig", "omega_mean_rpm", "3000");
   text = with_value(text, "design.game.roll", "r", "2");
   text = with_value(text, "design.lqr.yaw", "q", "[0, 1]");
+  text = with_value(text, "control", "angle_limit_deg", "[20, 25.5, 180]");
+  text = with_value(text, "control", "bumpless_tau_s", "1");
+  text = with_value(text, "mixer", "omega_min_rpm", "0");
+  text = with_value(text, "esc", "full_scale_rpm", "7000");
+  text = with_value(text, "failsafe", "arming_ramp_s", "3");
   const ConfigResult r = load(text);
   ASSERT_TRUE(r.ok) << r.error;
   EXPECT_EQ(r.config.rig.omega_mean_rpm, 3000.0);
   EXPECT_EQ(r.config.design.game[0].r, 2.0);
   EXPECT_EQ(r.config.design.lqr[2].q[0], 0.0);
   EXPECT_EQ(r.config.design.lqr[2].q[1], 1.0);
+  EXPECT_EQ(r.config.control.angle_limit_deg, (std::array<double, 3>{20.0, 25.5, 180.0}));
+  EXPECT_EQ(r.config.control.bumpless_tau_s, 1.0);
+  EXPECT_EQ(r.config.mixer.omega_min_rpm, 0.0);
+  EXPECT_EQ(r.config.esc.full_scale_rpm, 7000.0);
+  EXPECT_EQ(r.config.failsafe.arming_ramp_s, 3.0);
+}
+
+TEST(ConfigFile, EveryControllerNameLoads) {
+  const ControllerKind kinds[] = {ControllerKind::lqdg, ControllerKind::lqir, ControllerKind::lqr,
+                                  ControllerKind::none};
+  static_assert(static_cast<int>(std::size(kinds)) == kControllerKindCount);
+  for (const ControllerKind k : kinds) {
+    SCOPED_TRACE(to_string(k));
+    const ConfigResult r = load(with_value(shipped_text(), "control", "controller",
+                                           "\"" + std::string(to_string(k)) + "\""));
+    ASSERT_TRUE(r.ok) << r.error;
+    EXPECT_EQ(r.config.control.controller, k);
+  }
+  EXPECT_STREQ(to_string(ControllerKind::lqir), "lqir");
+  EXPECT_STREQ(to_string(static_cast<ControllerKind>(9)), "unknown");
 }
 
 TEST(ConfigFile, Paper4StateTakesFourRawWeights) {
@@ -192,20 +276,67 @@ TEST(ConfigToml, RoundTripIsExactForAwkwardNumbers) {
   c.design.game[2].q = {1.81e-4, 4.5e-4, 3e-6, 1.7e-5};
   c.design.game[1].rd = 5e-324;  // smallest subnormal is still > 0
   c.design.lqr[1].q = {0.0, 7.0};
+  c.control.controller = ControllerKind::lqr;
+  c.control.angle_limit_deg = {0.1 + 0.2, std::nextafter(30.0, 0.0), 180.0};
+  c.control.rate_limit_dps = {1e-300, 1.0 / 3.0, 30.0};
+  c.control.integral_limit_nm = {0.0, 5e-324, 0.5};
+  c.control.bumpless_tau_s = 1.0 / 7.0;
+  c.mixer.omega_min_rpm = 0.0;                          // boundary value accepted
+  c.mixer.omega_max_rpm = std::nextafter(3000.0, 1e9);  // just above the mean
+  c.mixer.collective_shift_max = 0.9;                   // boundary value accepted
+  c.esc.full_scale_rpm = c.mixer.omega_max_rpm;         // boundary value accepted
+  c.failsafe.ahrs_timeout_s = 0.1;                      // == loop.period_s, accepted
+  c.failsafe.esc_timeout_s = 10.0;                      // boundary value accepted
+  c.failsafe.loop_late_s = std::nextafter(0.1, 1.0);    // just above the period
+  c.failsafe.arming_ramp_s = 60.0;                      // boundary value accepted
+  ASSERT_TRUE(validate(c).ok) << validate(c).key << ": " << validate(c).reason;
   const std::string text = to_toml(c);
   const ConfigResult r = load_config_string(text);
   ASSERT_TRUE(r.ok) << r.error << "\n" << text;
   EXPECT_EQ(r.config, c) << text;
   EXPECT_EQ(r.config.rig.ixx, 0.1 + 0.2);
   EXPECT_EQ(r.config.design.game[1].rd, 5e-324);
+  EXPECT_EQ(r.config.control.angle_limit_deg[0], 0.1 + 0.2);
+  EXPECT_EQ(r.config.control.integral_limit_nm[1], 5e-324);
+  EXPECT_EQ(r.config.mixer.omega_max_rpm, std::nextafter(3000.0, 1e9));
+  EXPECT_EQ(r.config.failsafe.loop_late_s, std::nextafter(0.1, 1.0));
 }
 
-TEST(ConfigToml, RoundTripOfTheShippedFile) {
-  const ConfigResult a = load_config_file(default_config_path());
-  ASSERT_TRUE(a.ok) << a.error;
-  const ConfigResult b = load_config_string(to_toml(a.config));
-  ASSERT_TRUE(b.ok) << b.error;
-  EXPECT_EQ(a.config, b.config);
+TEST(ConfigToml, RoundTripOfEveryController) {
+  for (const ControllerKind k :
+       {ControllerKind::lqdg, ControllerKind::lqir, ControllerKind::lqr, ControllerKind::none}) {
+    SCOPED_TRACE(to_string(k));
+    RigConfig c = default_rig_config();
+    c.control.controller = k;
+    const std::string text = to_toml(c);
+    EXPECT_NE(text.find("controller = \"" + std::string(to_string(k)) + "\""), std::string::npos)
+        << text;
+    const ConfigResult r = load_config_string(text);
+    ASSERT_TRUE(r.ok) << r.error << "\n" << text;
+    EXPECT_EQ(r.config, c);
+  }
+}
+
+TEST(ConfigToml, WritesEveryTable) {
+  const std::string text = to_toml(default_rig_config());
+  for (const char* header :
+       {"[rig]\n", "[loop]\n", "[design]\n", "[design.game.roll]\n", "[design.lqr.yaw]\n",
+        "[control]\n", "[mixer]\n", "[esc]\n", "[failsafe]\n"}) {
+    EXPECT_NE(text.find(header), std::string::npos) << header << "\n" << text;
+  }
+  EXPECT_NE(text.find("angle_limit_deg = [30.0, 30.0, 180.0]\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("full_scale_rpm = 6000.0\n"), std::string::npos) << text;
+}
+
+TEST(ConfigToml, RoundTripOfTheShippedFiles) {
+  for (const std::string& path : {std::string(default_config_path()), paper_table1_path()}) {
+    SCOPED_TRACE(path);
+    const ConfigResult a = load_config_file(path);
+    ASSERT_TRUE(a.ok) << a.error;
+    const ConfigResult b = load_config_string(to_toml(a.config));
+    ASSERT_TRUE(b.ok) << b.error;
+    EXPECT_EQ(a.config, b.config);
+  }
 }
 
 // ---------------------------------------------------------------------------- refusals
@@ -242,6 +373,28 @@ TEST(ConfigRefuse, UnknownKeyDeepInDesign) {
                  "unknown key 'design.augmentaton'");
 }
 
+TEST(ConfigRefuse, UnknownKeyInTheNewTables) {
+  const ConfigResult c =
+      load(with_line_in(shipped_text(), "control", "angle_limit = [30.0, 30.0, 180.0]"));
+  expect_refused(c, "unknown key 'control.angle_limit'", "valid keys in [control]: controller");
+  EXPECT_NE(c.error.find("bumpless_tau_s"), std::string::npos) << c.error;
+  expect_refused(load(with_line_in(shipped_text(), "control", "controllers = \"lqr\"")),
+                 "unknown key 'control.controllers'");
+  expect_refused(load(with_line_in(shipped_text(), "mixer", "omega_min = 1000.0")),
+                 "unknown key 'mixer.omega_min'", "collective_shift_max");
+  expect_refused(load(with_line_in(shipped_text(), "esc", "full_scale = 6000.0")),
+                 "unknown key 'esc.full_scale'", "full_scale_rpm");
+  expect_refused(load(with_line_in(shipped_text(), "failsafe", "ahrs_timeout = 0.02")),
+                 "unknown key 'failsafe.ahrs_timeout'", "arming_ramp_s");
+  expect_refused(load(with_line_in(shipped_text(), "failsafe", "rc_timeout_s = 0.1")),
+                 "unknown key 'failsafe.rc_timeout_s'");
+  // Located at the key's line.
+  const std::string text = with_line_in(shipped_text(), "esc", "full_scale = 6000.0");
+  const int line = line_of(text, text.find("\nfull_scale = ") + 1);
+  EXPECT_EQ(load(text).error.rfind("test.toml:" + std::to_string(line) + ":1:", 0), 0U)
+      << load(text).error;
+}
+
 TEST(ConfigRefuse, UnknownTables) {
   expect_refused(load(shipped_text() + "\n[rigg]\nixx = 1.0\n"), "unknown key 'rigg'");
   expect_refused(load(shipped_text() + "\n[design.game.rol]\nq = [1.0, 1.0, 1.0]\n"),
@@ -249,6 +402,12 @@ TEST(ConfigRefuse, UnknownTables) {
   expect_refused(load(shipped_text() + "\n[design.lqr.roll.extra]\nx = 1\n"),
                  "unknown key 'design.lqr.roll.extra'");
   expect_refused(load("version = 2\n" + shipped_text()), "unknown key 'version'");
+  expect_refused(load(shipped_text() + "\n[control.roll]\nangle_limit_deg = 30.0\n"),
+                 "unknown key 'control.roll'");
+  expect_refused(load(shipped_text() + "\n[mixers]\nomega_min_rpm = 1000.0\n"),
+                 "unknown key 'mixers'", "failsafe");
+  expect_refused(load(shipped_text() + "\n[esc.front]\nfull_scale_rpm = 6000.0\n"),
+                 "unknown key 'esc.front'");
 }
 
 struct KeyCase {
@@ -294,7 +453,45 @@ constexpr KeyCase kEveryKey[] = {
     {"design.lqr.pitch", "r"},
     {"design.lqr.yaw", "q"},
     {"design.lqr.yaw", "r"},
+    {"control", "controller"},
+    {"control", "angle_limit_deg"},
+    {"control", "rate_limit_dps"},
+    {"control", "integral_limit_nm"},
+    {"control", "bumpless_tau_s"},
+    {"mixer", "omega_min_rpm"},
+    {"mixer", "omega_max_rpm"},
+    {"mixer", "collective_shift_max"},
+    {"esc", "full_scale_rpm"},
+    {"failsafe", "ahrs_timeout_s"},
+    {"failsafe", "esc_timeout_s"},
+    {"failsafe", "loop_late_s"},
+    {"failsafe", "arming_ramp_s"},
 };
+
+// Every key of the shipped file is in kEveryKey (so a key added to the file without a test of
+// its absence fails here), and the list has no key the file lacks.
+TEST(ConfigMissingKeyList, CoversEveryKeyOfTheShippedFile) {
+  const std::string text = shipped_text();
+  std::size_t keys_in_file = 0;
+  std::string table;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty() || line[0] == '#' || line[0] == ' ') continue;
+    if (line[0] == '[') {
+      table = line.substr(1, line.find(']') - 1);
+      continue;
+    }
+    const std::string key = line.substr(0, line.find_first_of(" ="));
+    ++keys_in_file;
+    bool listed = false;
+    for (const KeyCase& k : kEveryKey) listed = listed || (table == k.table && key == k.key);
+    EXPECT_TRUE(listed) << "[" << table << "] " << key << " is not in kEveryKey";
+  }
+  EXPECT_EQ(keys_in_file, std::size(kEveryKey));
+  for (const KeyCase& k : kEveryKey) {
+    EXPECT_NE(find_key_line(text, k.table, k.key), std::string::npos) << k.table << "." << k.key;
+  }
+}
 
 std::string key_case_name(const ::testing::TestParamInfo<KeyCase>& info) {
   std::string s = std::string(info.param.table) + "_" + info.param.key;
@@ -303,6 +500,17 @@ std::string key_case_name(const ::testing::TestParamInfo<KeyCase>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryKey, ConfigMissingKey, ::testing::ValuesIn(kEveryKey), key_case_name);
+
+/// `text` without the table `[name]` (its header up to the next table header or the end).
+std::string without_table(std::string text, std::string_view name) {
+  const std::string header = "[" + std::string(name) + "]\n";
+  const std::size_t from = text.find(header);
+  EXPECT_NE(from, std::string::npos) << header;
+  if (from == std::string::npos) return text;
+  const std::size_t to = text.find("\n[", from + 1);
+  text.erase(from, to == std::string::npos ? std::string::npos : to + 1 - from);
+  return text;
+}
 
 TEST(ConfigRefuse, MissingTables) {
   // Drop everything from "[loop]" up to the next table header.
@@ -321,6 +529,11 @@ TEST(ConfigRefuse, MissingTables) {
   expect_refused(load(no_yaw), "design.lqr.yaw", "missing");
 
   expect_refused(load_config_string("", "test.toml"), "rig", "missing");
+
+  for (const char* t : {"control", "mixer", "esc", "failsafe"}) {
+    SCOPED_TRACE(t);
+    expect_refused(load(without_table(shipped_text(), t)), t, "missing required table");
+  }
 }
 
 TEST(ConfigRefuse, WrongTypes) {
@@ -338,6 +551,43 @@ TEST(ConfigRefuse, WrongTypes) {
   expect_refused(load(with_value(shipped_text(), "design.game.yaw", "rd", "{ value = 1.0 }")),
                  "design.game.yaw.rd", "table");
   expect_refused(load("rig = 1\n"), "rig", "table");
+
+  // The new tables.
+  expect_refused(load(with_value(shipped_text(), "control", "controller", "0")),
+                 "control.controller", "expected a string");
+  expect_refused(load(with_value(shipped_text(), "control", "controller", "[\"lqdg\"]")),
+                 "control.controller", "array");
+  expect_refused(load(with_value(shipped_text(), "control", "angle_limit_deg", "30.0")),
+                 "control.angle_limit_deg", "floating-point");
+  expect_refused(
+      load(with_value(shipped_text(), "control", "rate_limit_dps", "[30.0, \"30\", 30.0]")),
+      "control.rate_limit_dps[1]", "string");
+  expect_refused(
+      load(with_value(shipped_text(), "control", "integral_limit_nm", "[0.5, 0.5, true]")),
+      "control.integral_limit_nm[2]", "boolean");
+  expect_refused(load(with_value(shipped_text(), "control", "bumpless_tau_s", "\"0.5\"")),
+                 "control.bumpless_tau_s", "without quotes");
+  expect_refused(load(with_value(shipped_text(), "mixer", "omega_min_rpm", "true")),
+                 "mixer.omega_min_rpm", "boolean");
+  expect_refused(load(with_value(shipped_text(), "mixer", "omega_max_rpm", "[5000.0]")),
+                 "mixer.omega_max_rpm", "array");
+  expect_refused(load(with_value(shipped_text(), "mixer", "collective_shift_max", "\"25%\"")),
+                 "mixer.collective_shift_max", "string");
+  expect_refused(load(with_value(shipped_text(), "esc", "full_scale_rpm", "{ rpm = 6000.0 }")),
+                 "esc.full_scale_rpm", "table");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "ahrs_timeout_s", "\"20ms\"")),
+                 "failsafe.ahrs_timeout_s", "string");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "esc_timeout_s", "false")),
+                 "failsafe.esc_timeout_s", "boolean");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "loop_late_s", "1979-05-27")),
+                 "failsafe.loop_late_s", "date");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "arming_ramp_s", "[2.0]")),
+                 "failsafe.arming_ramp_s", "array");
+  for (const char* t : {"control", "mixer", "esc", "failsafe"}) {
+    SCOPED_TRACE(t);
+    expect_refused(load(std::string(t) + " = 1\n" + without_table(shipped_text(), t)), t,
+                   "expected a table [" + std::string(t) + "], got an integer");
+  }
 }
 
 TEST(ConfigRefuse, WrongArrayLengths) {
@@ -350,6 +600,16 @@ TEST(ConfigRefuse, WrongArrayLengths) {
                  "design.lqr.pitch.q", "got 3 entries");
   expect_refused(load(with_value(shipped_text(), "design.lqr.roll", "q", "[]")),
                  "design.lqr.roll.q", "got 0 entries");
+  expect_refused(load(with_value(shipped_text(), "control", "angle_limit_deg", "[30.0, 30.0]")),
+                 "control.angle_limit_deg", "got 2 entries");
+  expect_refused(
+      load(with_value(shipped_text(), "control", "rate_limit_dps", "[30.0, 30.0, 30.0, 30.0]")),
+      "control.rate_limit_dps", "got 4 entries");
+  expect_refused(load(with_value(shipped_text(), "control", "integral_limit_nm", "[0.5]")),
+                 "control.integral_limit_nm", "got 1 entry");
+  const ConfigResult r = load(with_value(shipped_text(), "control", "integral_limit_nm", "[]"));
+  expect_refused(r, "control.integral_limit_nm", "got 0 entries");
+  EXPECT_NE(r.error.find("[roll, pitch, yaw]"), std::string::npos) << r.error;
 }
 
 TEST(ConfigRefuse, UnknownAugmentationListsTheValidOnes) {
@@ -358,6 +618,24 @@ TEST(ConfigRefuse, UnknownAugmentationListsTheValidOnes) {
   expect_refused(r, "design.augmentation", "'angle-integral'");
   EXPECT_NE(r.error.find("\"angle_integral\""), std::string::npos) << r.error;
   EXPECT_NE(r.error.find("\"paper_4state\""), std::string::npos) << r.error;
+}
+
+TEST(ConfigRefuse, UnknownControllerListsTheValidOnes) {
+  for (const char* bad : {"\"lqdg-game\"", "\"LQR\"", "\"\""}) {
+    SCOPED_TRACE(bad);
+    const std::string text = with_value(shipped_text(), "control", "controller", bad);
+    const ConfigResult r = load(text);
+    expect_refused(r, "control.controller",
+                   "unknown controller '" + std::string(bad).substr(1, std::strlen(bad) - 2) + "'");
+    EXPECT_NE(r.error.find("\"lqdg\", \"lqir\", \"lqr\", \"none\""), std::string::npos) << r.error;
+    // Located at the value.
+    const int line = line_of(text, find_key_line(text, "control", "controller"));
+    EXPECT_EQ(r.error.rfind("test.toml:" + std::to_string(line) + ":14: control.controller", 0), 0U)
+        << r.error;
+  }
+  const ConfigResult missing = load(with_value(shipped_text(), "control", "controller", ""));
+  expect_refused(missing, "control.controller", "add 'controller = \"lqdg\"' to [control]");
+  EXPECT_NE(missing.error.find("\"none\""), std::string::npos) << missing.error;
 }
 
 TEST(ConfigRefuse, SyntaxErrorHasLineAndColumn) {
@@ -410,6 +688,21 @@ TEST(ConfigRefuse, NanAndInfLiterals) {
                  "design.game.yaw.q[0]", "finite");
   expect_refused(load(with_value(shipped_text(), "design.lqr.roll", "q", "[1.0, -inf]")),
                  "design.lqr.roll.q[1]", "finite");
+  expect_refused(load(with_value(shipped_text(), "control", "angle_limit_deg", "[30, nan, 180]")),
+                 "control.angle_limit_deg[1]", "finite");
+  expect_refused(load(with_value(shipped_text(), "control", "rate_limit_dps", "[inf, 30, 30]")),
+                 "control.rate_limit_dps[0]", "finite");
+  expect_refused(
+      load(with_value(shipped_text(), "control", "integral_limit_nm", "[0.5, 0.5, inf]")),
+      "control.integral_limit_nm[2]", "finite");
+  expect_refused(load(with_value(shipped_text(), "control", "bumpless_tau_s", "nan")),
+                 "control.bumpless_tau_s", "finite");
+  expect_refused(load(with_value(shipped_text(), "mixer", "omega_max_rpm", "inf")),
+                 "mixer.omega_max_rpm", "finite");
+  expect_refused(load(with_value(shipped_text(), "esc", "full_scale_rpm", "+inf")),
+                 "esc.full_scale_rpm", "finite");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "loop_late_s", "nan")),
+                 "failsafe.loop_late_s");
 }
 
 TEST(ConfigRefuse, OtherValidationFailuresThroughTheLoader) {
@@ -426,6 +719,67 @@ TEST(ConfigRefuse, OtherValidationFailuresThroughTheLoader) {
                  "design.game.yaw.rd", "> 0");
   expect_refused(load(with_value(shipped_text(), "design.lqr.pitch", "r", "-1")),
                  "design.lqr.pitch.r", "> 0");
+  expect_refused(load(with_value(shipped_text(), "control", "angle_limit_deg", "[30, 0, 180]")),
+                 "control.angle_limit_deg[1]", "(0, 180] deg");
+  expect_refused(load(with_value(shipped_text(), "control", "angle_limit_deg", "[30, 30, 181]")),
+                 "control.angle_limit_deg[2]", "got 181");
+  expect_refused(load(with_value(shipped_text(), "control", "rate_limit_dps", "[30, 30, 0]")),
+                 "control.rate_limit_dps[2]", "> 0");
+  expect_refused(
+      load(with_value(shipped_text(), "control", "integral_limit_nm", "[-0.5, 0.5, 0.5]")),
+      "control.integral_limit_nm[0]", ">= 0");
+  expect_refused(load(with_value(shipped_text(), "control", "bumpless_tau_s", "0")),
+                 "control.bumpless_tau_s", "> 0");
+  expect_refused(load(with_value(shipped_text(), "mixer", "omega_min_rpm", "3000")),
+                 "mixer.omega_min_rpm", "rig.omega_mean_rpm");
+  expect_refused(load(with_value(shipped_text(), "mixer", "omega_max_rpm", "3000")),
+                 "mixer.omega_max_rpm", "rig.omega_mean_rpm");
+  expect_refused(load(with_value(shipped_text(), "mixer", "collective_shift_max", "1")),
+                 "mixer.collective_shift_max", "[0, 0.9]");
+  expect_refused(load(with_value(shipped_text(), "esc", "full_scale_rpm", "4000")),
+                 "esc.full_scale_rpm", "mixer.omega_max_rpm");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "ahrs_timeout_s", "0.001")),
+                 "failsafe.ahrs_timeout_s", "loop.period_s");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "esc_timeout_s", "11")),
+                 "failsafe.esc_timeout_s", "[loop.period_s, 10] s");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "loop_late_s", "0.002")),
+                 "failsafe.loop_late_s", "(loop.period_s, 1] s");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "arming_ramp_s", "-1")),
+                 "failsafe.arming_ramp_s", "[0, 60] s");
+  // A rule that ties two tables fires on the key of its own table, whichever value moved:
+  // a longer loop period makes the shipped AHRS timeout too short.
+  expect_refused(load(with_value(shipped_text(), "loop", "period_s", "0.05")),
+                 "failsafe.ahrs_timeout_s", "got 0.02");
+}
+
+TEST(ConfigRefuse, ValidationFailuresOfTheNewTablesPointAtTheValue) {
+  {
+    const std::string text = with_value(shipped_text(), "mixer", "omega_min_rpm", "3500.0");
+    const int line = line_of(text, find_key_line(text, "mixer", "omega_min_rpm"));
+    const ConfigResult r = load(text);
+    EXPECT_EQ(r.error.rfind("test.toml:" + std::to_string(line) + ":17: mixer.omega_min_rpm: ", 0),
+              0U)
+        << r.error;
+  }
+  {
+    // An array element: the column of the element, not of the array.
+    const std::string text =
+        with_value(shipped_text(), "control", "angle_limit_deg", "[30.0, 30.0, 200.0]");
+    const int line = line_of(text, find_key_line(text, "control", "angle_limit_deg"));
+    const ConfigResult r = load(text);
+    EXPECT_EQ(
+        r.error.rfind("test.toml:" + std::to_string(line) + ":32: control.angle_limit_deg[2]: ", 0),
+        0U)
+        << r.error;
+  }
+  {
+    const std::string text = with_value(shipped_text(), "failsafe", "loop_late_s", "0.002");
+    const int line = line_of(text, find_key_line(text, "failsafe", "loop_late_s"));
+    const ConfigResult r = load(text);
+    EXPECT_EQ(r.error.rfind("test.toml:" + std::to_string(line) + ":15: failsafe.loop_late_s: ", 0),
+              0U)
+        << r.error;
+  }
 }
 
 TEST(ConfigRefuse, MissingFileNamesThePath) {
@@ -462,7 +816,10 @@ constexpr RigConfig kConstexprConfig = [] {
   return c;
 }();
 static_assert(kConstexprConfig.design.game_state_count() == 3);
-static_assert(default_rig_config().design.game[0].q[1] == 631.86);
+static_assert(default_rig_config().design.game[0].q[1] == 400.0);
+static_assert(default_rig_config().design.game[1].rd ==
+              2.0 * default_rig_config().design.game[1].r);
+static_assert(default_rig_config().control.controller == ControllerKind::lqdg);
 
 TEST(ConfigValidate, ConstexprConfigsPass) {
   const ConfigCheck ok = validate(kConstexprConfig);
@@ -528,6 +885,70 @@ TEST(ConfigValidate, EachRuleReportsItsKey) {
          c.design.lqr[1].q = {0.0, 0.0};
        })},
       {"design.lqr.yaw.r", edited([&](RigConfig& c) { c.design.lqr[2].r = nan; })},
+      // [control]
+      {"control.controller",
+       edited([](RigConfig& c) { c.control.controller = static_cast<ControllerKind>(4); })},
+      {"control.angle_limit_deg[0]",
+       edited([](RigConfig& c) { c.control.angle_limit_deg[0] = 0.0; })},
+      {"control.angle_limit_deg[1]",
+       edited([](RigConfig& c) { c.control.angle_limit_deg[1] = 180.0001; })},
+      {"control.angle_limit_deg[2]",
+       edited([](RigConfig& c) { c.control.angle_limit_deg[2] = -30.0; })},
+      {"control.angle_limit_deg[0]",
+       edited([&](RigConfig& c) { c.control.angle_limit_deg[0] = nan; })},
+      {"control.rate_limit_dps[1]",
+       edited([](RigConfig& c) { c.control.rate_limit_dps[1] = 0.0; })},
+      {"control.rate_limit_dps[2]",
+       edited([&](RigConfig& c) { c.control.rate_limit_dps[2] = inf; })},
+      {"control.integral_limit_nm[0]",
+       edited([](RigConfig& c) { c.control.integral_limit_nm[0] = -0.1; })},
+      {"control.integral_limit_nm[2]",
+       edited([&](RigConfig& c) { c.control.integral_limit_nm[2] = nan; })},
+      {"control.integral_limit_nm[1]",
+       edited([&](RigConfig& c) { c.control.integral_limit_nm[1] = inf; })},
+      {"control.bumpless_tau_s", edited([](RigConfig& c) { c.control.bumpless_tau_s = 0.0; })},
+      {"control.bumpless_tau_s", edited([&](RigConfig& c) { c.control.bumpless_tau_s = nan; })},
+      // [mixer] and [esc]: ordered around rig.omega_mean_rpm (3000).
+      {"mixer.omega_min_rpm", edited([](RigConfig& c) {  // omega_min >= omega_mean
+         c.mixer.omega_min_rpm = c.rig.omega_mean_rpm;
+       })},
+      {"mixer.omega_min_rpm", edited([](RigConfig& c) { c.mixer.omega_min_rpm = -1.0; })},
+      {"mixer.omega_min_rpm", edited([&](RigConfig& c) { c.mixer.omega_min_rpm = nan; })},
+      {"mixer.omega_max_rpm", edited([](RigConfig& c) {  // omega_max <= omega_mean
+         c.mixer.omega_max_rpm = c.rig.omega_mean_rpm;
+       })},
+      {"mixer.omega_max_rpm", edited([](RigConfig& c) { c.mixer.omega_max_rpm = 2000.0; })},
+      {"mixer.omega_max_rpm", edited([&](RigConfig& c) {
+         c.mixer.omega_max_rpm = inf;
+         c.esc.full_scale_rpm = inf;
+       })},
+      {"mixer.collective_shift_max",
+       edited([](RigConfig& c) { c.mixer.collective_shift_max = -0.01; })},
+      {"mixer.collective_shift_max",
+       edited([](RigConfig& c) { c.mixer.collective_shift_max = 0.91; })},
+      {"mixer.collective_shift_max",
+       edited([&](RigConfig& c) { c.mixer.collective_shift_max = nan; })},
+      {"esc.full_scale_rpm", edited([](RigConfig& c) {  // full_scale_rpm < omega_max
+         c.esc.full_scale_rpm = std::nextafter(c.mixer.omega_max_rpm, 0.0);
+       })},
+      {"esc.full_scale_rpm", edited([&](RigConfig& c) { c.esc.full_scale_rpm = nan; })},
+      // [failsafe]: bounded below by loop.period_s (0.001 here).
+      {"failsafe.ahrs_timeout_s", edited([](RigConfig& c) {  // below loop.period_s
+         c.failsafe.ahrs_timeout_s = std::nextafter(c.loop.period_s, 0.0);
+       })},
+      {"failsafe.ahrs_timeout_s", edited([](RigConfig& c) { c.failsafe.ahrs_timeout_s = 1.01; })},
+      {"failsafe.ahrs_timeout_s", edited([&](RigConfig& c) { c.failsafe.ahrs_timeout_s = nan; })},
+      {"failsafe.esc_timeout_s", edited([](RigConfig& c) { c.failsafe.esc_timeout_s = 0.0005; })},
+      {"failsafe.esc_timeout_s", edited([](RigConfig& c) { c.failsafe.esc_timeout_s = 10.5; })},
+      {"failsafe.esc_timeout_s", edited([&](RigConfig& c) { c.failsafe.esc_timeout_s = inf; })},
+      {"failsafe.loop_late_s", edited([](RigConfig& c) {  // == loop.period_s
+         c.failsafe.loop_late_s = c.loop.period_s;
+       })},
+      {"failsafe.loop_late_s", edited([](RigConfig& c) { c.failsafe.loop_late_s = 1.5; })},
+      {"failsafe.loop_late_s", edited([&](RigConfig& c) { c.failsafe.loop_late_s = nan; })},
+      {"failsafe.arming_ramp_s", edited([](RigConfig& c) { c.failsafe.arming_ramp_s = -0.1; })},
+      {"failsafe.arming_ramp_s", edited([](RigConfig& c) { c.failsafe.arming_ramp_s = 60.1; })},
+      {"failsafe.arming_ramp_s", edited([&](RigConfig& c) { c.failsafe.arming_ramp_s = inf; })},
   };
   for (const Case& k : cases) {
     SCOPED_TRACE(k.key);
@@ -555,8 +976,16 @@ TEST(ConfigValidate, ReasonSaysWhatToChangeAndWhatWasFound) {
 }
 
 TEST(ConfigValidate, BoundariesAndUnusedEntries) {
-  // period_s = 0.1 is allowed, zero weights are allowed as long as one is positive.
-  EXPECT_TRUE(check_with([](RigConfig& r) { r.loop.period_s = 0.1; }).ok);
+  // period_s = 0.1 is allowed (with failsafe times no shorter than it; the defaults are
+  // shorter), zero weights are allowed as long as one is positive.
+  EXPECT_TRUE(check_with([](RigConfig& r) {
+                r.loop.period_s = 0.1;
+                r.failsafe.ahrs_timeout_s = 0.1;
+                r.failsafe.esc_timeout_s = 0.1;
+                r.failsafe.loop_late_s = 0.5;
+              }).ok);
+  EXPECT_STREQ(check_with([](RigConfig& r) { r.loop.period_s = 0.1; }).key,
+               "failsafe.ahrs_timeout_s");
   EXPECT_TRUE(check_with([](RigConfig& r) { r.design.game[0].q = {0.0, 0.0, 1.0, 0.0}; }).ok);
   EXPECT_TRUE(check_with([](RigConfig& r) { r.design.lqr[2].q = {0.0, 1e-9}; }).ok);
   // With angle_integral, q[3] is not a state: its value does not matter.
@@ -570,6 +999,120 @@ TEST(ConfigValidate, BoundariesAndUnusedEntries) {
     r.rig.izz = 0.0;
   });
   EXPECT_STREQ(c.key, "rig.izz");
+}
+
+ConfigCheck check_default_with(void (*edit)(RigConfig&)) {
+  RigConfig c = default_rig_config();
+  edit(c);
+  return validate(c);
+}
+
+// Each bound of the new tables: the value on the bound (or just inside it) passes, the value
+// just outside fails with its key.
+TEST(ConfigValidate, BoundariesOfTheNewTables) {
+  struct Edge {
+    const char* key;
+    void (*inside)(RigConfig&);
+    void (*outside)(RigConfig&);
+  };
+  const Edge edges[] = {
+      {"control.angle_limit_deg[2]", [](RigConfig& r) { r.control.angle_limit_deg[2] = 180.0; },
+       [](RigConfig& r) { r.control.angle_limit_deg[2] = std::nextafter(180.0, 1e3); }},
+      {"control.angle_limit_deg[0]", [](RigConfig& r) { r.control.angle_limit_deg[0] = 5e-324; },
+       [](RigConfig& r) { r.control.angle_limit_deg[0] = 0.0; }},
+      {"control.rate_limit_dps[0]", [](RigConfig& r) { r.control.rate_limit_dps[0] = 5e-324; },
+       [](RigConfig& r) { r.control.rate_limit_dps[0] = -0.0; }},
+      {"control.integral_limit_nm[1]",
+       [](RigConfig& r) { r.control.integral_limit_nm[1] = 0.0; },  // 0: integral action off
+       [](RigConfig& r) { r.control.integral_limit_nm[1] = -5e-324; }},
+      {"control.bumpless_tau_s", [](RigConfig& r) { r.control.bumpless_tau_s = 1e-9; },
+       [](RigConfig& r) { r.control.bumpless_tau_s = -1e-9; }},
+      {"mixer.omega_min_rpm", [](RigConfig& r) { r.mixer.omega_min_rpm = 0.0; },
+       [](RigConfig& r) { r.mixer.omega_min_rpm = -5e-324; }},
+      {"mixer.omega_min_rpm",
+       [](RigConfig& r) { r.mixer.omega_min_rpm = std::nextafter(r.rig.omega_mean_rpm, 0.0); },
+       [](RigConfig& r) { r.mixer.omega_min_rpm = r.rig.omega_mean_rpm; }},
+      {"mixer.omega_max_rpm",
+       [](RigConfig& r) { r.mixer.omega_max_rpm = std::nextafter(r.rig.omega_mean_rpm, 1e9); },
+       [](RigConfig& r) { r.mixer.omega_max_rpm = r.rig.omega_mean_rpm; }},
+      {"mixer.collective_shift_max", [](RigConfig& r) { r.mixer.collective_shift_max = 0.0; },
+       [](RigConfig& r) { r.mixer.collective_shift_max = -5e-324; }},
+      {"mixer.collective_shift_max", [](RigConfig& r) { r.mixer.collective_shift_max = 0.9; },
+       [](RigConfig& r) { r.mixer.collective_shift_max = std::nextafter(0.9, 1.0); }},
+      {"esc.full_scale_rpm", [](RigConfig& r) { r.esc.full_scale_rpm = r.mixer.omega_max_rpm; },
+       [](RigConfig& r) { r.esc.full_scale_rpm = std::nextafter(r.mixer.omega_max_rpm, 0.0); }},
+      {"failsafe.ahrs_timeout_s", [](RigConfig& r) { r.failsafe.ahrs_timeout_s = r.loop.period_s; },
+       [](RigConfig& r) { r.failsafe.ahrs_timeout_s = std::nextafter(r.loop.period_s, 0.0); }},
+      {"failsafe.ahrs_timeout_s", [](RigConfig& r) { r.failsafe.ahrs_timeout_s = 1.0; },
+       [](RigConfig& r) { r.failsafe.ahrs_timeout_s = std::nextafter(1.0, 2.0); }},
+      {"failsafe.esc_timeout_s", [](RigConfig& r) { r.failsafe.esc_timeout_s = r.loop.period_s; },
+       [](RigConfig& r) { r.failsafe.esc_timeout_s = std::nextafter(r.loop.period_s, 0.0); }},
+      {"failsafe.esc_timeout_s", [](RigConfig& r) { r.failsafe.esc_timeout_s = 10.0; },
+       [](RigConfig& r) { r.failsafe.esc_timeout_s = std::nextafter(10.0, 11.0); }},
+      {"failsafe.loop_late_s",
+       [](RigConfig& r) { r.failsafe.loop_late_s = std::nextafter(r.loop.period_s, 1.0); },
+       [](RigConfig& r) { r.failsafe.loop_late_s = r.loop.period_s; }},
+      {"failsafe.loop_late_s", [](RigConfig& r) { r.failsafe.loop_late_s = 1.0; },
+       [](RigConfig& r) { r.failsafe.loop_late_s = std::nextafter(1.0, 2.0); }},
+      {"failsafe.arming_ramp_s",
+       [](RigConfig& r) { r.failsafe.arming_ramp_s = 0.0; },  // 0: no ramp
+       [](RigConfig& r) { r.failsafe.arming_ramp_s = -5e-324; }},
+      {"failsafe.arming_ramp_s", [](RigConfig& r) { r.failsafe.arming_ramp_s = 60.0; },
+       [](RigConfig& r) { r.failsafe.arming_ramp_s = std::nextafter(60.0, 61.0); }},
+  };
+  for (const Edge& e : edges) {
+    SCOPED_TRACE(e.key);
+    const ConfigCheck in = check_default_with(e.inside);
+    EXPECT_TRUE(in.ok) << in.key << ": " << in.reason;
+    const ConfigCheck out = check_default_with(e.outside);
+    EXPECT_FALSE(out.ok);
+    EXPECT_STREQ(out.key, e.key) << out.reason;
+  }
+}
+
+TEST(ConfigValidate, RulesThatTieTablesFollowTheOtherValue) {
+  // A faster mean rotor speed leaves the shipped omega_max (5000) below it.
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.rig.omega_mean_rpm = 5000.0; }).key,
+               "mixer.omega_max_rpm");
+  // A slower one puts the shipped idle (1000) above it.
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.rig.omega_mean_rpm = 900.0; }).key,
+               "mixer.omega_min_rpm");
+  // A faster omega_max than the ESC's full scale.
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.mixer.omega_max_rpm = 6500.0; }).key,
+               "esc.full_scale_rpm");
+  // A loop period of 0.01 s makes the shipped loop_late_s (0.01) equal to it; 0.03 s makes the
+  // AHRS timeout (0.02) too short first.
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.loop.period_s = 0.01; }).key,
+               "failsafe.loop_late_s");
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.loop.period_s = 0.03; }).key,
+               "failsafe.ahrs_timeout_s");
+  // The order of the report: design, then control, mixer, esc, failsafe.
+  const ConfigCheck c = check_default_with([](RigConfig& r) {
+    r.failsafe.arming_ramp_s = -1.0;
+    r.esc.full_scale_rpm = 1.0;
+    r.mixer.collective_shift_max = 2.0;
+    r.control.bumpless_tau_s = 0.0;
+    r.design.game[2].rd = 0.0;
+  });
+  EXPECT_STREQ(c.key, "design.game.yaw.rd");
+  EXPECT_STREQ(check_default_with([](RigConfig& r) {
+                 r.failsafe.arming_ramp_s = -1.0;
+                 r.esc.full_scale_rpm = 1.0;
+                 r.mixer.collective_shift_max = 2.0;
+                 r.control.bumpless_tau_s = 0.0;
+               }).key,
+               "control.bumpless_tau_s");
+  EXPECT_STREQ(check_default_with([](RigConfig& r) {
+                 r.failsafe.arming_ramp_s = -1.0;
+                 r.esc.full_scale_rpm = 1.0;
+                 r.mixer.collective_shift_max = 2.0;
+               }).key,
+               "mixer.collective_shift_max");
+  EXPECT_STREQ(check_default_with([](RigConfig& r) {
+                 r.failsafe.arming_ramp_s = -1.0;
+                 r.esc.full_scale_rpm = 1.0;
+               }).key,
+               "esc.full_scale_rpm");
 }
 
 }  // namespace

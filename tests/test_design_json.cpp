@@ -618,12 +618,28 @@ TEST(design_json_rig, JsonTableAndHeaderOfTheDefaultRig) {
     EXPECT_GT(ax.at("rd_margin").get<double>(), 0.0);
     EXPECT_LT(ax.at("rd_min").get<double>(), ax.at("rd").get<double>());
   }
+  // The reference's rig cases were made with the paper's Table 1 weights
+  // (config/paper-table1.toml): designed with those, the rig JSON carries the reference's
+  // smallest admissible R_d and roll game gain at 2 ms.
+  lqdg::RigConfig paper = cfg;
+  paper.design.game[0] = {{7.91, 631.86, 214.28, 0.0}, 1.0, 1.2577};
+  paper.design.game[1] = {{9853.09, 0.13, 873.93, 0.0}, 1.0, 55.0};
+  paper.design.game[2] = {{1.81e-4, 4.53e-4, 1.7e-5, 0.0}, 1.0, 1.2577};
+  for (std::size_t a = 0; a < 3; ++a) {
+    paper.design.lqr[a] = {{paper.design.game[a].q[0], paper.design.game[a].q[1]}, 1.0};
+  }
+  const auto paper_design = dj::design_rig_double(paper, true);
+  ASSERT_TRUE(paper_design.ok());
+  const Json pj = Json::parse(dj::to_text(dj::rig_to_json(paper_design, paper, "paper.toml")));
   const double roll_s_min = find_case("gamma_rig_roll_game_dt0.002").at("s_min").get<double>();
-  EXPECT_NEAR(j.at("axes").at("roll").at("rd_min").get<double>(), roll_s_min * 1.2577,
+  EXPECT_NEAR(pj.at("axes").at("roll").at("rd_min").get<double>(), roll_s_min * 1.2577,
               2e-4 * roll_s_min * 1.2577);
-  // The rig's gains are the reference's roll game at 2 ms.
-  expect_matrix_near(j.at("axes").at("roll").at("lqdg").at("K"),
+  expect_matrix_near(pj.at("axes").at("roll").at("lqdg").at("K"),
                      find_case("rig_roll_game_dt0.002").at("K"), 1e-7, "roll lqdg K");
+  // The shipped weights give R_d = 2 R with the bound near R (E = B, small dt).
+  EXPECT_NEAR(j.at("axes").at("roll").at("rd").get<double>(), 8.0, 0.0);
+  EXPECT_GT(j.at("axes").at("roll").at("rd_min").get<double>(), 4.0);
+  EXPECT_LT(j.at("axes").at("roll").at("rd_min").get<double>(), 4.3);
 
   const std::string table = dj::rig_table(design, cfg, "rig.toml");
   for (const char* s : {"roll axis", "pitch axis", "yaw axis", "lqdg  ok", "lqir  ok", "lqr   ok",

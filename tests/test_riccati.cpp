@@ -163,8 +163,10 @@ TEST(Storage, FloatDesignIsCloseToDouble) {
 // ---------------------------------------------------------------------------------------------
 // Refusals: each ill-posed problem gets its own status and never a gain.
 
+/// The roll axis with the paper's Table 1 weights (config/paper-table1.toml), the setting of
+/// the paper's claims about R_d and the loop period.
 RiccatiProblem<double, Dyn, Dyn, Dyn> roll_model(Augmentation aug) {
-  auto w = default_rig_config().design.game[0];
+  GameAxisWeights w{{7.91, 631.86, 214.28, 0.0}, 1.0, 1.2577};
   if (aug == Augmentation::paper_4state) w.q = {7.91, 0.01, 631.85, 214.28};
   return axis_game_model<double>(0.02839, aug, w);
 }

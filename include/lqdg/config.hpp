@@ -74,31 +74,99 @@ struct DesignConfig {
   constexpr bool operator==(const DesignConfig&) const = default;
 };
 
+/// The attitude controller that runs on every axis (selectable at run time, bumpless switch).
+enum class ControllerKind : std::uint8_t {
+  lqdg = 0,  ///< LQIR-DG: the discrete game gain on [rate, angle, ∫(angle_ref − angle)]
+  lqir = 1,  ///< the same state and weights with the plain LQR gain (what the game adds)
+  lqr = 2,   ///< the LQR paper's baseline on [rate, angle], no integral action
+  none = 3,  ///< no control torque (open loop; the rotors hold the mean speed)
+};
+inline constexpr int kControllerKindCount = 4;
+inline constexpr std::array<const char*, kControllerKindCount> kControllerNames{"lqdg", "lqir",
+                                                                                "lqr", "none"};
+[[nodiscard]] constexpr const char* to_string(ControllerKind k) {
+  const auto i = static_cast<std::size_t>(k);
+  return i < kControllerNames.size() ? kControllerNames[i] : "unknown";
+}
+
+/// Setpoint shaping, integrator bound and switching of the per-axis controllers.
+struct ControlConfig {
+  ControllerKind controller = ControllerKind::lqdg;  ///< the one selected at start-up
+  /// |angle setpoint| is clamped to this (deg); 180 on yaw means any heading.
+  std::array<double, kAxisCount> angle_limit_deg{30.0, 30.0, 180.0};
+  /// The reference moves towards the setpoint at most this fast (deg/s), with the slew rate
+  /// fed forward as the rate reference.
+  std::array<double, kAxisCount> rate_limit_dps{30.0, 30.0, 30.0};
+  /// The integrator's share of the torque, |k_i z|, is clamped to this (N m); 0 disables it.
+  std::array<double, kAxisCount> integral_limit_nm{0.5, 0.5, 0.5};
+  /// Time constant (s) with which the torque offset of a bumpless switch decays to zero.
+  double bumpless_tau_s = 0.5;
+  constexpr bool operator==(const ControlConfig&) const = default;
+};
+
+/// Rotor speed limits and the desaturation room of the mixer.
+struct MixerConfig {
+  double omega_min_rpm = 1000.0;  ///< idle: armed rotors never turn slower
+  double omega_max_rpm = 5000.0;  ///< never commanded faster
+  /// How far the mixer may move the collective Ω_mean² (as a fraction of it) to make room for
+  /// roll and pitch torque. Collective thrust is not controlled on the gimbal, only loaded.
+  double collective_shift_max = 0.25;
+  constexpr bool operator==(const MixerConfig&) const = default;
+};
+
+/// ESC calibration: rotor speed reached at the full-scale raw command (8191).
+struct EscConfig {
+  double full_scale_rpm = 6000.0;
+  constexpr bool operator==(const EscConfig&) const = default;
+};
+
+/// When the loop stops trusting its inputs (FAILSAFE), and the arming ramp.
+struct FailsafeConfig {
+  double ahrs_timeout_s = 0.02;  ///< newest AHRS sample older than this: stale
+  double esc_timeout_s = 0.1;    ///< no status from an ESC for this long: missing
+  double loop_late_s = 0.01;     ///< time between two steps longer than this: loop late
+  double arming_ramp_s = 2.0;    ///< ARMING ramps the rotors from idle to Ω_mean this long
+  constexpr bool operator==(const FailsafeConfig&) const = default;
+};
+
 /// Note: RigConfig{} is *not* a usable configuration (its game weights are all zero, which
 /// validate() refuses); start from default_rig_config() or from a parsed file.
 struct RigConfig {
   RigParams rig{};
   LoopConfig loop{};
   DesignConfig design{};
+  ControlConfig control{};
+  MixerConfig mixer{};
+  EscConfig esc{};
+  FailsafeConfig failsafe{};
   constexpr bool operator==(const RigConfig&) const = default;
 };
 
 /// The configuration shipped in config/rig.toml, as a constexpr value for targets without a
-/// file system. Game weights: the paper's Table 1 (as realigned in the notes) on
-/// [rate, angle, ∫rate, ∫angle], folded onto [rate, angle, ∫(angle_ref − angle)] by adding the
-/// ∫rate weight to the angle weight (∫rate = angle). LQR baseline: the first two of those.
-/// tests/test_config.cpp checks that the file and this function agree.
+/// file system. tests/test_config.cpp checks that the file and this function agree.
+///
+/// Weights: Bryson's rule (the LQR paper's starting point, bryson.hpp), Q_ii = 1/x_i,max²,
+/// R = 1/u_max², with the same limits on every axis: rate 0.5 rad/s, angle 0.05 rad,
+/// ∫(angle_ref − angle) 0.02 rad s, torque 0.5 N m, so q = [4, 400, 2500], R = 4. R_d = 2R = 8,
+/// about twice the smallest admissible R_d at 2 ms (≈ 4.05, lqdg-design gamma); the roll game
+/// keeps its saddle point up to a period of about 20 ms. The LQR baseline takes the first two
+/// weights and the same R. With the 30 deg/s setpoint slew a 10 deg step settles in about 0.5 s
+/// with under 5 % overshoot (tests/test_loop_linear.cpp, tools/step_reference.py).
+/// The paper's own Table 1 weights are shipped as config/paper-table1.toml; their yaw weights
+/// (1e-4) give a yaw loop far slower than 3 s.
 [[nodiscard]] constexpr RigConfig default_rig_config() {
   RigConfig c{};
   c.rig = RigParams{};  // Table 2 values are the member defaults
   c.loop.period_s = 0.002;
   c.design.augmentation = Augmentation::angle_integral;
-  c.design.game[0] = GameAxisWeights{{7.91, 631.86, 214.28, 0.0}, 1.0, 1.2577};
-  c.design.game[1] = GameAxisWeights{{9853.09, 0.13, 873.93, 0.0}, 1.0, 55.0};
-  c.design.game[2] = GameAxisWeights{{1.81e-4, 4.53e-4, 1.7e-5, 0.0}, 1.0, 1.2577};
-  c.design.lqr[0] = LqrAxisWeights{{7.91, 631.86}, 1.0};
-  c.design.lqr[1] = LqrAxisWeights{{9853.09, 0.13}, 1.0};
-  c.design.lqr[2] = LqrAxisWeights{{1.81e-4, 4.53e-4}, 1.0};
+  for (std::size_t a = 0; a < static_cast<std::size_t>(kAxisCount); ++a) {
+    c.design.game[a] = GameAxisWeights{{4.0, 400.0, 2500.0, 0.0}, 4.0, 8.0};
+    c.design.lqr[a] = LqrAxisWeights{{4.0, 400.0}, 4.0};
+  }
+  c.control = ControlConfig{};
+  c.mixer = MixerConfig{};
+  c.esc = EscConfig{};
+  c.failsafe = FailsafeConfig{};
   return c;
 }
 
@@ -175,6 +243,24 @@ inline bool q_diagonal(ConfigCheck& c, const char* prefix, const char* axis, con
   }
   return true;
 }
+
+}  // namespace config_detail
+
+namespace config_detail {
+
+/// `v` must be finite and in [lo, hi] (`lo_open`: (lo, hi]).
+inline bool in_range(ConfigCheck& c, const char* key, double v, double lo, double hi,
+                     bool lo_open, const char* unit, const char* hint) {
+  if (std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi) return true;
+  char what[96];
+  std::snprintf(what, sizeof what, "must be a finite number in %s%g, %g] %s", lo_open ? "(" : "[",
+                lo, hi, unit);
+  return fail(c, key, what, v, hint);
+}
+
+inline bool validate_control(ConfigCheck& c, const RigConfig& cfg);
+inline bool validate_mixer(ConfigCheck& c, const RigConfig& cfg);
+inline bool validate_failsafe(ConfigCheck& c, const RigConfig& cfg);
 
 }  // namespace config_detail
 
@@ -258,7 +344,86 @@ inline bool q_diagonal(ConfigCheck& c, const char* prefix, const char* axis, con
       return c;
     }
   }
+  if (!config_detail::validate_control(c, cfg) || !config_detail::validate_mixer(c, cfg) ||
+      !config_detail::validate_failsafe(c, cfg)) {
+    return c;
+  }
   return c;
 }
+
+namespace config_detail {
+
+inline bool validate_control(ConfigCheck& c, const RigConfig& cfg) {
+  const ControlConfig& k = cfg.control;
+  if (static_cast<int>(k.controller) >= kControllerKindCount) {
+    return fail(c, "control.controller", "is not a known controller",
+                static_cast<double>(static_cast<int>(k.controller)),
+                "Use one of lqdg, lqir, lqr, none.");
+  }
+  char key[sizeof(ConfigCheck::key)];
+  for (std::size_t a = 0; a < static_cast<std::size_t>(kAxisCount); ++a) {
+    std::snprintf(key, sizeof key, "control.angle_limit_deg[%zu]", a);
+    if (!in_range(c, key, k.angle_limit_deg[a], 0.0, 180.0, true, "deg",
+                  "Set the largest |angle setpoint| of this axis (180 on yaw: any heading).")) {
+      return false;
+    }
+    std::snprintf(key, sizeof key, "control.rate_limit_dps[%zu]", a);
+    if (!positive(c, key, k.rate_limit_dps[a], "deg/s",
+                  "Set how fast the reference may move towards a new setpoint, e.g. 30.")) {
+      return false;
+    }
+    std::snprintf(key, sizeof key, "control.integral_limit_nm[%zu]", a);
+    if (!std::isfinite(k.integral_limit_nm[a]) || !(k.integral_limit_nm[a] >= 0.0)) {
+      return fail(c, key, "must be a finite torque >= 0 (N m)", k.integral_limit_nm[a],
+                  "Bound the integrator's share of the torque, e.g. 0.5 (0 turns it off).");
+    }
+  }
+  return positive(c, "control.bumpless_tau_s", k.bumpless_tau_s, "s",
+                  "Set the decay time of the torque offset after a controller switch, e.g. 0.5.");
+}
+
+inline bool validate_mixer(ConfigCheck& c, const RigConfig& cfg) {
+  const MixerConfig& m = cfg.mixer;
+  const double mean = cfg.rig.omega_mean_rpm;
+  if (!std::isfinite(m.omega_min_rpm) || !(m.omega_min_rpm >= 0.0) || !(m.omega_min_rpm < mean)) {
+    return fail(c, "mixer.omega_min_rpm", "must be a finite speed in [0, rig.omega_mean_rpm) (rpm)",
+                m.omega_min_rpm, "Set the idle speed below the mean so that torque has room.");
+  }
+  if (!std::isfinite(m.omega_max_rpm) || !(m.omega_max_rpm > mean)) {
+    return fail(c, "mixer.omega_max_rpm", "must be a finite speed above rig.omega_mean_rpm (rpm)",
+                m.omega_max_rpm, "Set the fastest speed the rotors may be commanded.");
+  }
+  if (!in_range(c, "mixer.collective_shift_max", m.collective_shift_max, 0.0, 0.9, false, "",
+                "Set how far (fraction of Omega_mean^2) the mixer may move the collective.")) {
+    return false;
+  }
+  const double fs = cfg.esc.full_scale_rpm;
+  if (!std::isfinite(fs) || !(fs >= m.omega_max_rpm)) {
+    return fail(c, "esc.full_scale_rpm", "must be a finite speed >= mixer.omega_max_rpm (rpm)", fs,
+                "Set the calibrated rotor speed at raw command 8191.");
+  }
+  return true;
+}
+
+inline bool validate_failsafe(ConfigCheck& c, const RigConfig& cfg) {
+  const FailsafeConfig& f = cfg.failsafe;
+  const double dt = cfg.loop.period_s;
+  if (!std::isfinite(f.ahrs_timeout_s) || !(f.ahrs_timeout_s >= dt) || !(f.ahrs_timeout_s <= 1.0)) {
+    return fail(c, "failsafe.ahrs_timeout_s", "must be in [loop.period_s, 1] s", f.ahrs_timeout_s,
+                "Set how old the newest AHRS sample may be before the rig fails safe, e.g. 0.02.");
+  }
+  if (!std::isfinite(f.esc_timeout_s) || !(f.esc_timeout_s >= dt) || !(f.esc_timeout_s <= 10.0)) {
+    return fail(c, "failsafe.esc_timeout_s", "must be in [loop.period_s, 10] s", f.esc_timeout_s,
+                "Set how long an ESC may be silent before it counts as missing, e.g. 0.1.");
+  }
+  if (!std::isfinite(f.loop_late_s) || !(f.loop_late_s > dt) || !(f.loop_late_s <= 1.0)) {
+    return fail(c, "failsafe.loop_late_s", "must be in (loop.period_s, 1] s", f.loop_late_s,
+                "Set the longest tolerated time between two loop steps, e.g. 5 periods.");
+  }
+  return in_range(c, "failsafe.arming_ramp_s", f.arming_ramp_s, 0.0, 60.0, false, "s",
+                  "Set how long ARMING ramps the rotors from idle to Omega_mean, e.g. 2.");
+}
+
+}  // namespace config_detail
 
 }  // namespace lqdg
