@@ -20,6 +20,13 @@ lqdg_add_test(test_riccati SOURCES test_riccati.cpp
               LIBS nlohmann_json::nlohmann_json lqdg::design_instances)
 lqdg_add_test(test_no_heap SOURCES test_no_heap.cpp)
 
+# Controllers, mixer and the control loop (issue 3).
+lqdg_add_test(test_mixer SOURCES test_mixer.cpp LABELS loop)
+lqdg_add_test(test_controller SOURCES test_controller.cpp LIBS lqdg::design_instances LABELS loop)
+lqdg_add_test(test_loop SOURCES test_loop.cpp LIBS lqdg::design_instances LABELS loop)
+lqdg_add_test(test_loop_linear SOURCES test_loop_linear.cpp
+              LIBS nlohmann_json::nlohmann_json lqdg::design_instances LABELS loop)
+
 # lqdg-design (tools/): the JSON layer in gtest, the executable end to end in bash.
 if(TARGET lqdg-design)
   lqdg_add_test(test_design_json SOURCES test_design_json.cpp LIBS lqdg_design_json)

@@ -12,6 +12,8 @@
 // Deliberately not design_instances.hpp: the solvers must be instantiated here, with the
 // malloc assertion compiled in.
 #include "lqdg/axis_design.hpp"
+#include "lqdg/loop.hpp"
+#include "lqdg/loop_setup.hpp"
 #include "lqdg/riccati.hpp"
 
 namespace {
@@ -125,6 +127,56 @@ TEST(NoHeap, BoundedDynamicTwelveStates) {
   EXPECT_EQ(k, 0);
   EXPECT_TRUE(s.ok()) << s.message.c_str();
   EXPECT_TRUE(sc.ok()) << sc.message.c_str();
+}
+
+/// Flies a loop through every path of step(): arming, the ramp, all controllers and switches
+/// between them, yaw across ±180 deg, saturation, a failsafe, a refused arm, disarm, re-arm.
+template <typename S>
+void fly_every_path(ControlLoop<S>& loop, int steps) {
+  LoopInputs<S> in;
+  LoopOutputs<S> out;
+  for (auto& e : in.esc) e.seen = true;
+  for (int k = 0; k < steps; ++k) {
+    in.now_us = 2000ULL * static_cast<std::uint64_t>(k + 1);
+    in.ahrs.valid = true;
+    in.ahrs.t_us = in.now_us;
+    const S phase = static_cast<S>(k) * S(0.003);
+    in.ahrs.angle = {S(0.2) * std::sin(phase), S(-0.1) * std::cos(phase), S(3.1) + S(0.1) * std::sin(phase)};
+    in.ahrs.angle[2] = wrap_pi(in.ahrs.angle[2]);
+    in.ahrs.rate = {S(0.3) * std::cos(phase), S(0.2), S(-0.5)};
+    in.command.setpoint = {S(k % 4000 < 2000 ? 0.5 : -0.5), S(0.1), S(-3.1)};
+    in.command.controller = static_cast<ControllerKind>((k / 700) % 4);
+    for (auto& e : in.esc) e.last_us = in.now_us;
+    in.esc[1].error = (k % 5000) == 4000;
+    in.command.request = (k % 5000) == 1                                ? Request::arm
+                         : (k % 5000) == 4100 || (k % 5000) == 4200 ? Request::disarm
+                         : (k % 5000) == 4150                       ? Request::arm
+                                                                    : Request::none;
+    loop.step(in, out);
+  }
+}
+
+TEST(NoHeap, LoopSetupAndManyThousandLoopSteps) {
+  // The counting operator new sees every allocation, Eigen or not; the loop must make none,
+  // neither at start-up (design of all gains) nor in step().
+  LoopSetup<double> setup;
+  const long s = allocations_during([&] { setup = make_loop_setup<double>(default_rig_config()); });
+  EXPECT_EQ(s, 0);
+  ASSERT_TRUE(setup.gains_ok) << setup.reason;
+  ControlLoop<double> loop(setup);
+  const long n = allocations_during([&] { fly_every_path(loop, 23000); });
+  EXPECT_EQ(n, 0);
+  EXPECT_EQ(loop.state(), LoopState::armed);  // the run did fly (armed again at step 21001)
+}
+
+TEST(NoHeap, FloatLoop) {
+  LoopSetup<float> setup;
+  const long s = allocations_during([&] { setup = make_loop_setup<float>(default_rig_config()); });
+  EXPECT_EQ(s, 0);
+  ASSERT_TRUE(setup.gains_ok) << setup.reason;
+  ControlLoop<float> loop(setup);
+  const long n = allocations_during([&] { fly_every_path(loop, 20000); });
+  EXPECT_EQ(n, 0);
 }
 
 }  // namespace

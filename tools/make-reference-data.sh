@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
-# Regenerate tests/data/riccati_reference.json (reference Riccati solutions for the C++
-# tests) with pinned SciPy / python-control / slycot in <repo>/.venv.
+# Regenerate the reference data of the C++ tests with pinned SciPy / python-control / slycot
+# in <repo>/.venv:
+#   tests/data/riccati_reference.json  Riccati solutions (tools/make_riccati_reference.py)
+#   tests/data/loop_reference.json     controller gains and closed-loop responses of the
+#                                      shipped config (tools/make_loop_reference.py)
 # Idempotent: the virtualenv is created only if missing and pip runs only when a pinned
 # version is not already installed.  Extra arguments go to make_riccati_reference.py
 # (e.g. --seed N).
@@ -43,3 +46,4 @@ fi
 export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
 mkdir -p "$(dirname "$out")"
 "$py" "$repo/tools/make_riccati_reference.py" --out "$out" "$@"
+"$py" "$repo/tools/make_loop_reference.py"
