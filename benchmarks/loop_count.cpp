@@ -1,0 +1,83 @@
+// lqdg-loop-count: runs N loop steps (or controller steps, or mixer calls) inside one
+// non-inlined function, for callgrind to count: tools/count-loop-instructions.sh runs it with
+// --toggle-collect on that function and divides the instruction count by N.
+//   lqdg-loop-count loop|loop-float|controller|mixer [N]
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "loop_inputs.hpp"
+#include "lqdg/mixer.hpp"
+
+namespace {
+
+template <typename S>
+[[gnu::noinline]] void lqdg_count_loop_steps(lqdg::bench::ArmedLoop<S>& rig, long n) {
+  for (long k = 0; k < n; ++k) rig.loop.step(rig.next(), rig.out);
+}
+
+[[gnu::noinline]] double lqdg_count_controller_steps(lqdg::AxisController<double>& c, long n) {
+  double u = 0, angle = 0.01;
+  for (long k = 0; k < n; ++k) {
+    u = c.update(lqdg::ControllerKind::lqdg, 0.1, angle, 0.0);
+    c.integrate(false, false);
+    angle += 1e-6 * u;
+  }
+  return u;
+}
+
+[[gnu::noinline]] double lqdg_count_mixer_calls(const lqdg::MixerParams<double>& p, long n) {
+  double sum = 0;
+  std::array<double, 3> u{0.1, -0.2, 0.05};
+  for (long k = 0; k < n; ++k) {
+    const auto out = lqdg::allocate(p, u);
+    sum += out.omega[0];
+    u[2] = -u[2];
+  }
+  return sum;
+}
+
+template <typename S>
+int loop(long n) {
+  static lqdg::bench::ArmedLoop<S> rig;
+  if (rig.loop.state() != lqdg::LoopState::armed) {
+    std::fprintf(stderr, "lqdg-loop-count: the loop did not arm\n");
+    return 1;
+  }
+  lqdg_count_loop_steps(rig, n);
+  if (rig.loop.state() != lqdg::LoopState::armed) {
+    std::fprintf(stderr, "lqdg-loop-count: the loop left ARMED (%s)\n",
+                 lqdg::to_string(rig.out.telemetry.event.reason));
+    return 1;
+  }
+  std::printf("%ld loop steps (%s), last ESC command %u\n", n, sizeof(S) == 4 ? "float" : "double",
+              static_cast<unsigned>(rig.out.esc_command[0]));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const char* what = argc > 1 ? argv[1] : "loop";
+  const long n = argc > 2 ? std::atol(argv[2]) : 10000;
+  if (n <= 0) {
+    std::fprintf(stderr, "usage: lqdg-loop-count loop|loop-float|controller|mixer [N > 0]\n");
+    return 2;
+  }
+  if (std::strcmp(what, "loop") == 0) return loop<double>(n);
+  if (std::strcmp(what, "loop-float") == 0) return loop<float>(n);
+  const auto setup = lqdg::make_loop_setup<double>(lqdg::default_rig_config());
+  if (std::strcmp(what, "controller") == 0) {
+    lqdg::AxisController<double> c(setup.gains[0], setup.limits[0], setup.dt, setup.bumpless_tau_s,
+                                   lqdg::ControllerKind::lqdg);
+    c.reset(0.0, lqdg::ControllerKind::lqdg);
+    std::printf("%ld controller steps, u = %g\n", n, lqdg_count_controller_steps(c, n));
+    return 0;
+  }
+  if (std::strcmp(what, "mixer") == 0) {
+    std::printf("%ld mixer calls, sum %g\n", n, lqdg_count_mixer_calls(setup.mixer, n));
+    return 0;
+  }
+  std::fprintf(stderr, "usage: lqdg-loop-count loop|loop-float|controller|mixer [N > 0]\n");
+  return 2;
+}
