@@ -1,7 +1,8 @@
 // lqdg-loop-count: runs N loop steps (or controller steps, or mixer calls) inside one
 // non-inlined function, for callgrind to count: tools/count-loop-instructions.sh runs it with
 // --toggle-collect on that function and divides the instruction count by N.
-//   lqdg-loop-count loop|loop-float|controller|mixer [N]
+//   lqdg-loop-count loop|loop-float|inputs|inputs-float|controller|mixer [N]
+// ("inputs" runs only the harness that stamps the next input, to subtract from "loop").
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -14,6 +15,14 @@ namespace {
 template <typename S>
 [[gnu::noinline]] void lqdg_count_loop_steps(lqdg::bench::ArmedLoop<S>& rig, long n) {
   for (long k = 0; k < n; ++k) rig.loop.step(rig.next(), rig.out);
+}
+
+/// The harness alone (stamping the next input): subtracted from the loop figure.
+template <typename S>
+[[gnu::noinline]] std::uint64_t lqdg_count_inputs_only(lqdg::bench::ArmedLoop<S>& rig, long n) {
+  std::uint64_t sum = 0;
+  for (long k = 0; k < n; ++k) sum += rig.next().now_us;
+  return sum;
 }
 
 [[gnu::noinline]] double lqdg_count_controller_steps(lqdg::AxisController<double>& c, long n) {
@@ -38,8 +47,13 @@ template <typename S>
 }
 
 template <typename S>
-int loop(long n) {
+int loop(long n, bool inputs_only) {
   static lqdg::bench::ArmedLoop<S> rig;
+  if (inputs_only) {
+    std::printf("%ld inputs stamped (%lu)\n", n,
+                static_cast<unsigned long>(lqdg_count_inputs_only(rig, n)));
+    return 0;
+  }
   if (rig.loop.state() != lqdg::LoopState::armed) {
     std::fprintf(stderr, "lqdg-loop-count: the loop did not arm\n");
     return 1;
@@ -61,11 +75,13 @@ int main(int argc, char** argv) {
   const char* what = argc > 1 ? argv[1] : "loop";
   const long n = argc > 2 ? std::atol(argv[2]) : 10000;
   if (n <= 0) {
-    std::fprintf(stderr, "usage: lqdg-loop-count loop|loop-float|controller|mixer [N > 0]\n");
+    std::fprintf(stderr, "usage: lqdg-loop-count loop|loop-float|inputs|inputs-float|controller|mixer [N > 0]\n");
     return 2;
   }
-  if (std::strcmp(what, "loop") == 0) return loop<double>(n);
-  if (std::strcmp(what, "loop-float") == 0) return loop<float>(n);
+  if (std::strcmp(what, "loop") == 0) return loop<double>(n, false);
+  if (std::strcmp(what, "loop-float") == 0) return loop<float>(n, false);
+  if (std::strcmp(what, "inputs") == 0) return loop<double>(n, true);
+  if (std::strcmp(what, "inputs-float") == 0) return loop<float>(n, true);
   const auto setup = lqdg::make_loop_setup<double>(lqdg::default_rig_config());
   if (std::strcmp(what, "controller") == 0) {
     lqdg::AxisController<double> c(setup.gains[0], setup.limits[0], setup.dt, setup.bumpless_tau_s,
@@ -78,6 +94,6 @@ int main(int argc, char** argv) {
     std::printf("%ld mixer calls, sum %g\n", n, lqdg_count_mixer_calls(setup.mixer, n));
     return 0;
   }
-  std::fprintf(stderr, "usage: lqdg-loop-count loop|loop-float|controller|mixer [N > 0]\n");
+  std::fprintf(stderr, "usage: lqdg-loop-count loop|loop-float|inputs|inputs-float|controller|mixer [N > 0]\n");
   return 2;
 }

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <random>
 
-#include "lqdg/design_instances.hpp"
+#include "lqdg/loop_instances.hpp"
 #include "lqdg/loop.hpp"
 
 namespace lqdg::bench {

@@ -10,6 +10,7 @@ target_compile_definitions(lqdg_config PUBLIC LQDG_DEFAULT_CONFIG="${LQDG_DEFAUL
 
 # Explicit instantiations of the header-only design functions, compiled once per build for the
 # tests and tools (include/lqdg/design_instances.hpp explains why).
-add_library(lqdg_design_instances STATIC design_instances_double.cpp design_instances_float.cpp)
+add_library(lqdg_design_instances STATIC design_instances_double.cpp design_instances_float.cpp
+            loop_instances.cpp)
 add_library(lqdg::design_instances ALIAS lqdg_design_instances)
 target_link_libraries(lqdg_design_instances PUBLIC lqdg::core PRIVATE lqdg_warnings)

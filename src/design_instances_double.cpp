@@ -7,4 +7,3 @@
 #define LQDG_DESIGN_INSTANCE_IF_DOUBLE_float(N, M, D)
 LQDG_DESIGN_SHAPES(LQDG_DEFINE_DOUBLE)
 template lqdg::RigDesign<double> lqdg::design_rig<double>(const lqdg::RigConfig&, bool);
-template lqdg::LoopSetup<double> lqdg::make_loop_setup<double>(const lqdg::RigConfig&);

@@ -7,4 +7,3 @@
 #define LQDG_DESIGN_INSTANCE_IF_FLOAT_double(N, M, D)
 LQDG_DESIGN_SHAPES(LQDG_DEFINE_FLOAT)
 template lqdg::RigDesign<float> lqdg::design_rig<float>(const lqdg::RigConfig&, bool);
-template lqdg::LoopSetup<float> lqdg::make_loop_setup<float>(const lqdg::RigConfig&);

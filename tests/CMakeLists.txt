@@ -18,7 +18,7 @@ lqdg_add_test(test_config SOURCES test_config.cpp LIBS lqdg::config)
 
 lqdg_add_test(test_riccati SOURCES test_riccati.cpp
               LIBS nlohmann_json::nlohmann_json lqdg::design_instances)
-lqdg_add_test(test_no_heap SOURCES test_no_heap.cpp)
+lqdg_add_test(test_no_heap SOURCES test_no_heap.cpp LIBS lqdg::design_instances)
 
 # Controllers, mixer and the control loop (issue 3).
 lqdg_add_test(test_mixer SOURCES test_mixer.cpp LABELS loop)

@@ -6,7 +6,7 @@
 
 #include "lqdg/bryson.hpp"
 #include "lqdg/controller.hpp"
-#include "lqdg/design_instances.hpp"
+#include "lqdg/loop_instances.hpp"
 
 namespace lqdg {
 namespace {

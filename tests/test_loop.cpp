@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "lqdg/design_instances.hpp"
+#include "lqdg/loop_instances.hpp"
 #include "lqdg/loop.hpp"
 #include "loop_bench.hpp"
 

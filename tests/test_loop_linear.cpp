@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "lqdg/design_instances.hpp"
+#include "lqdg/loop_instances.hpp"
 #include "loop_bench.hpp"
 
 namespace lqdg {

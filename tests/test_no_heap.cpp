@@ -16,6 +16,11 @@
 #include "lqdg/loop_setup.hpp"
 #include "lqdg/riccati.hpp"
 
+// The single-precision setup comes from lqdg::design_instances (compiled without the Eigen
+// assertion, but the counting operator new below sees its allocations all the same):
+// instantiating the float solvers here as well would double this file's compile time.
+extern template lqdg::LoopSetup<float> lqdg::make_loop_setup<float>(const lqdg::RigConfig&);
+
 namespace {
 std::atomic<long> g_allocations{0};
 }

@@ -148,10 +148,11 @@ struct RigConfig {
 /// Weights: Bryson's rule (the LQR paper's starting point, bryson.hpp), Q_ii = 1/x_i,max²,
 /// R = 1/u_max², with the same limits on every axis: rate 0.5 rad/s, angle 0.05 rad,
 /// ∫(angle_ref − angle) 0.02 rad s, torque 0.5 N m, so q = [4, 400, 2500], R = 4. R_d = 2R = 8,
-/// about twice the smallest admissible R_d at 2 ms (≈ 4.05, lqdg-design gamma); the roll game
-/// keeps its saddle point up to a period of about 20 ms. The LQR baseline takes the first two
-/// weights and the same R. With the 30 deg/s setpoint slew a 10 deg step settles in about 0.5 s
-/// with under 5 % overshoot (tests/test_loop_linear.cpp, tools/step_reference.py).
+/// about twice the smallest admissible R_d at 2 ms (4.09–4.12, lqdg-design gamma); the roll
+/// game keeps its saddle point up to a period of about 20 ms. The LQR baseline takes the first
+/// two weights and the same R. With the 30 deg/s setpoint slew a 10 deg step settles in
+/// 0.45–0.57 s with 3.8–7.9 % overshoot depending on axis and controller
+/// (tests/test_loop_linear.cpp against tools/make_loop_reference.py; docs/loop.md).
 /// The paper's own Table 1 weights are shipped as config/paper-table1.toml; their yaw weights
 /// (1e-4) give a yaw loop far slower than 3 s.
 [[nodiscard]] constexpr RigConfig default_rig_config() {
@@ -369,7 +370,7 @@ inline bool validate_control(ConfigCheck& c, const RigConfig& cfg) {
     }
     std::snprintf(key, sizeof key, "control.rate_limit_dps[%zu]", a);
     if (!positive(c, key, k.rate_limit_dps[a], "deg/s",
-                  "Set how fast the reference may move towards a new setpoint, e.g. 30.")) {
+                  "Set how fast the reference may move towards a changed setpoint, e.g. 30.")) {
       return false;
     }
     std::snprintf(key, sizeof key, "control.integral_limit_nm[%zu]", a);

@@ -21,7 +21,7 @@
 // Anti-windup: z does not move in the direction that would push the torque further into a
 // saturation the mixer reported for this axis, and |k_z·z| is clamped to `integral_limit`.
 //
-// Bumpless switch: when the selected controller changes, the new one takes over the torque
+// Bumpless switch: when the selected controller changes, the incoming one takes over the torque
 // the old one would have commanded at that very step. An integrating target (lqdg, lqir) gets
 // the integrator value that produces it (back-calculation); whatever the integrator bound
 // does not allow, and the whole difference for lqr (no integrator), becomes a torque offset

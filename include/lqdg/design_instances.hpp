@@ -7,7 +7,6 @@
 #pragma once
 
 #include "lqdg/axis_design.hpp"
-#include "lqdg/loop_setup.hpp"
 #include "lqdg/riccati.hpp"
 
 // X(S, N, M, D) for every instantiated shape.
@@ -41,5 +40,3 @@
 LQDG_DESIGN_SHAPES(LQDG_DECLARE_DESIGN_INSTANCE)
 extern template lqdg::RigDesign<double> lqdg::design_rig<double>(const lqdg::RigConfig&, bool);
 extern template lqdg::RigDesign<float> lqdg::design_rig<float>(const lqdg::RigConfig&, bool);
-extern template lqdg::LoopSetup<double> lqdg::make_loop_setup<double>(const lqdg::RigConfig&);
-extern template lqdg::LoopSetup<float> lqdg::make_loop_setup<float>(const lqdg::RigConfig&);

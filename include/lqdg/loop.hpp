@@ -23,7 +23,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 
 #include "lqdg/config.hpp"
 #include "lqdg/controller.hpp"
