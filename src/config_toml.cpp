@@ -87,7 +87,7 @@ class Loader {
   explicit Loader(std::string_view source) : source_(source) {}
 
   bool load(const toml::table& root, RigConfig& out) {
-    if (!only_keys(root, "", {"rig", "loop", "design", "control", "mixer", "esc", "failsafe"})) {
+    if (!only_keys(root, "", {"rig", "loop", "design", "control", "mixer", "esc", "failsafe", "can"})) {
       return false;
     }
 
@@ -164,7 +164,29 @@ class Loader {
       }
     }
     return load_control(root, out.control) && load_mixer(root, out.mixer) &&
-           load_esc(root, out.esc) && load_failsafe(root, out.failsafe);
+           load_esc(root, out.esc) && load_failsafe(root, out.failsafe) &&
+           load_can(root, out.can);
+  }
+
+  bool load_can(const toml::table& root, CanConfig& out) {
+    const toml::table* t = table(root, "", "can");
+    std::size_t base = 0;
+    if (t == nullptr ||
+        !only_keys(*t, "can",
+                   {"node_id", "ahrs_node_id", "esc_node_ids", "ahrs_max_rate_dps",
+                    "ahrs_max_norm_error", "ahrs_max_age_s", "ahrs_time_base"}) ||
+        !integer(*t, "can", "node_id", "a node ID, 1..127", out.node_id) ||
+        !integer(*t, "can", "ahrs_node_id", "a node ID, 1..127", out.ahrs_node_id) ||
+        !integers(*t, "can", "esc_node_ids", "[esc 0, 1, 2, 3]", out.esc_node_ids.data(),
+                  out.esc_node_ids.size(), "a node ID, 0..127") ||
+        !number(*t, "can", "ahrs_max_rate_dps", "deg/s", out.ahrs_max_rate_dps) ||
+        !number(*t, "can", "ahrs_max_norm_error", "| |q| - 1 |", out.ahrs_max_norm_error) ||
+        !number(*t, "can", "ahrs_max_age_s", "s", out.ahrs_max_age_s) ||
+        !choice(*t, "can", "ahrs_time_base", "time base", kAhrsTimeBaseNames, base)) {
+      return false;
+    }
+    out.ahrs_time_base = static_cast<AhrsTimeBase>(base);
+    return true;
   }
 
   bool load_control(const toml::table& root, ControlConfig& out) {
@@ -312,6 +334,66 @@ class Loader {
         "expected a number (" + std::string(what) + "), got " + std::string(type_name(node.type()));
     if (node.is_string()) reason += "; write it without quotes, e.g. 0.5 or 1e-3";
     return fail(&node.source(), key, reason);
+  }
+
+  /// A TOML integer (no float, no string) that fits an int; the range is validate()'s.
+  bool to_int(const toml::node& node, const std::string& key, std::string_view what, int& out) {
+    locations_.insert_or_assign(key, node.source());
+    if (const auto* i = node.as_integer()) {
+      const std::int64_t v = i->get();
+      if (v < -1000000 || v > 1000000) {
+        return fail(&node.source(), key,
+                    "integer out of range (" + std::string(what) + "), got " + std::to_string(v));
+      }
+      out = static_cast<int>(v);
+      return true;
+    }
+    std::string reason = "expected an integer (" + std::string(what) + "), got " +
+                         std::string(type_name(node.type()));
+    if (node.is_floating_point()) reason += "; write it without a decimal point, e.g. 10";
+    if (node.is_string()) reason += "; write it without quotes, e.g. 10";
+    return fail(&node.source(), key, reason);
+  }
+
+  bool integer(const toml::table& t, std::string_view prefix, std::string_view name,
+               std::string_view what, int& out) {
+    const std::string key = dotted(prefix, name);
+    const toml::node* node = t.get(name);
+    if (node == nullptr) {
+      return fail(&t.source(), key,
+                  "missing required key; add '" + std::string(name) + " = <" + std::string(what) +
+                      ">' to [" + std::string(prefix) + "]");
+    }
+    return to_int(*node, key, what, out);
+  }
+
+  bool integers(const toml::table& t, std::string_view prefix, std::string_view name,
+                std::string_view layout, int* out, std::size_t n, std::string_view element) {
+    const std::string key = dotted(prefix, name);
+    const std::string expected =
+        "an array of " + std::to_string(n) + " integers " + std::string(layout);
+    const toml::node* node = t.get(name);
+    if (node == nullptr) {
+      return fail(&t.source(), key,
+                  "missing required key; add '" + std::string(name) + " = [...]' (" + expected +
+                      ") to [" + std::string(prefix) + "]");
+    }
+    const toml::array* arr = node->as_array();
+    if (arr == nullptr) {
+      return fail(&node->source(), key,
+                  "expected " + expected + ", got " + std::string(type_name(node->type())));
+    }
+    if (arr->size() != n) {
+      return fail(&node->source(), key,
+                  "expected " + expected + ", got " + std::to_string(arr->size()) +
+                      (arr->size() == 1 ? " entry" : " entries") + "; give exactly " +
+                      std::to_string(n));
+    }
+    locations_.insert_or_assign(key, node->source());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!to_int(*arr->get(i), key + "[" + std::to_string(i) + "]", element, out[i])) return false;
+    }
+    return true;
   }
 
   bool number(const toml::table& t, std::string_view prefix, std::string_view name,
@@ -562,6 +644,21 @@ std::string to_toml(const RigConfig& cfg) {
   s += "esc_timeout_s = " + number_text(f.esc_timeout_s) + "\n";
   s += "loop_late_s = " + number_text(f.loop_late_s) + "\n";
   s += "arming_ramp_s = " + number_text(f.arming_ramp_s) + "\n";
+  const CanConfig& b = cfg.can;
+  s += "\n[can]\n";
+  s += "node_id = " + std::to_string(b.node_id) + "\n";
+  s += "ahrs_node_id = " + std::to_string(b.ahrs_node_id) + "\n";
+  s += "esc_node_ids = [";
+  for (std::size_t i = 0; i < b.esc_node_ids.size(); ++i) {
+    s += (i > 0 ? ", " : "") + std::to_string(b.esc_node_ids[i]);
+  }
+  s += "]\n";
+  s += "ahrs_max_rate_dps = " + number_text(b.ahrs_max_rate_dps) + "\n";
+  s += "ahrs_max_norm_error = " + number_text(b.ahrs_max_norm_error) + "\n";
+  s += "ahrs_max_age_s = " + number_text(b.ahrs_max_age_s) + "\n";
+  s += "ahrs_time_base = \"";
+  s += kAhrsTimeBaseNames[static_cast<std::size_t>(b.ahrs_time_base) & 1U];
+  s += "\"\n";
   return s;
 }
 

@@ -36,3 +36,7 @@ if(TARGET lqdg-design)
                    ${CMAKE_CURRENT_SOURCE_DIR}/cli ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_design)
   set_tests_properties(cli_lqdg_design PROPERTIES LABELS "cli" TIMEOUT 600)
 endif()
+
+# DroneCAN transport, message codecs, AHRS parser and node (issue 4); reference frames in
+# tests/data/dronecan_vectors.json (tools/make-dronecan-vectors.sh).
+lqdg_add_test(test_dronecan SOURCES test_dronecan.cpp LIBS nlohmann_json::nlohmann_json LABELS can)

@@ -142,7 +142,7 @@ TEST(ConfigFile, ShippedFileLoadsWithTheDefaults) {
   }
   EXPECT_EQ(c.control.controller, ControllerKind::lqdg);
   EXPECT_EQ(c.control.angle_limit_deg, (std::array<double, 3>{30.0, 30.0, 180.0}));
-  EXPECT_EQ(c.control.rate_limit_dps, (std::array<double, 3>{30.0, 30.0, 30.0}));
+  EXPECT_EQ(c.control.rate_limit_dps, (std::array<double, 3>{20.0, 20.0, 20.0}));
   EXPECT_EQ(c.control.integral_limit_nm, (std::array<double, 3>{0.5, 0.5, 0.5}));
   EXPECT_EQ(c.control.bumpless_tau_s, 0.5);
   EXPECT_EQ(c.mixer.omega_min_rpm, 1000.0);
@@ -153,6 +153,13 @@ TEST(ConfigFile, ShippedFileLoadsWithTheDefaults) {
   EXPECT_EQ(c.failsafe.esc_timeout_s, 0.1);
   EXPECT_EQ(c.failsafe.loop_late_s, 0.01);
   EXPECT_EQ(c.failsafe.arming_ramp_s, 2.0);
+  EXPECT_EQ(c.can.node_id, 10);
+  EXPECT_EQ(c.can.ahrs_node_id, 20);
+  EXPECT_EQ(c.can.esc_node_ids, (std::array<int, 4>{0, 0, 0, 0}));
+  EXPECT_EQ(c.can.ahrs_max_rate_dps, 2000.0);
+  EXPECT_EQ(c.can.ahrs_max_norm_error, 0.01);
+  EXPECT_EQ(c.can.ahrs_max_age_s, 0.01);
+  EXPECT_EQ(c.can.ahrs_time_base, AhrsTimeBase::reception);
   // The firmware's constexpr copy is the same configuration.
   EXPECT_EQ(c, default_rig_config());
 }
@@ -321,11 +328,28 @@ TEST(ConfigToml, WritesEveryTable) {
   const std::string text = to_toml(default_rig_config());
   for (const char* header :
        {"[rig]\n", "[loop]\n", "[design]\n", "[design.game.roll]\n", "[design.lqr.yaw]\n",
-        "[control]\n", "[mixer]\n", "[esc]\n", "[failsafe]\n"}) {
+        "[control]\n", "[mixer]\n", "[esc]\n", "[failsafe]\n", "[can]\n"}) {
     EXPECT_NE(text.find(header), std::string::npos) << header << "\n" << text;
   }
   EXPECT_NE(text.find("angle_limit_deg = [30.0, 30.0, 180.0]\n"), std::string::npos) << text;
   EXPECT_NE(text.find("full_scale_rpm = 6000.0\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("esc_node_ids = [0, 0, 0, 0]\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("ahrs_time_base = \"reception\"\n"), std::string::npos) << text;
+}
+
+TEST(ConfigToml, RoundTripOfTheCanTable) {
+  RigConfig c = default_rig_config();
+  c.can.node_id = 127;
+  c.can.ahrs_node_id = 1;
+  c.can.esc_node_ids = {0, 126, 5, 6};
+  c.can.ahrs_max_rate_dps = 1234.5;
+  c.can.ahrs_max_norm_error = 0.5;
+  c.can.ahrs_max_age_s = 1.0;  // the upper bound is accepted
+  c.can.ahrs_time_base = AhrsTimeBase::message;
+  ASSERT_TRUE(validate(c).ok) << validate(c).reason;
+  const ConfigResult r = load_config_string(to_toml(c), "roundtrip.toml");
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.config.can, c.can);
 }
 
 TEST(ConfigToml, RoundTripOfTheShippedFiles) {
@@ -466,6 +490,13 @@ constexpr KeyCase kEveryKey[] = {
     {"failsafe", "esc_timeout_s"},
     {"failsafe", "loop_late_s"},
     {"failsafe", "arming_ramp_s"},
+    {"can", "node_id"},
+    {"can", "ahrs_node_id"},
+    {"can", "esc_node_ids"},
+    {"can", "ahrs_max_rate_dps"},
+    {"can", "ahrs_max_norm_error"},
+    {"can", "ahrs_max_age_s"},
+    {"can", "ahrs_time_base"},
 };
 
 // Every key of the shipped file is in kEveryKey (so a key added to the file without a test of
@@ -530,7 +561,7 @@ TEST(ConfigRefuse, MissingTables) {
 
   expect_refused(load_config_string("", "test.toml"), "rig", "missing");
 
-  for (const char* t : {"control", "mixer", "esc", "failsafe"}) {
+  for (const char* t : {"control", "mixer", "esc", "failsafe", "can"}) {
     SCOPED_TRACE(t);
     expect_refused(load(without_table(shipped_text(), t)), t, "missing required table");
   }
@@ -583,7 +614,26 @@ TEST(ConfigRefuse, WrongTypes) {
                  "failsafe.loop_late_s", "date");
   expect_refused(load(with_value(shipped_text(), "failsafe", "arming_ramp_s", "[2.0]")),
                  "failsafe.arming_ramp_s", "array");
-  for (const char* t : {"control", "mixer", "esc", "failsafe"}) {
+  // [can]: node IDs are integers, not floats or strings
+  expect_refused(load(with_value(shipped_text(), "can", "node_id", "10.0")), "can.node_id",
+                 "without a decimal point");
+  expect_refused(load(with_value(shipped_text(), "can", "ahrs_node_id", "\"20\"")),
+                 "can.ahrs_node_id", "without quotes");
+  expect_refused(load(with_value(shipped_text(), "can", "node_id", "99999999999")),
+                 "can.node_id", "out of range");
+  expect_refused(load(with_value(shipped_text(), "can", "esc_node_ids", "[1, 2, 3.5, 4]")),
+                 "can.esc_node_ids[2]", "expected an integer");
+  expect_refused(load(with_value(shipped_text(), "can", "esc_node_ids", "[1, 2, 3]")),
+                 "can.esc_node_ids", "got 3 entries");
+  expect_refused(load(with_value(shipped_text(), "can", "esc_node_ids", "0")),
+                 "can.esc_node_ids", "array");
+  expect_refused(load(with_value(shipped_text(), "can", "ahrs_time_base", "\"gps\"")),
+                 "can.ahrs_time_base", "\"reception\"");
+  expect_refused(load(with_value(shipped_text(), "can", "ahrs_max_age_s", "\"10ms\"")),
+                 "can.ahrs_max_age_s", "string");
+  expect_refused(load(with_line_in(shipped_text(), "can", "bitrate = 1000000")),
+                 "unknown key 'can.bitrate'");
+  for (const char* t : {"control", "mixer", "esc", "failsafe", "can"}) {
     SCOPED_TRACE(t);
     expect_refused(load(std::string(t) + " = 1\n" + without_table(shipped_text(), t)), t,
                    "expected a table [" + std::string(t) + "], got an integer");
@@ -949,6 +999,27 @@ TEST(ConfigValidate, EachRuleReportsItsKey) {
       {"failsafe.arming_ramp_s", edited([](RigConfig& c) { c.failsafe.arming_ramp_s = -0.1; })},
       {"failsafe.arming_ramp_s", edited([](RigConfig& c) { c.failsafe.arming_ramp_s = 60.1; })},
       {"failsafe.arming_ramp_s", edited([&](RigConfig& c) { c.failsafe.arming_ramp_s = inf; })},
+      // [can]
+      {"can.node_id", edited([](RigConfig& c) { c.can.node_id = 0; })},
+      {"can.node_id", edited([](RigConfig& c) { c.can.node_id = 128; })},
+      {"can.ahrs_node_id", edited([](RigConfig& c) { c.can.ahrs_node_id = 0; })},
+      {"can.ahrs_node_id", edited([](RigConfig& c) { c.can.ahrs_node_id = c.can.node_id; })},
+      {"can.esc_node_ids[3]", edited([](RigConfig& c) { c.can.esc_node_ids[3] = 128; })},
+      {"can.esc_node_ids[0]", edited([](RigConfig& c) { c.can.esc_node_ids[0] = -1; })},
+      {"can.esc_node_ids[1]", edited([](RigConfig& c) { c.can.esc_node_ids[1] = c.can.node_id; })},
+      {"can.esc_node_ids[2]",
+       edited([](RigConfig& c) { c.can.esc_node_ids[2] = c.can.ahrs_node_id; })},
+      {"can.ahrs_max_rate_dps", edited([](RigConfig& c) { c.can.ahrs_max_rate_dps = 0.0; })},
+      {"can.ahrs_max_rate_dps", edited([&](RigConfig& c) { c.can.ahrs_max_rate_dps = inf; })},
+      {"can.ahrs_max_norm_error", edited([](RigConfig& c) { c.can.ahrs_max_norm_error = 0.0; })},
+      {"can.ahrs_max_norm_error", edited([](RigConfig& c) { c.can.ahrs_max_norm_error = 0.51; })},
+      {"can.ahrs_max_age_s", edited([](RigConfig& c) { c.can.ahrs_max_age_s = 0.0; })},
+      {"can.ahrs_max_age_s", edited([](RigConfig& c) {
+         c.can.ahrs_max_age_s = std::nextafter(1.0, 2.0);
+       })},
+      {"can.ahrs_max_age_s", edited([&](RigConfig& c) { c.can.ahrs_max_age_s = nan; })},
+      {"can.ahrs_time_base",
+       edited([](RigConfig& c) { c.can.ahrs_time_base = static_cast<AhrsTimeBase>(7); })},
   };
   for (const Case& k : cases) {
     SCOPED_TRACE(k.key);

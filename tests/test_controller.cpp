@@ -85,7 +85,7 @@ TEST(Controller, SetupGainsAreTheDesignedOnes) {
 TEST(Controller, ReferenceSlewsAtTheRateLimitWithFeedForward) {
   auto c = axis(0);
   const double rate_limit = setup().limits[0].rate_limit, dt = setup().dt;
-  EXPECT_NEAR(rate_limit, 30 * kDeg, 1e-15);
+  EXPECT_NEAR(rate_limit, 20 * kDeg, 1e-15);
   const double u0 = c.update(ControllerKind::lqdg, 10 * kDeg, 0.0, 0.0);
   EXPECT_NEAR(c.rate_reference(), rate_limit, 1e-12);
   // At rest on the old reference with the rate reference moving: the rate error drives u.
@@ -115,7 +115,7 @@ TEST(Controller, YawErrorIsWrappedTheShortWay) {
   EXPECT_LT(c.rate_reference(), 0.0);
   EXPECT_NEAR(c.error_angle(), 0.0, 1e-15);
   c.integrate(false, false);
-  EXPECT_NEAR(c.reference(), -179 * kDeg - 30 * kDeg * setup().dt, 1e-12);
+  EXPECT_NEAR(c.reference(), -179 * kDeg - 20 * kDeg * setup().dt, 1e-12);
   for (int k = 0; k < 200; ++k) run(c, ControllerKind::lqdg, 179 * kDeg, c.reference(), 0.0);
   EXPECT_NEAR(c.reference(), 179 * kDeg, 1e-12);  // crossed -180 and wrapped
   // Measured yaw just across the seam: a small error, not 2π.

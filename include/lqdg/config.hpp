@@ -15,6 +15,7 @@
 namespace lqdg {
 
 enum class Axis : std::uint8_t { roll = 0, pitch = 1, yaw = 2 };
+inline constexpr int kRotorCount = 4;  ///< rotors, ESCs and RawCommand slots
 inline constexpr int kAxisCount = 3;
 inline constexpr std::array<const char*, kAxisCount> kAxisNames{"roll", "pitch", "yaw"};
 
@@ -96,7 +97,7 @@ struct ControlConfig {
   std::array<double, kAxisCount> angle_limit_deg{30.0, 30.0, 180.0};
   /// The reference moves towards the setpoint at most this fast (deg/s), with the slew rate
   /// fed forward as the rate reference.
-  std::array<double, kAxisCount> rate_limit_dps{30.0, 30.0, 30.0};
+  std::array<double, kAxisCount> rate_limit_dps{20.0, 20.0, 20.0};
   /// The integrator's share of the torque, |k_i z|, is clamped to this (N m); 0 disables it.
   std::array<double, kAxisCount> integral_limit_nm{0.5, 0.5, 0.5};
   /// Time constant (s) with which the torque offset of a bumpless switch decays to zero.
@@ -129,6 +130,25 @@ struct FailsafeConfig {
   constexpr bool operator==(const FailsafeConfig&) const = default;
 };
 
+/// Which clock the AHRS samples are timed on (dronecan::TimeBase).
+enum class AhrsTimeBase : std::uint8_t { reception = 0, message = 1 };
+inline constexpr std::array<const char*, 2> kAhrsTimeBaseNames{"reception", "message"};
+
+/// The rig's DroneCAN bus (docs/dronecan.md): node IDs and the AHRS input checks. Mapped onto
+/// the controller node's settings by dronecan/settings.hpp.
+struct CanConfig {
+  int node_id = 10;       ///< the controller's own node ID, 1..127
+  int ahrs_node_id = 20;  ///< the only node whose ahrs.Solution is trusted, 1..127
+  /// The node expected to report each esc_index (0..3); 0 = any node. A 4-in-1 ESC reports
+  /// all four indices from one node ID.
+  std::array<int, kRotorCount> esc_node_ids{0, 0, 0, 0};
+  double ahrs_max_rate_dps = 2000.0;  ///< |body rate| above this: sample refused
+  double ahrs_max_norm_error = 0.01;  ///< | |q| - 1 | above this: sample refused
+  double ahrs_max_age_s = 0.01;       ///< a sample older than this when parsed: refused
+  AhrsTimeBase ahrs_time_base = AhrsTimeBase::reception;
+  constexpr bool operator==(const CanConfig&) const = default;
+};
+
 /// Note: RigConfig{} is *not* a usable configuration (its game weights are all zero, which
 /// validate() refuses); start from default_rig_config() or from a parsed file.
 struct RigConfig {
@@ -139,6 +159,7 @@ struct RigConfig {
   MixerConfig mixer{};
   EscConfig esc{};
   FailsafeConfig failsafe{};
+  CanConfig can{};
   constexpr bool operator==(const RigConfig&) const = default;
 };
 
@@ -150,9 +171,10 @@ struct RigConfig {
 /// ∫(angle_ref − angle) 0.02 rad s, torque 0.5 N m, so q = [4, 400, 2500], R = 4. R_d = 2R = 8,
 /// about twice the smallest admissible R_d at 2 ms (4.09–4.12, lqdg-design gamma); the roll
 /// game keeps its saddle point up to a period of about 20 ms. The LQR baseline takes the first
-/// two weights and the same R. With the 30 deg/s setpoint slew a 10 deg step settles in
-/// 0.45–0.57 s with 3.8–7.9 % overshoot depending on axis and controller
-/// (tests/test_loop_linear.cpp against tools/make_loop_reference.py; docs/loop.md).
+/// two weights and the same R. With the 20 deg/s setpoint slew a 10 deg step settles in
+/// 0.57–0.70 s with 2.5–5.1 % overshoot depending on axis and controller
+/// (tests/test_loop_linear.cpp against tools/make_loop_reference.py; docs/loop.md), and in
+/// under 8 % on the nonlinear SIL plant with rotor lag and sensor latency (docs/sil.md).
 /// The paper's own Table 1 weights are shipped as config/paper-table1.toml; their yaw weights
 /// (1e-4) give a yaw loop far slower than 3 s.
 [[nodiscard]] constexpr RigConfig default_rig_config() {
@@ -168,6 +190,7 @@ struct RigConfig {
   c.mixer = MixerConfig{};
   c.esc = EscConfig{};
   c.failsafe = FailsafeConfig{};
+  c.can = CanConfig{};
   return c;
 }
 
@@ -262,6 +285,7 @@ inline bool in_range(ConfigCheck& c, const char* key, double v, double lo, doubl
 inline bool validate_control(ConfigCheck& c, const RigConfig& cfg);
 inline bool validate_mixer(ConfigCheck& c, const RigConfig& cfg);
 inline bool validate_failsafe(ConfigCheck& c, const RigConfig& cfg);
+inline bool validate_can(ConfigCheck& c, const RigConfig& cfg);
 
 }  // namespace config_detail
 
@@ -346,7 +370,7 @@ inline bool validate_failsafe(ConfigCheck& c, const RigConfig& cfg);
     }
   }
   if (!config_detail::validate_control(c, cfg) || !config_detail::validate_mixer(c, cfg) ||
-      !config_detail::validate_failsafe(c, cfg)) {
+      !config_detail::validate_failsafe(c, cfg) || !config_detail::validate_can(c, cfg)) {
     return c;
   }
   return c;
@@ -423,6 +447,54 @@ inline bool validate_failsafe(ConfigCheck& c, const RigConfig& cfg) {
   }
   return in_range(c, "failsafe.arming_ramp_s", f.arming_ramp_s, 0.0, 60.0, false, "s",
                   "Set how long ARMING ramps the rotors from idle to Omega_mean, e.g. 2.");
+}
+
+/// A DroneCAN node ID in [lo, 127] (lo is 1, or 0 where 0 means "any node").
+inline bool node_id(ConfigCheck& c, const char* key, int v, int lo, const char* hint) {
+  if (v >= lo && v <= 127) return true;
+  char what[64];
+  std::snprintf(what, sizeof what, "must be a DroneCAN node ID in [%d, 127]", lo);
+  return fail(c, key, what, static_cast<double>(v), hint);
+}
+
+inline bool validate_can(ConfigCheck& c, const RigConfig& cfg) {
+  const CanConfig& b = cfg.can;
+  if (!node_id(c, "can.node_id", b.node_id, 1,
+               "Set the controller's own node ID, unique on the bus, e.g. 10.") ||
+      !node_id(c, "can.ahrs_node_id", b.ahrs_node_id, 1,
+               "Set the node ID of the AHRS (its DroneCAN parameters or GUI tool show it).")) {
+    return false;
+  }
+  if (b.ahrs_node_id == b.node_id) {
+    return fail(c, "can.ahrs_node_id", "must differ from can.node_id (the controller's own)",
+                static_cast<double>(b.ahrs_node_id), "Two nodes cannot share one node ID.");
+  }
+  char key[sizeof(ConfigCheck::key)];
+  for (std::size_t i = 0; i < b.esc_node_ids.size(); ++i) {
+    std::snprintf(key, sizeof key, "can.esc_node_ids[%zu]", i);
+    const int id = b.esc_node_ids[i];
+    if (!node_id(c, key, id, 0, "Set the node ID of the ESC for this rotor, or 0 for any node.")) {
+      return false;
+    }
+    if (id == b.node_id || id == b.ahrs_node_id) {
+      return fail(c, key, "must differ from can.node_id and can.ahrs_node_id",
+                  static_cast<double>(id), "An ESC cannot share a node ID with another node.");
+    }
+  }
+  if (!positive(c, "can.ahrs_max_rate_dps", b.ahrs_max_rate_dps, "deg/s",
+                "Set the AHRS gyro's full scale, e.g. 2000.") ||
+      !in_range(c, "can.ahrs_max_norm_error", b.ahrs_max_norm_error, 0.0, 0.5, true, "",
+                "Set how far from 1 the quaternion's norm may be, e.g. 0.01.") ||
+      !in_range(c, "can.ahrs_max_age_s", b.ahrs_max_age_s, 0.0, 1.0, true, "s",
+                "Set how old an AHRS sample may be when it is parsed, e.g. 0.01.")) {
+    return false;
+  }
+  if (b.ahrs_time_base != AhrsTimeBase::reception && b.ahrs_time_base != AhrsTimeBase::message) {
+    return fail(c, "can.ahrs_time_base", "is not a known time base",
+                static_cast<double>(static_cast<int>(b.ahrs_time_base)),
+                "Use reception or message.");
+  }
+  return true;
 }
 
 }  // namespace config_detail

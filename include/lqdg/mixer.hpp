@@ -35,7 +35,6 @@
 
 namespace lqdg {
 
-inline constexpr int kRotorCount = 4;
 /// Largest forward-only uavcan.equipment.esc.RawCommand value (int14, 0 = stop).
 inline constexpr int kEscRawMax = 8191;
 
