@@ -12,6 +12,7 @@ option(LQDG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(LQDG_BUILD_TESTS "Build the test suite" ON)
 option(LQDG_BUILD_BENCHMARKS "Build lqdg-bench (needs Google Benchmark)" ON)
 option(LQDG_BUILD_TOOLS "Build the host tools (lqdg-design, ...)" ON)
+option(LQDG_BUILD_FUZZ "Build only the libFuzzer targets (clang; the fuzz preset)" OFF)
 
 # Warnings for everything this project compiles (not for the header-only target's users).
 add_library(lqdg_warnings INTERFACE)
@@ -40,6 +41,13 @@ target_include_directories(lqdg_core INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(lqdg_core INTERFACE Eigen3::Eigen)
 target_compile_features(lqdg_core INTERFACE cxx_std_20)
+
+# The fuzz preset builds the libFuzzer targets and nothing else (tests/fuzz/CMakeLists.txt).
+if(LQDG_BUILD_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 # The default rig configuration every program loads unless given --config.
 set(LQDG_DEFAULT_CONFIG "${CMAKE_CURRENT_SOURCE_DIR}/config/rig.toml")

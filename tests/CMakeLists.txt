@@ -40,3 +40,17 @@ endif()
 # DroneCAN transport, message codecs, AHRS parser and node (issue 4); reference frames in
 # tests/data/dronecan_vectors.json (tools/make-dronecan-vectors.sh).
 lqdg_add_test(test_dronecan SOURCES test_dronecan.cpp LIBS nlohmann_json::nlohmann_json LABELS can)
+
+# lqdg-candump (tools/): the decoder against the reference vectors in gtest, the executable in
+# bash.
+if(TARGET lqdg-candump)
+  lqdg_add_test(test_candump SOURCES test_candump.cpp
+                LIBS lqdg_candump_decode nlohmann_json::nlohmann_json LABELS can)
+  add_test(NAME cli_lqdg_candump
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_lqdg_candump.sh
+                   $<TARGET_FILE:lqdg-candump> ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_candump)
+  set_tests_properties(cli_lqdg_candump PROPERTIES LABELS "cli;can" TIMEOUT 120)
+endif()
+
+# The fuzz targets' seed corpora, replayed once (the fuzz preset runs libFuzzer on them).
+add_subdirectory(fuzz)

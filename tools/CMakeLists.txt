@@ -13,3 +13,14 @@ add_executable(lqdg-design lqdg_design.cpp)
 target_link_libraries(lqdg-design PRIVATE lqdg_design_json CLI11::CLI11 lqdg::config lqdg_warnings)
 target_compile_definitions(lqdg-design PRIVATE LQDG_VERSION="${PROJECT_VERSION}")
 set_target_properties(lqdg-design PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# lqdg-candump: candump logs -> DroneCAN transfers as JSON lines. The decoder is a library so
+# that tests/test_candump.cpp and the fuzzer (tests/fuzz/) drive it directly.
+add_library(lqdg_candump_decode STATIC candump_decode.cpp)
+target_include_directories(lqdg_candump_decode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lqdg_candump_decode PUBLIC lqdg::core nlohmann_json::nlohmann_json
+                      PRIVATE lqdg_warnings)
+add_executable(lqdg-candump lqdg_candump.cpp)
+target_link_libraries(lqdg-candump PRIVATE lqdg_candump_decode CLI11::CLI11 lqdg_warnings)
+target_compile_definitions(lqdg-candump PRIVATE LQDG_VERSION="${PROJECT_VERSION}")
+set_target_properties(lqdg-candump PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

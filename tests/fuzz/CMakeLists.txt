@@ -1,0 +1,41 @@
+# Fuzz targets (libFuzzer entry point LLVMFuzzerTestOneInput) over the DroneCAN receive path and
+# lqdg-candump's reader, with committed seed corpora in corpus/ (tools/make_fuzz_corpus.py).
+#
+#  * LQDG_BUILD_FUZZ=ON (the `fuzz` preset, clang-14): real libFuzzer binaries under ASan+UBSan;
+#    ctest runs each for LQDG_FUZZ_SECONDS, starting from the seeds, new inputs kept in the
+#    build tree and crash inputs written there as crash-*.
+#  * otherwise (gcc, ci and asan presets): the same targets with replay_main.cpp, which runs the
+#    seed corpus once, so it is replayed under every compiler and sanitizer of the suite.
+find_package(nlohmann_json 3 REQUIRED)
+
+set(LQDG_FUZZ_SECONDS 45 CACHE STRING "Seconds each fuzz target runs in ctest (fuzz preset)")
+set(candump_src ${PROJECT_SOURCE_DIR}/tools/candump_decode.cpp)
+
+function(lqdg_fuzz_target name corpus)
+  if(LQDG_BUILD_FUZZ)
+    add_executable(${name} ${name}.cpp ${ARGN})
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined
+                           -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    set(work ${CMAKE_CURRENT_BINARY_DIR}/${name}.work)
+    add_test(NAME ${name}
+             COMMAND bash -c "mkdir -p '${work}/corpus' && exec \"$0\" \"$@\""
+                     $<TARGET_FILE:${name}> -max_total_time=${LQDG_FUZZ_SECONDS} -seed=1
+                     -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
+                     -artifact_prefix=${work}/ ${work}/corpus
+                     ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus})
+    set_tests_properties(${name} PROPERTIES LABELS "fuzz"
+                         TIMEOUT 600)
+  else()
+    add_executable(${name}_replay ${name}.cpp replay_main.cpp ${ARGN})
+    file(GLOB seeds CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus}/*)
+    add_test(NAME ${name}_replay COMMAND ${name}_replay ${seeds})
+    set_tests_properties(${name}_replay PROPERTIES LABELS "fuzz;can")
+    set(name ${name}_replay)
+  endif()
+  target_link_libraries(${name} PRIVATE lqdg::core nlohmann_json::nlohmann_json lqdg_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools)
+endfunction()
+
+lqdg_fuzz_target(fuzz_dronecan_rx dronecan_rx)
+lqdg_fuzz_target(fuzz_candump candump ${candump_src})
