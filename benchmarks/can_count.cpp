@@ -1,0 +1,97 @@
+// lqdg-can-count: N DroneCAN operations inside one non-inlined function each, for callgrind:
+// tools/count-can-instructions.sh runs it with --toggle-collect on that function and divides
+// the instruction count by N.
+//   lqdg-can-count solution-rx|solution-node|raw-tx|raw-pop [N]
+//     solution-rx    reassemble + decode one 5-frame ahrs.Solution (what libcanard's figure is)
+//     solution-node  the same through ControllerNode::on_frame, with the AHRS parser
+//     raw-tx         encode + queue one 4-ESC RawCommand, and the bus popping it
+//     raw-pop        queue a prepared frame and pop it (the queue alone, to subtract)
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "can_fixture.hpp"
+
+namespace {
+
+using namespace lqdg;
+using namespace lqdg::bench;
+
+[[gnu::noinline]] long lqdg_count_solution_rx(SolutionReceiver& rx, const SolutionStream& s,
+                                              long n) {
+  dronecan::AhrsSolution m{};
+  long ok = 0;
+  std::uint64_t t = 1'000'000;
+  for (long k = 0; k < n; ++k, t += kAhrsPeriodUs) {
+    ok += receive_solution(rx, s, static_cast<std::size_t>(k), t, m) ? 1 : 0;
+  }
+  return ok;
+}
+
+[[gnu::noinline]] long lqdg_count_solution_node(dronecan::ControllerNode<double>& node,
+                                                const SolutionStream& s, long n) {
+  std::uint64_t t = 1'000'000;
+  for (long k = 0; k < n; ++k, t += kAhrsPeriodUs) {
+    node.ahrs().reset();  // the stream repeats its timestamp
+    for (const dronecan::CanFrame& f : s.frames[static_cast<std::size_t>(k) & 31U]) {
+      (void)node.on_frame(t, f.id, f.data.data(), f.len);
+    }
+  }
+  return node.ahrs().counters().accepted;
+}
+
+[[gnu::noinline]] long lqdg_count_raw_tx(dronecan::ControllerNode<double>& node, long n) {
+  std::array<std::uint16_t, dronecan::kEscCount> cmd{1000, 2000, 3000, 4000};
+  long ok = 0;
+  for (long k = 0; k < n; ++k) {
+    ok += node.send_esc_command(cmd) ? 1 : 0;
+    node.tx().pop();
+    cmd[0] = static_cast<std::uint16_t>((cmd[0] + 1U) & 0x1FFFU);
+  }
+  return ok;
+}
+
+[[gnu::noinline]] long lqdg_count_raw_pop(dronecan::ControllerNode<double>& node, long n) {
+  std::array<dronecan::CanFrame, 1> f{};
+  f[0].id = 0x0004060AU;
+  f[0].len = 8;
+  long ok = 0;
+  for (long k = 0; k < n; ++k) {
+    ok += node.tx().push(f) ? 1 : 0;
+    node.tx().pop();
+  }
+  return ok;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const char* what = argc > 1 ? argv[1] : "solution-rx";
+  const long n = argc > 2 ? std::atol(argv[2]) : 10000;
+  if (n <= 0) {
+    std::fprintf(stderr, "usage: lqdg-can-count solution-rx|solution-node|raw-tx|raw-pop [N > 0]\n");
+    return 2;
+  }
+  static const SolutionStream s;
+  static SolutionReceiver rx = make_solution_receiver();
+  static dronecan::ControllerNode<double> node(node_settings(), 0);
+  long ok = 0;
+  if (std::strcmp(what, "solution-rx") == 0) {
+    ok = lqdg_count_solution_rx(rx, s, n);
+  } else if (std::strcmp(what, "solution-node") == 0) {
+    ok = lqdg_count_solution_node(node, s, n);
+  } else if (std::strcmp(what, "raw-tx") == 0) {
+    ok = lqdg_count_raw_tx(node, n);
+  } else if (std::strcmp(what, "raw-pop") == 0) {
+    ok = lqdg_count_raw_pop(node, n);
+  } else {
+    std::fprintf(stderr, "lqdg-can-count: unknown mode '%s'\n", what);
+    return 2;
+  }
+  if (ok != n) {
+    std::fprintf(stderr, "lqdg-can-count: %s succeeded %ld times of %ld\n", what, ok, n);
+    return 1;
+  }
+  std::printf("%ld x %s\n", n, what);
+  return 0;
+}

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Instructions per DroneCAN operation, counted by callgrind (the figure that does not depend on
+# how busy the shared, virtual machine is), beside libcanard's for the same jobs.
+#   tools/count-can-instructions.sh            # release preset, 20000 calls each
+#   N=50000 PRESET=ci tools/count-can-instructions.sh
+# Counts, inside one non-inlined function each (benchmarks/can_count.cpp):
+#   solution-rx    reassemble one 5-frame uavcan.equipment.ahrs.Solution and decode it
+#   solution-node  the same through ControllerNode::on_frame, with the AHRS parser
+#   raw-tx         encode one 4-ESC uavcan.equipment.esc.RawCommand and queue it; the bus pops it
+# libcanard (v0, gcc -O2, measured the same way on this machine class; see issue 4): 7,819
+# instructions to reassemble and decode one Solution, 1,069 to encode and queue one RawCommand.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+preset="${PRESET:-release}"
+n="${N:-20000}"
+if ! command -v valgrind >/dev/null || ! command -v callgrind_annotate >/dev/null; then
+  echo "count-can-instructions: needs valgrind (Debian: apt-get install valgrind)" >&2
+  exit 2
+fi
+cmake --preset "$preset" >/dev/null
+cmake --build --preset "$preset" --target lqdg-can-count >/dev/null
+bin="build/$preset/bin/lqdg-can-count"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+
+count() {  # instructions (Ir) inside lqdg_count_* for one mode
+  local what="$1" out="$tmp/$1.out"
+  valgrind --tool=callgrind --callgrind-out-file="$out" --toggle-collect='*lqdg_count_*' \
+    "$bin" "$what" "$n" >"$tmp/$what.log" 2>&1 || {
+    cat "$tmp/$what.log" >&2
+    exit 1
+  }
+  callgrind_annotate "$out" 2>/dev/null | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1; exit }'
+}
+per_call() { awk -v a="$1" -v n="$n" 'BEGIN { printf "%.0f", a / n }'; }
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.0f %%", 100 * a / b }'; }
+
+rx=$(per_call "$(count solution-rx)")
+node=$(per_call "$(count solution-node)")
+tx=$(per_call "$(count raw-tx)")
+echo "instructions per operation (callgrind, preset $preset, $n each):"
+printf '  %-44s %6s   libcanard %6s   %s\n' "ahrs.Solution reassembly + decode (5 frames)" "$rx" 7819 "$(ratio "$rx" 7819)"
+printf '  %-44s %6s\n' "  ... through the node, with the AHRS parser" "$node"
+printf '  %-44s %6s   libcanard %6s   %s\n' "esc.RawCommand encode + queue (4 ESCs)" "$tx" 1069 "$(ratio "$tx" 1069)"
