@@ -54,3 +54,16 @@ endif()
 
 # The fuzz targets' seed corpora, replayed once (the fuzz preset runs libFuzzer on them).
 add_subdirectory(fuzz)
+
+# The simulated rig of the SIL (sil/): plant dynamics, disturbance torques, AHRS model.
+lqdg_add_test(test_plant SOURCES test_plant.cpp LIBS lqdg::sil LABELS sil)
+
+# The SIL (sil/): scenarios, metrics and closed-loop flights in gtest, lqdg-sil end to end.
+if(TARGET lqdg-sil)
+  lqdg_add_test(test_sil SOURCES test_sil.cpp
+                LIBS lqdg_sil_host lqdg::config lqdg::design_instances LABELS sil)
+  add_test(NAME cli_lqdg_sil
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_lqdg_sil.sh
+                   $<TARGET_FILE:lqdg-sil> ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_sil)
+  set_tests_properties(cli_lqdg_sil PROPERTIES LABELS "cli;sil" TIMEOUT 600)
+endif()

@@ -1,0 +1,293 @@
+// lqdg-sil: the control core flown against the simulated rig (see --help and docs/sil.md).
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "lqdg/loop_instances.hpp"
+#include "lqdg_os/config_toml.hpp"
+#include "sil/metrics.hpp"
+#include "sil/outputs.hpp"
+#include "sil/scenario.hpp"
+#include "sil/simulation.hpp"
+#if LQDG_SIL_WITH_LCM
+#include "lqdg_os/telemetry_lcm.hpp"
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+using lqdg::ControllerKind;
+
+constexpr const char* kDescription =
+    "Flies the lqdg control core (the firmware's DroneCAN node and control loop) against a\n"
+    "nonlinear simulation of the 3-DoF rig: rigid body with rotor gyroscopics, rotor lag, an\n"
+    "AHRS with noise, latency and float16 messages, four ESCs, all on a simulated CAN bus.\n"
+    "With no arguments it flies the default scenario (level hold from a tilt, then a pitch\n"
+    "disturbance torque) with LQIR-DG, LQIR and LQR, prints a comparison table and writes\n"
+    "CSV files, metrics.json and plots to --out.";
+
+struct Options {
+  std::string config;
+  std::string scenario;
+  std::string controller;
+  double duration = 0.0;
+  std::vector<std::string> initial, setpoints, disturbances;
+  std::int64_t seed = -1;
+  std::string out = "sil-out";
+  bool fast = false, realtime = false, no_plots = false, no_lcm = false, quiet = false;
+  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+};
+
+std::vector<ControllerKind> parse_controllers(const std::string& s, std::string& error) {
+  if (s == "all") {
+    return {ControllerKind::lqdg, ControllerKind::lqir, ControllerKind::lqr, ControllerKind::none};
+  }
+  std::vector<ControllerKind> out;
+  std::size_t pos = 0;
+  while (pos <= s.size()) {
+    const std::size_t comma = s.find(',', pos);
+    const std::string name = s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+    bool found = false;
+    for (std::size_t i = 0; i < lqdg::kControllerNames.size(); ++i) {
+      if (name == lqdg::kControllerNames[i]) {
+        out.push_back(static_cast<ControllerKind>(i));
+        found = true;
+      }
+    }
+    if (!found) {
+      error = "--controller " + s + ": expected lqdg, lqir, lqr, none, all or a comma list";
+      return {};
+    }
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  return out;
+}
+
+/// A progress bar on a terminal for runs that take a while.
+class Progress {
+ public:
+  explicit Progress(bool enabled) : enabled_(enabled && isatty(2) != 0) {}
+  void update(const char* what, double fraction) {
+    if (!enabled_) return;
+    const int width = 30;
+    const int done = static_cast<int>(fraction * width);
+    std::fprintf(stderr, "\r%-5s [%.*s%*s] %3.0f %%", what, done,
+                 "##############################", width - done, "", 100.0 * fraction);
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  void clear() {
+    if (shown_) std::fprintf(stderr, "\r%60s\r", "");
+    shown_ = false;
+  }
+
+ private:
+  bool enabled_;
+  bool shown_ = false;
+};
+
+int run(const Options& o) {
+  // Configuration and gains.
+  const std::string cfg_path = o.config.empty() ? lqdg::default_config_path() : o.config;
+  const lqdg::ConfigResult cfg = lqdg::load_config_file(cfg_path);
+  if (!cfg.ok) {
+    std::cerr << "lqdg-sil: " << cfg.error << "\n";
+    return 2;
+  }
+  const lqdg::LoopSetup<double> setup = lqdg::make_loop_setup<double>(cfg.config);
+  if (!setup.gains_ok) {
+    std::cerr << "lqdg-sil: " << cfg_path << ": no valid gains: " << setup.reason << "\n";
+    return 2;
+  }
+
+  // Scenario: the file (default.toml unless --scenario), then the command line on top.
+  std::string error;
+  const std::string sc_path = o.scenario.empty()
+                                  ? std::string(LQDG_SIL_SCENARIO_DIR) + "/default.toml"
+                                  : o.scenario;
+  std::optional<lqdg::sil::Scenario> loaded = lqdg::sil::load_scenario_file(sc_path, error);
+  if (!loaded) {
+    std::cerr << "lqdg-sil: " << error << "\n";
+    return 2;
+  }
+  lqdg::sil::Scenario sc = *loaded;
+  if (!o.controller.empty()) {
+    sc.controllers = parse_controllers(o.controller, error);
+    if (sc.controllers.empty()) {
+      std::cerr << "lqdg-sil: " << error << "\n";
+      return 2;
+    }
+  }
+  if (o.duration > 0.0) sc.duration_s = o.duration;
+  if (o.seed >= 0) sc.seed = static_cast<std::uint64_t>(o.seed);
+  if (!o.initial.empty()) sc.initial_deg = {0.0, 0.0, 0.0};
+  for (const std::string& s : o.initial) {
+    if (!lqdg::sil::parse_initial(s, sc, error)) {
+      std::cerr << "lqdg-sil: " << error << "\n";
+      return 2;
+    }
+  }
+  if (!o.setpoints.empty()) sc.setpoints.clear();
+  for (const std::string& s : o.setpoints) {
+    lqdg::sil::SetpointChange c;
+    if (!lqdg::sil::parse_setpoint(s, c, error)) {
+      std::cerr << "lqdg-sil: " << error << "\n";
+      return 2;
+    }
+    sc.setpoints.push_back(c);
+  }
+  if (!o.disturbances.empty()) sc.disturbances.clear();
+  for (const std::string& s : o.disturbances) {
+    lqdg::sil::ScenarioDisturbance d;
+    if (!lqdg::sil::parse_disturbance(s, d, error)) {
+      std::cerr << "lqdg-sil: " << error << "\n";
+      return 2;
+    }
+    sc.disturbances.push_back(d);
+  }
+  if (!lqdg::sil::validate_scenario(sc, error)) {
+    std::cerr << "lqdg-sil: scenario " << sc_path << ": " << error << "\n";
+    return 2;
+  }
+
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) {
+    std::cerr << "lqdg-sil: cannot create " << o.out << ": " << ec.message() << "\n";
+    return 2;
+  }
+
+  // Live telemetry.
+  lqdg::sil::RunHooks hooks;
+  hooks.realtime = o.realtime;
+#if LQDG_SIL_WITH_LCM
+  std::unique_ptr<lqdg_os::LcmTelemetry> lcm;
+  if (!o.no_lcm) {
+    std::string lcm_error;
+    lcm = lqdg_os::LcmTelemetry::open(o.lcm_url, "LQDG_", lcm_error);
+    if (!lcm) {
+      // The flight does not need telemetry: say so and fly without it.
+      std::cerr << "lqdg-sil: telemetry off: LCM " << o.lcm_url << ": " << lcm_error
+                << " (--lcm-url to choose another, --no-lcm to silence this)\n";
+    }
+  }
+  if (lcm) {
+    hooks.telemetry = lcm.get();
+    hooks.on_row = [&](const lqdg::sil::Row& r) {
+      lqdg_os::SimTruth t{};
+      t.t_us = static_cast<std::uint64_t>(std::llround(std::max(0.0, r.t) * 1e6));
+      for (std::size_t i = 0; i < 3; ++i) {
+        t.angle[i] = r.angle[i];
+        t.rate[i] = r.rate[i];
+        t.disturbance[i] = r.disturbance[i];
+      }
+      for (std::size_t i = 0; i < 4; ++i) t.rotor_speed[i] = r.omega[i];
+      (void)lcm->publish_truth(t);
+    };
+  }
+#endif
+
+  if (!o.quiet) {
+    std::cout << "scenario " << sc.name << ": " << sc.description << "\n"
+              << "  " << sc.duration_s << " s, seed " << sc.seed << ", config " << cfg_path
+              << ", loop " << 1.0 / cfg.config.loop.period_s << " Hz, "
+              << (o.realtime ? "real time" : "as fast as possible") << "\n";
+  }
+  Progress progress(!o.quiet && !o.realtime);
+  std::vector<lqdg::sil::RunResult> results;
+  int status = 0;
+  for (const ControllerKind c : sc.controllers) {
+    const char* name = lqdg::to_string(c);
+    hooks.progress = [&](double f) { progress.update(name, f); };
+    results.push_back(lqdg::sil::run_scenario(cfg.config, setup, sc, c, hooks));
+    progress.clear();
+    const lqdg::sil::RunResult& r = results.back();
+    if (!r.ok) {
+      std::cerr << "lqdg-sil: " << name << ": " << r.failure << "\n";
+      status = 1;
+    }
+    const std::string csv = (fs::path(o.out) / (std::string(name) + ".csv")).string();
+    if (!lqdg::sil::write_csv(csv, r, error)) {
+      std::cerr << "lqdg-sil: " << error << "\n";
+      return 2;
+    }
+  }
+#if LQDG_SIL_WITH_LCM
+  if (lcm) lcm->stop();
+#endif
+
+  const nlohmann::ordered_json metrics = lqdg::sil::metrics_json(sc, results);
+  const std::string metrics_path = (fs::path(o.out) / "metrics.json").string();
+  {
+    std::ofstream f(metrics_path);
+    f << metrics.dump(2) << "\n";
+    if (!f) {
+      std::cerr << "lqdg-sil: cannot write " << metrics_path << "\n";
+      return 2;
+    }
+  }
+  if (!o.quiet) {
+    std::cout << lqdg::sil::comparison_table(sc, results, metrics);
+    std::cout << "wrote " << o.out << "/{" ;
+    for (const auto& r : results) std::cout << lqdg::to_string(r.controller) << ".csv,";
+    std::cout << "metrics.json}\n";
+  }
+  if (!o.no_plots) {
+    std::string plot_msg;
+    if (lqdg::sil::make_plots(o.out, sc, plot_msg)) {
+      if (!o.quiet) std::cout << plot_msg << "\n";
+    } else {
+      std::cerr << "lqdg-sil: plots skipped: " << plot_msg << "\n";
+    }
+  }
+  return status;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{kDescription, "lqdg-sil"};
+  Options o;
+  app.add_option("--config", o.config,
+                 std::string("rig configuration (TOML); default ") + lqdg::default_config_path());
+  app.add_option("--scenario", o.scenario,
+                 std::string("scenario file (TOML); default ") + LQDG_SIL_SCENARIO_DIR +
+                     "/default.toml; others in that directory");
+  app.add_option("--controller", o.controller,
+                 "lqdg|lqir|lqr|none|all or a comma list (default: the scenario's)");
+  app.add_option("--duration", o.duration, "seconds of flight after release")->check(CLI::PositiveNumber);
+  app.add_option("--initial", o.initial, "initial attitude AXIS:DEG, e.g. roll:10 (repeatable)");
+  app.add_option("--setpoint", o.setpoints, "setpoint AXIS:DEG@T, e.g. pitch:5@3 (repeatable)");
+  app.add_option("--disturbance", o.disturbances,
+                 "disturbance AXIS:KIND:VALUE@T[:DURATION] with KIND step|impulse|sine|random "
+                 "(N m; N m s for impulse, whose DURATION is its width), e.g. pitch:step:0.05@2 "
+                 "(repeatable)");
+  app.add_option("--seed", o.seed, "random seed (sensor noise, random disturbances)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--out", o.out, "output directory (default sil-out)");
+  auto* fast = app.add_flag("--fast", o.fast, "as fast as the machine goes (the default)");
+  app.add_flag("--realtime", o.realtime, "pace to the wall clock (to watch in lcm-spy)")
+      ->excludes(fast);
+  app.add_flag("--no-plots", o.no_plots, "do not make the PNG plots");
+#if LQDG_SIL_WITH_LCM
+  app.add_option("--lcm-url", o.lcm_url, "LCM URL for the telemetry (default " + o.lcm_url + ")");
+  app.add_flag("--no-lcm", o.no_lcm, "publish no telemetry");
+#endif
+  app.add_flag("-q,--quiet", o.quiet, "print only errors");
+  CLI11_PARSE(app, argc, argv);
+  return run(o);
+}

@@ -1,0 +1,35 @@
+// What lqdg-sil writes: a CSV per controller, metrics.json, the comparison table, the plots.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sil/metrics.hpp"
+#include "sil/scenario.hpp"
+#include "sil/simulation.hpp"
+
+namespace lqdg::sil {
+
+/// The CSV columns, in order (docs/sil.md explains each).
+std::vector<std::string> csv_columns();
+
+bool write_csv(const std::string& path, const RunResult& r, std::string& error);
+
+/// The metrics of one axis of one run (definitions in metrics.hpp / docs/sil.md).
+AxisMetrics axis_metrics(const Scenario& sc, const RunResult& r, int axis);
+
+/// {"<controller>": {"<axis>": {"settling_time_s", "overshoot_pct", "steady_state_error_rad",
+///  "peak_deviation_rad", "iae_rad_s", "control_effort", "saturation_fraction"}}}, null where a
+/// metric does not apply, plus "_run" with the scenario and the speed of each run.
+nlohmann::ordered_json metrics_json(const Scenario& sc, const std::vector<RunResult>& runs);
+
+/// The human comparison table.
+std::string comparison_table(const Scenario& sc, const std::vector<RunResult>& runs,
+                             const nlohmann::ordered_json& metrics);
+
+/// Runs tools/plot_sil.py (matplotlib) on `dir`. False with the reason when it cannot.
+bool make_plots(const std::string& dir, const Scenario& sc, std::string& message);
+
+}  // namespace lqdg::sil

@@ -1,0 +1,97 @@
+// SIL scenarios: what to fly (initial attitude, setpoint changes, disturbance torques, sensor
+// and plant details, which controllers), read from a TOML file (sil/scenarios/*.toml) and/or
+// the command line. docs/sil.md documents the format; sil/scenarios/default.toml is the
+// reference example.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "lqdg/config.hpp"
+
+namespace lqdg::sil {
+
+struct SetpointChange {
+  int axis = 0;          ///< 0 roll, 1 pitch, 2 yaw
+  double deg = 0.0;      ///< new setpoint
+  double t_s = 0.0;      ///< from this time on
+};
+
+enum class DisturbanceKind : std::uint8_t { step, impulse, sine, random };
+inline constexpr std::array<const char*, 4> kDisturbanceKindNames{"step", "impulse", "sine",
+                                                                  "random"};
+
+struct ScenarioDisturbance {
+  int axis = 0;
+  DisturbanceKind kind = DisturbanceKind::step;
+  /// step: torque (N m); impulse: area (N m s); sine: amplitude (N m); random: RMS (N m).
+  double value = 0.0;
+  double t_s = 0.0;                                          ///< start
+  double duration_s = std::numeric_limits<double>::infinity();  ///< step, sine, random
+  double width_s = 0.01;     ///< impulse: the pulse's width (height = value / width)
+  double freq_hz = 1.0;      ///< sine
+  double phase_deg = 0.0;    ///< sine
+  double cutoff_hz = 5.0;    ///< random: band limit
+};
+
+struct SensorSpec {
+  double angle_noise_deg = 0.05;  ///< 1 sigma, per axis
+  double rate_noise_dps = 0.2;    ///< 1 sigma, per axis
+  std::array<double, 3> gyro_bias_dps{0.0, 0.0, 0.0};
+  double latency_s = 0.001;       ///< measurement -> first frame on the bus
+  double rate_hz = 500.0;         ///< ahrs.Solution messages per second
+  int node_id = 0;                ///< the simulated AHRS's node ID; 0: can.ahrs_node_id
+};
+
+struct PlantSpec {
+  double rotor_tau_s = 0.02;  ///< rotor speed lag
+  int substeps = 4;           ///< RK4 steps per control period
+  std::array<double, 3> viscous_nm_s{0.0, 0.0, 0.0};  ///< bearing friction, N m s/rad
+  std::array<double, 3> coulomb_nm{0.0, 0.0, 0.0};    ///< bearing friction, N m
+};
+
+struct Scenario {
+  std::string name = "default";
+  std::string description;
+  double duration_s = 10.0;
+  std::vector<ControllerKind> controllers{ControllerKind::lqdg, ControllerKind::lqir,
+                                          ControllerKind::lqr};
+  std::uint64_t seed = 1;
+  std::array<double, 3> initial_deg{0.0, 0.0, 0.0};
+  std::array<double, 3> initial_rate_dps{0.0, 0.0, 0.0};
+  std::vector<SetpointChange> setpoints;
+  std::vector<ScenarioDisturbance> disturbances;
+  SensorSpec sensor;
+  PlantSpec plant;
+};
+
+/// "roll" / "pitch" / "yaw" -> 0 / 1 / 2.
+std::optional<int> parse_axis(std::string_view s);
+
+/// Loads a scenario file. On error returns nothing and sets `error` ("file:line: key: why").
+std::optional<Scenario> load_scenario_file(const std::string& path, std::string& error);
+std::optional<Scenario> load_scenario_string(std::string_view text, std::string_view name,
+                                             std::string& error);
+
+/// Command-line forms (degrees and seconds; N m):
+///   "roll:10"                       initial attitude
+///   "pitch:5@3"                     setpoint 5 deg from t = 3 s
+///   "pitch:step:0.05@2[:DURATION]"  disturbance of a kind (step|impulse|sine|random) and value
+///                                   from t = 2 s; DURATION is the impulse's width, otherwise
+///                                   how long it lasts
+bool parse_initial(std::string_view s, Scenario& sc, std::string& error);
+bool parse_setpoint(std::string_view s, SetpointChange& out, std::string& error);
+bool parse_disturbance(std::string_view s, ScenarioDisturbance& out, std::string& error);
+
+/// Checks the values (finite, in range); the reason names the key.
+bool validate_scenario(const Scenario& sc, std::string& error);
+
+/// The setpoint of `axis` at time t (deg).
+double setpoint_at(const Scenario& sc, int axis, double t_s);
+
+}  // namespace lqdg::sil
