@@ -14,3 +14,14 @@ add_library(lqdg_design_instances STATIC design_instances_double.cpp design_inst
             loop_instances.cpp)
 add_library(lqdg::design_instances ALIAS lqdg_design_instances)
 target_link_libraries(lqdg_design_instances PUBLIC lqdg::core PRIVATE lqdg_warnings)
+
+# LCM telemetry (issue 6; docs/telemetry.md): the message types of lcm/*.lcm, generated at
+# build time into <build>/lcm (C++ headers: lqdg::lcm_types; the Java jar for lcm-spy:
+# lqdg_lcm_java), and the publisher (a lock-free queue drained by its own thread).
+add_subdirectory(${PROJECT_SOURCE_DIR}/lcm ${PROJECT_BINARY_DIR}/lcm)
+find_package(Threads REQUIRED)
+add_library(lqdg_telemetry_lcm STATIC telemetry_lcm.cpp)
+add_library(lqdg::telemetry_lcm ALIAS lqdg_telemetry_lcm)
+target_include_directories(lqdg_telemetry_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_telemetry_lcm PUBLIC lqdg::core lqdg::lcm_types Threads::Threads
+                      PRIVATE lqdg_warnings)

@@ -1,0 +1,90 @@
+# LCM message types (issue 6; docs/telemetry.md). The .lcm files here are the one source of
+# both the C++ headers (lcm-gen -x, namespace lqdg_lcm) and the Java types jar lcm-spy needs
+# (lcm-gen -j + javac + jar): spy matches messages by the 8-byte fingerprint lcm-gen derives
+# from these definitions, so both come from the same files, at build time, into this build
+# tree (<build>/lcm/cpp/lqdg_lcm/*.hpp, <build>/lcm/lqdg_lcm_types.jar).
+#
+# Targets:
+#   lqdg::lcm_types   INTERFACE: the generated headers' include directory (as SYSTEM: lcm-gen's
+#                     code is not held to lqdg_warnings) and liblcm (pkg-config "lcm", glib)
+#   lqdg_lcm_java     the types jar (in "all"); its path is the target property LQDG_JAR
+# Cache variables other directories use: LQDG_JAVA, LQDG_JAVAC, LQDG_JAR_TOOL, LQDG_LCM_JAVA_JAR.
+
+set(LQDG_LCM_TYPE_NAMES telemetry_t event_t sil_truth_t stats_t)
+
+# Required tools, each named with the Debian package that provides it.
+find_program(LQDG_LCM_GEN lcm-gen)
+if(NOT LQDG_LCM_GEN)
+  message(FATAL_ERROR "lcm-gen not found: it generates the LCM message types (lcm/*.lcm). "
+                      "Install the Debian package liblcm-bin (apt-get install liblcm-bin).")
+endif()
+find_package(PkgConfig)
+if(NOT PKG_CONFIG_FOUND)
+  message(FATAL_ERROR "pkg-config not found: it locates liblcm. Install the Debian package "
+                      "pkgconf (apt-get install pkgconf).")
+endif()
+pkg_check_modules(LQDG_LCM QUIET IMPORTED_TARGET GLOBAL lcm)
+if(NOT LQDG_LCM_FOUND)
+  message(FATAL_ERROR "pkg-config cannot resolve \"lcm\" (liblcm and the glib it needs). "
+                      "Install the Debian packages liblcm-dev and libglib2.0-dev "
+                      "(apt-get install liblcm-dev libglib2.0-dev; lcm.pc needs glib-2.0 but "
+                      "liblcm-dev does not pull it in).")
+endif()
+find_program(LQDG_JAVAC javac)
+find_program(LQDG_JAR_TOOL jar)
+find_program(LQDG_JAVA java)
+if(NOT LQDG_JAVAC OR NOT LQDG_JAR_TOOL OR NOT LQDG_JAVA)
+  message(FATAL_ERROR "javac, jar or java not found: they build the LCM types jar for lcm-spy. "
+                      "Install the Debian package default-jdk-headless "
+                      "(apt-get install default-jdk-headless).")
+endif()
+find_file(LQDG_LCM_JAVA_JAR lcm.jar PATHS /usr/share/java NO_DEFAULT_PATH)
+if(NOT LQDG_LCM_JAVA_JAR)
+  message(FATAL_ERROR "/usr/share/java/lcm.jar not found: the Java types are compiled against "
+                      "it. Install the Debian package liblcm-java (apt-get install liblcm-java).")
+endif()
+
+set(lcm_files "")
+set(lcm_hpp "")
+set(lcm_java "")
+set(cpp_dir "${CMAKE_CURRENT_BINARY_DIR}/cpp")
+set(java_dir "${CMAKE_CURRENT_BINARY_DIR}/java")
+set(classes_dir "${CMAKE_CURRENT_BINARY_DIR}/classes")
+set(types_jar "${CMAKE_CURRENT_BINARY_DIR}/lqdg_lcm_types.jar")
+foreach(t IN LISTS LQDG_LCM_TYPE_NAMES)
+  list(APPEND lcm_files "${CMAKE_CURRENT_SOURCE_DIR}/${t}.lcm")
+  list(APPEND lcm_hpp "${cpp_dir}/lqdg_lcm/${t}.hpp")
+  list(APPEND lcm_java "${java_dir}/lqdg_lcm/${t}.java")
+endforeach()
+
+# C++ headers.
+add_custom_command(
+  OUTPUT ${lcm_hpp}
+  COMMAND ${CMAKE_COMMAND} -E make_directory "${cpp_dir}"
+  COMMAND "${LQDG_LCM_GEN}" -x --cpp-hpath "${cpp_dir}" ${lcm_files}
+  DEPENDS ${lcm_files}
+  COMMENT "lcm-gen -x: C++ headers for lcm/*.lcm"
+  VERBATIM)
+add_custom_target(lqdg_lcm_cpp DEPENDS ${lcm_hpp})
+
+add_library(lqdg_lcm_types INTERFACE)
+add_library(lqdg::lcm_types ALIAS lqdg_lcm_types)
+target_include_directories(lqdg_lcm_types SYSTEM INTERFACE "${cpp_dir}")
+target_link_libraries(lqdg_lcm_types INTERFACE PkgConfig::LQDG_LCM)
+# Followed transitively: whatever links lqdg::lcm_types waits for the headers.
+add_dependencies(lqdg_lcm_types lqdg_lcm_cpp)
+
+# Java types jar (for lcm-spy: tools/lcm-spy puts it on the CLASSPATH).
+add_custom_command(
+  OUTPUT "${types_jar}"
+  COMMAND ${CMAKE_COMMAND} -E rm -rf "${java_dir}" "${classes_dir}"
+  COMMAND ${CMAKE_COMMAND} -E make_directory "${java_dir}" "${classes_dir}"
+  COMMAND "${LQDG_LCM_GEN}" -j --jpath "${java_dir}" ${lcm_files}
+  COMMAND "${LQDG_JAVAC}" -encoding UTF-8 -nowarn -Xlint:none -cp "${LQDG_LCM_JAVA_JAR}"
+          -d "${classes_dir}" ${lcm_java}
+  COMMAND "${LQDG_JAR_TOOL}" cf "${types_jar}" -C "${classes_dir}" .
+  DEPENDS ${lcm_files}
+  COMMENT "lcm-gen -j + javac + jar: ${types_jar}"
+  VERBATIM)
+add_custom_target(lqdg_lcm_java ALL DEPENDS "${types_jar}")
+set_target_properties(lqdg_lcm_java PROPERTIES LQDG_JAR "${types_jar}")

@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# LCM telemetry over real UDP multicast, end to end, inside a private network namespace (ctest
+# "lcm_udpm_netns"): `unshare -n` gives a namespace with only a loopback device, which is
+# brought up with a route for 224.0.0.0/4, so the multicast never reaches a real network. A
+# subscriber (lqdg-lcm-peer subscribe) and a publisher (lqdg-lcm-peer publish, through
+# lqdg_os::LcmTelemetry) run in it on udpm://239.255.76.67:7667?ttl=0; the subscriber must
+# receive and decode every one of N telemetry records, N truth records and their events.
+#   usage: test_udpm_netns.sh <lqdg-lcm-peer> <scratch directory> [N]
+# Exit 77 (ctest SKIP_RETURN_CODE) with the reason if a network namespace cannot be made here.
+set -u
+
+PEER=${1:?lqdg-lcm-peer binary}
+WORK=${2:?scratch directory}
+N=${3:-1000}
+URL='udpm://239.255.76.67:7667?ttl=0'
+SKIP=77
+
+mkdir -p "$WORK"
+rm -f "$WORK/ready" "$WORK/sub.out" "$WORK/pub.out"
+
+if ! command -v unshare >/dev/null; then
+  echo "SKIPPED: no unshare (Debian package util-linux)"; exit $SKIP
+fi
+if ! command -v ip >/dev/null; then
+  echo "SKIPPED: no ip (Debian package iproute2)"; exit $SKIP
+fi
+# As root: unshare -n. Otherwise a user namespace may allow it: unshare -rn (root mapped).
+if why=$(unshare -n true 2>&1); then
+  ns=(unshare -n)
+elif unshare -rn true 2>/dev/null; then
+  ns=(unshare -rn)
+else
+  echo "SKIPPED: cannot make a network namespace (unshare -n: ${why:-failed}; needs root or" \
+       "CAP_SYS_ADMIN, or unprivileged user namespaces for unshare -rn)"
+  exit $SKIP
+fi
+
+export PEER WORK N URL
+"${ns[@]}" bash -c '
+  set -u
+  ip link set lo up || exit 90
+  ip route add 224.0.0.0/4 dev lo || exit 90
+  "$PEER" subscribe --url "$URL" --count "$N" --timeout-s 20 --ready "$WORK/ready" \
+      >"$WORK/sub.out" 2>&1 &
+  sub=$!
+  for _ in $(seq 200); do [ -e "$WORK/ready" ] && break; sleep 0.05; done
+  if [ ! -e "$WORK/ready" ]; then
+    echo "the subscriber never got ready"; kill "$sub" 2>/dev/null; exit 91
+  fi
+  "$PEER" publish --url "$URL" --count "$N" --period-us 1000 >"$WORK/pub.out" 2>&1
+  pub_rc=$?
+  wait "$sub"
+  sub_rc=$?
+  echo "publisher (exit $pub_rc):"; sed "s/^/  /" "$WORK/pub.out"
+  echo "subscriber (exit $sub_rc):"; sed "s/^/  /" "$WORK/sub.out"
+  [ "$pub_rc" -eq 0 ] && [ "$sub_rc" -eq 0 ]
+'
+rc=$?
+case $rc in
+  0) echo "PASS: $N telemetry + $N truth records over UDP multicast, all received intact" ;;
+  90) echo "FAIL: could not set up loopback multicast in the namespace"; exit 1 ;;
+  *) echo "FAIL (exit $rc)"; exit 1 ;;
+esac
