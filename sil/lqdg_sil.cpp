@@ -231,12 +231,13 @@ int run(const Options& o) {
 #endif
 
   const nlohmann::ordered_json metrics = lqdg::sil::metrics_json(sc, results);
-  const std::string metrics_path = (fs::path(o.out) / "metrics.json").string();
-  {
-    std::ofstream f(metrics_path);
-    f << metrics.dump(2) << "\n";
+  for (const auto& [file, j] :
+       {std::pair{"metrics.json", metrics}, std::pair{"run.json", lqdg::sil::run_json(sc, results)}}) {
+    const std::string path = (fs::path(o.out) / file).string();
+    std::ofstream f(path);
+    f << j.dump(2) << "\n";
     if (!f) {
-      std::cerr << "lqdg-sil: cannot write " << metrics_path << "\n";
+      std::cerr << "lqdg-sil: cannot write " << path << "\n";
       return 2;
     }
   }
@@ -244,7 +245,7 @@ int run(const Options& o) {
     std::cout << lqdg::sil::comparison_table(sc, results, metrics);
     std::cout << "wrote " << o.out << "/{" ;
     for (const auto& r : results) std::cout << lqdg::to_string(r.controller) << ".csv,";
-    std::cout << "metrics.json}\n";
+    std::cout << "metrics.json,run.json}\n";
   }
   if (!o.no_plots) {
     std::string plot_msg;

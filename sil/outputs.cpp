@@ -138,6 +138,10 @@ nlohmann::ordered_json metrics_json(const Scenario& sc, const std::vector<RunRes
     }
     j[to_string(r.controller)] = c;
   }
+  return j;
+}
+
+nlohmann::ordered_json run_json(const Scenario& sc, const std::vector<RunResult>& runs) {
   nlohmann::ordered_json run;
   run["scenario"] = sc.name;
   run["duration_s"] = sc.duration_s;
@@ -153,8 +157,7 @@ nlohmann::ordered_json metrics_json(const Scenario& sc, const std::vector<RunRes
         {"ahrs_rejected", r.ahrs_rejected},
         {"bus_frames", r.bus_frames}};
   }
-  j["_run"] = run;
-  return j;
+  return run;
 }
 
 std::string comparison_table(const Scenario& sc, const std::vector<RunResult>& runs,

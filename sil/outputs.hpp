@@ -22,8 +22,12 @@ AxisMetrics axis_metrics(const Scenario& sc, const RunResult& r, int axis);
 
 /// {"<controller>": {"<axis>": {"settling_time_s", "overshoot_pct", "steady_state_error_rad",
 ///  "peak_deviation_rad", "iae_rad_s", "control_effort", "saturation_fraction"}}}, null where a
-/// metric does not apply, plus "_run" with the scenario and the speed of each run.
+/// metric does not apply.
 nlohmann::ordered_json metrics_json(const Scenario& sc, const std::vector<RunResult>& runs);
+
+/// run.json: the scenario, and per controller whether it flew, its speed (real-time factor),
+/// the AHRS samples accepted/refused and the CAN frames.
+nlohmann::ordered_json run_json(const Scenario& sc, const std::vector<RunResult>& runs);
 
 /// The human comparison table.
 std::string comparison_table(const Scenario& sc, const std::vector<RunResult>& runs,

@@ -139,12 +139,16 @@ class Plant {
     const double h = dt / static_cast<double>(n);
     const Vec4 c = clamped_command(omega_cmd);
     if (!(p_.rotor_tau_s > 0.0)) s_.omega = c;  // ideal rotors
+    // e^(-t/τ) at the stage times 0, h/2, h: the same for every substep
+    const bool lag = p_.rotor_tau_s > 0.0;
+    const double e_half = lag ? std::exp(-0.5 * h / p_.rotor_tau_s) : 0.0;
+    const double e_full = lag ? std::exp(-h / p_.rotor_tau_s) : 0.0;
     for (int k = 0; k < n; ++k) {
       const Vec4 w0 = s_.omega;
       Vec4 wa{}, wa_dot{}, wb{}, wb_dot{}, wc{}, wc_dot{};
-      rotor_at(w0, c, 0.0, wa, wa_dot);
-      rotor_at(w0, c, 0.5 * h, wb, wb_dot);
-      rotor_at(w0, c, h, wc, wc_dot);
+      rotor_at(w0, c, 1.0, wa, wa_dot);
+      rotor_at(w0, c, e_half, wb, wb_dot);
+      rotor_at(w0, c, e_full, wc, wc_dot);
       const Vec3 e0 = s_.euler, r0 = s_.rate;
       const BodyDerivative k1 = body_derivative(e0, r0, wa, wa_dot, disturbance_nm);
       const BodyDerivative k2 = body_derivative(add(e0, k1.euler_dot, 0.5 * h),
@@ -176,6 +180,8 @@ class Plant {
     clamp_rotors();
   }
   [[nodiscard]] const PlantParams& params() const { return p_; }
+  /// RK4 steps per step() call from now on (>= 1).
+  void set_substeps(int n) { p_.substeps = std::max(1, n); }
   /// Sum of the dt of every step() (s).
   [[nodiscard]] double time() const { return time_s_; }
   void set_time(double t) { time_s_ = t; }
@@ -204,7 +210,8 @@ class Plant {
     const double eps = std::max(p_.coulomb_eps_rad_s, 1e-12);
     Vec3 f{};
     for (std::size_t i = 0; i < 3; ++i) {
-      f[i] = -p_.viscous_nms_per_rad[i] * rate[i] - p_.coulomb_nm[i] * std::tanh(rate[i] / eps);
+      f[i] = -p_.viscous_nms_per_rad[i] * rate[i];
+      if (p_.coulomb_nm[i] != 0.0) f[i] -= p_.coulomb_nm[i] * std::tanh(rate[i] / eps);
     }
     return f;
   }
@@ -283,14 +290,14 @@ class Plant {
   void clamp_rotors() {
     for (double& w : s_.omega) w = std::isnan(w) ? 0.0 : std::clamp(w, 0.0, p_.omega_max);
   }
-  /// Exact rotor speed and its derivative `t` seconds into a substep that started at `w0`.
-  void rotor_at(const Vec4& w0, const Vec4& c, double t, Vec4& w, Vec4& w_dot) const {
+  /// Exact rotor speed and its derivative at the time t into a substep that started at `w0`,
+  /// given e = e^(-t/τ).
+  void rotor_at(const Vec4& w0, const Vec4& c, double e, Vec4& w, Vec4& w_dot) const {
     if (!(p_.rotor_tau_s > 0.0)) {
       w = c;
       w_dot = Vec4{};
       return;
     }
-    const double e = std::exp(-t / p_.rotor_tau_s);
     for (std::size_t i = 0; i < 4; ++i) {
       w[i] = c[i] + (w0[i] - c[i]) * e;
       w_dot[i] = (c[i] - w0[i]) * e / p_.rotor_tau_s;

@@ -233,6 +233,7 @@ inline RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& set
     }
     // 2. The plant over [now, now + dt], piecewise between AHRS events.
     Vec3 d_mean{};
+    if (last) d_mean = dist.at(t);  // nothing is integrated after the last row
     if (!last) {
       const std::uint64_t end = now + dt_us;
       std::uint64_t cur = now;
@@ -242,12 +243,17 @@ inline RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& set
           next_sample += ahrs_period_us;
         }
         std::uint64_t next = std::min(end, next_sample);
-        // a delivery inside the piece: stop there to put its frames on the bus on time
+        // the newest sample's delivery inside the piece: stop there to put its frames on the
+        // bus on time (a sample delivered later than the next measurement, latency > 1/rate,
+        // goes out at the first control step after its delivery time instead)
         const std::uint64_t last_sample = next_sample - ahrs_period_us;
         const std::uint64_t delivery = last_sample + latency_us;
         if (latency_us > 0 && delivery > cur && delivery < next) next = delivery;
         const double a = t_of(cur), b = t_of(next);
         const Vec3 d = held ? Vec3{} : dist.mean(a, b);
+        // scenario.plant.substeps RK4 steps per control period, shared out over the pieces
+        plant.set_substeps(static_cast<int>(std::lround(
+            sc.plant.substeps * static_cast<double>(next - cur) / static_cast<double>(dt_us))));
         plant.step(b - a, omega_cmd, d);
         if (held) {
           PlantState s = plant.state();
@@ -262,6 +268,9 @@ inline RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& set
           deliver_ahrs(cur);
         }
       }
+    }
+    if (hooks.realtime) {  // the pre-roll too: the telemetry comes at the loop's rate
+      std::this_thread::sleep_until(wall0 + std::chrono::microseconds(now + dt_us - start_us));
     }
     if (held) continue;
     // 3. Record.
@@ -300,9 +309,6 @@ inline RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& set
     if (last) break;
     if (hooks.progress && k % progress_every == 0) {
       hooks.progress(static_cast<double>(k) / static_cast<double>(total_steps));
-    }
-    if (hooks.realtime) {
-      std::this_thread::sleep_until(wall0 + std::chrono::microseconds(now + dt_us - start_us));
     }
   }
   res.ok = res.failure.empty();

@@ -20,7 +20,7 @@ trap 'rm -rf "$tmp"' EXIT
 factors=()
 for ((i = 0; i < reps; ++i)); do
   "$bin" --no-lcm --no-plots -q --controller lqdg --duration "$duration" --out "$tmp/run"
-  factors+=("$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["_run"]["runs"]["lqdg"]["realtime_factor"])' "$tmp/run/metrics.json")")
+  factors+=("$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["runs"]["lqdg"]["realtime_factor"])' "$tmp/run/run.json")")
 done
 printf '%s\n' "${factors[@]}" | sort -g | awk -v d="$duration" '
   { f[NR] = $1 } END { printf "real-time factor, %d runs of %g s: median %.0fx (min %.0fx, max %.0fx)\n", NR, d, f[int((NR + 1) / 2)], f[1], f[NR] }'

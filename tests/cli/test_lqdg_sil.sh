@@ -31,6 +31,9 @@ for c in lqdg lqir lqr; do
   check "$c.csv written in ./sil-out" test -s "$WORK/sil-out/$c.csv"
 done
 check "metrics.json written" test -s "$WORK/sil-out/metrics.json"
+check "run.json written" grep -qF '"realtime_factor"' "$WORK/sil-out/run.json"
+check "metrics.json has only controllers at the top" \
+  bash -c 'grep -E "^  \"" "$1" | grep -vqE "^  \"(lqdg|lqir|lqr)\"" && exit 1 || exit 0' _ "$WORK/sil-out/metrics.json"
 check "metrics.json has the documented keys" \
   grep -qF '"steady_state_error_rad"' "$WORK/sil-out/metrics.json"
 check "CSV header" bash -c 'head -1 "$1" | grep -q "^t,roll,pitch,yaw,p,q,r,"' _ "$WORK/sil-out/lqdg.csv"
