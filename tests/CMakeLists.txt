@@ -113,3 +113,12 @@ add_test(NAME lcm_spy_script
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm/test_lcm_spy_script.sh
                  ${PROJECT_SOURCE_DIR}/tools/lcm-spy ${lqdg_types_jar})
 set_tests_properties(lcm_spy_script PROPERTIES LABELS "lcm" TIMEOUT 120)
+if(TARGET lqdg-sil)
+  # lqdg-sil itself publishing, received by a subscriber built from the same .lcm files.
+  add_test(NAME lcm_sil_udpm_netns
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm/test_sil_udpm_netns.sh
+                   $<TARGET_FILE:lqdg-lcm-peer> $<TARGET_FILE:lqdg-sil>
+                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_udpm_netns)
+  set_tests_properties(lcm_sil_udpm_netns PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
+                       TIMEOUT 120)
+endif()

@@ -9,6 +9,10 @@
 //       receives until N telemetry and N truth messages (and their events) arrived or T s
 //       (default 10) passed, checking each decoded message against the record it must carry;
 //       creates FILE once subscribed. Prints the counts; exit 0 only if all N arrived intact.
+//   lqdg-lcm-peer listen    --url URL [--timeout-s T] [--ready FILE] [--prefix P]
+//       receives whatever a real publisher (lqdg-sil) sends until its final stats_t arrives
+//       (or T s pass) and checks it against that report: every telemetry and truth message
+//       published arrived, once, with consecutive steps and times, and nothing was dropped.
 //   lqdg-lcm-peer sample    --out DIR
 //       publishes one record of each kind through LcmTelemetry on memq://, captures the exact
 //       bytes of each channel, and writes DIR/<type>.bin with, beside it, DIR/<type>.expected:
@@ -50,7 +54,7 @@ struct Args {
 };
 
 int usage() {
-  std::cerr << "usage: lqdg-lcm-peer publish|subscribe|sample [--url URL] [--prefix P] "
+  std::cerr << "usage: lqdg-lcm-peer publish|subscribe|listen|sample [--url URL] [--prefix P] "
                "[--count N] [--period-us P] [--timeout-s T] [--ready FILE] [--out DIR]\n";
   return 2;
 }
@@ -203,6 +207,85 @@ int subscribe(const Args& a) {
             << " unexpected=" << c.unexpected << "\n";
   if (!c.first_bad.empty()) std::cout << "first mismatch: " << c.first_bad << "\n";
   return c.complete() && c.bad == 0 && dup == 0 && c.unexpected == 0 ? 0 : 1;
+}
+
+// ---- listen: a real publisher's stream, checked against its own final report -------------
+
+struct Listener {
+  std::int64_t telemetry = 0, truth = 0, events = 0, stats = 0;
+  std::int64_t first_step = -1, last_step = -1, step_gaps = 0, last_t = -1, time_back = 0;
+  std::int64_t last_truth_t = -1, truth_back = 0;
+  bool final_seen = false;
+  lqdg_lcm::stats_t last_stats{};
+  static void on_telemetry(const lcm::ReceiveBuffer*, const std::string&,
+                           const lqdg_lcm::telemetry_t* m, Listener* l) {
+    if (l->last_step >= 0 && m->step != l->last_step + 1) ++l->step_gaps;
+    if (l->first_step < 0) l->first_step = m->step;
+    if (m->t_us <= l->last_t) ++l->time_back;
+    l->last_step = m->step;
+    l->last_t = m->t_us;
+    ++l->telemetry;
+  }
+  static void on_truth(const lcm::ReceiveBuffer*, const std::string&,
+                       const lqdg_lcm::sil_truth_t* m, Listener* l) {
+    if (m->t_us < l->last_truth_t) ++l->truth_back;
+    l->last_truth_t = m->t_us;
+    ++l->truth;
+  }
+  static void on_event(const lcm::ReceiveBuffer*, const std::string&, const lqdg_lcm::event_t*,
+                       Listener* l) {
+    ++l->events;
+  }
+  static void on_stats(const lcm::ReceiveBuffer*, const std::string&, const lqdg_lcm::stats_t* m,
+                       Listener* l) {
+    ++l->stats;
+    l->last_stats = *m;
+    // the final report (at stop()) accounts for everything pushed
+    l->final_seen = m->records_pushed == m->records_published + m->records_dropped;
+  }
+};
+
+int listen(const Args& a) {
+  lcm::LCM lcm(a.url);
+  if (!lcm.good()) {
+    std::cerr << "lqdg-lcm-peer listen: liblcm could not open " << a.url << "\n";
+    return 1;
+  }
+  Listener l;
+  for (lcm::Subscription* s :
+       {lcm.subscribeFunction(a.prefix + "TELEMETRY", &Listener::on_telemetry, &l),
+        lcm.subscribeFunction(a.prefix + "SIL_TRUTH", &Listener::on_truth, &l),
+        lcm.subscribeFunction(a.prefix + "EVENT", &Listener::on_event, &l),
+        lcm.subscribeFunction(a.prefix + "STATS", &Listener::on_stats, &l)}) {
+    s->setQueueCapacity(100'000);
+  }
+  (void)lcm.getFileno();
+  if (!a.ready.empty()) std::ofstream(a.ready) << "ready\n";
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::microseconds(static_cast<long>(a.timeout_s * 1e6));
+  // A report with everything accounted for may also be a 1 Hz one between bursts: the stream
+  // is over once such a report came and then nothing for 1.5 s.
+  auto last_rx = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() < deadline) {
+    const int r = lcm.handleTimeout(100);
+    if (r < 0) break;
+    const auto now = std::chrono::steady_clock::now();
+    if (r > 0) last_rx = now;
+    if (l.final_seen && now - last_rx > std::chrono::milliseconds(1500)) break;
+  }
+  const lqdg_lcm::stats_t& st = l.last_stats;
+  std::cout << "received telemetry=" << l.telemetry << "/" << st.telemetry_published
+            << " truth=" << l.truth << "/" << st.truth_published << " events=" << l.events << "/"
+            << st.events_published << " stats=" << l.stats << " steps " << l.first_step << ".."
+            << l.last_step << " gaps=" << l.step_gaps << " time_back=" << l.time_back
+            << " truth_back=" << l.truth_back << " pushed=" << st.records_pushed
+            << " dropped=" << st.records_dropped << " final=" << (l.final_seen ? "yes" : "no")
+            << "\n";
+  const bool ok = l.final_seen && l.telemetry > 0 && l.telemetry == st.telemetry_published &&
+                  l.truth == st.truth_published && l.events == st.events_published &&
+                  st.records_dropped == 0 && st.publish_errors == 0 && l.step_gaps == 0 &&
+                  l.time_back == 0 && l.truth_back == 0;
+  return ok ? 0 : 1;
 }
 
 // ---- sample: bytes for the Java decoder, with what they must decode to ----------------------
@@ -362,5 +445,6 @@ int main(int argc, char** argv) {
   if (a.mode == "publish") return publish(a);
   if (a.mode == "subscribe") return subscribe(a);
   if (a.mode == "sample") return sample(a);
+  if (a.mode == "listen") return listen(a);
   return usage();
 }
