@@ -32,7 +32,7 @@ BENCHMARK(BM_SolutionRx);
 
 void BM_SolutionRxNode(benchmark::State& state) {
   const SolutionStream s;
-  static dronecan::ControllerNode<double> node(node_settings(), 0);
+  dronecan::ControllerNode<double> node(node_settings(), 0);  // fresh for every run
   std::uint64_t t = 1'000'000;
   std::size_t k = 0;
   const std::uint32_t before = node.ahrs().counters().accepted;
@@ -52,7 +52,7 @@ void BM_SolutionRxNode(benchmark::State& state) {
 BENCHMARK(BM_SolutionRxNode);
 
 void BM_RawCommandTx(benchmark::State& state) {
-  static dronecan::ControllerNode<double> node(node_settings(), 0);
+  dronecan::ControllerNode<double> node(node_settings(), 0);  // fresh for every run
   std::array<std::uint16_t, dronecan::kEscCount> cmd{1000, 2000, 3000, 4000};
   std::size_t refused = 0;
   for (auto _ : state) {
