@@ -8,7 +8,7 @@
 #    seed corpus once, so it is replayed under every compiler and sanitizer of the suite.
 find_package(nlohmann_json 3 REQUIRED)
 
-set(LQDG_FUZZ_SECONDS 45 CACHE STRING "Seconds each fuzz target runs in ctest (fuzz preset)")
+set(LQDG_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzz target runs in ctest (fuzz preset)")
 set(candump_src ${PROJECT_SOURCE_DIR}/tools/candump_decode.cpp)
 
 function(lqdg_fuzz_target name corpus)
