@@ -49,7 +49,7 @@ class SpscQueue {
   }
 
   /// Lets `fill(T&)` write the record straight into the free slot (no intermediate copy of a
-  /// large record); `fill` must not throw. False, and a drop counted, if the queue is full:
+  /// large record); `fill` must be noexcept. False, and a drop counted, if the queue is full:
   /// `fill` is then not called.
   template <typename Fill>
   bool try_push_with(Fill&& fill) noexcept {

@@ -1,7 +1,7 @@
 // The AHRS input parser: uavcan.equipment.ahrs.Solution → the loop's AttitudeSample.
 //
-// The loop (loop.hpp) flies on ZYX Euler angles (yaw ψ about z, then pitch θ about the new y,
-// then roll φ about the new x: R = Rz(ψ)·Ry(θ)·Rx(φ), the papers' roll/pitch/yaw) and body
+// The loop (loop.hpp) flies on ZYX Euler angles (yaw ψ about z, then pitch θ about the rotated y,
+// then roll φ about the rotated x: R = Rz(ψ)·Ry(θ)·Rx(φ), the papers' roll/pitch/yaw) and body
 // rates p, q, r. The AHRS sends a quaternion (x, y, z, w; body frame relative to the local
 // level frame, FRD/NED as PX4 and ArduPilot use it) and the body angular velocity (rad/s), all
 // as float16. The parser checks a sample before the controller can see it and refuses, with a

@@ -297,7 +297,7 @@ struct RxCounters {
   std::uint32_t evicted = 0;           ///< transfers in flight dropped for room, oldest first
   std::uint32_t sessions_evicted = 0;  ///< idle sessions (only their TID history) dropped for room
   std::uint32_t timed_out = 0;         ///< transfers in flight abandoned after 2 s
-  std::uint32_t abandoned = 0;  ///< transfers in flight replaced by a new start from their source
+  std::uint32_t abandoned = 0;  ///< transfers in flight replaced by another start frame from their source
   [[nodiscard]] std::uint32_t count(RxError e) const {
     return rejected[static_cast<std::size_t>(e)];
   }
@@ -415,8 +415,8 @@ class Receiver {
       return reject(RxError::unexpected_tid);  // the transfer we delivered last, again
     }
     if (s != nullptr && s->in_progress && m.transfer_id == s->tid) {
-      // A start frame with the TID of the transfer in progress. A sender gives every new
-      // transfer a new TID, so this is either the first frame again (a duplicate: ignored, the
+      // A start frame with the TID of the transfer in progress. A sender gives every transfer
+      // its own TID, so this is either the first frame again (a duplicate: ignored, the
       // transfer goes on) or a later frame whose start bit was corrupted (the last frame with
       // SOT flipped would otherwise be delivered as a CRC-less single-frame transfer): the
       // transfer in progress is then dropped.
