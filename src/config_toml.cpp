@@ -18,6 +18,7 @@
 #include <map>
 #include <sstream>
 #include <system_error>
+#include <type_traits>
 #include <utility>
 
 #ifndef LQDG_DEFAULT_CONFIG
@@ -355,8 +356,17 @@ class Loader {
     return fail(&node.source(), key, reason);
   }
 
-  bool integer(const toml::table& t, std::string_view prefix, std::string_view name,
-               std::string_view what, int& out) {
+  bool convert(const toml::node& n, const std::string& key, std::string_view what, double& out) {
+    return to_double(n, key, what, out);
+  }
+  bool convert(const toml::node& n, const std::string& key, std::string_view what, int& out) {
+    return to_int(n, key, what, out);
+  }
+
+  /// The required scalar key `name` of `t` (a double, or an int for node IDs).
+  template <typename T>
+  bool scalar(const toml::table& t, std::string_view prefix, std::string_view name,
+              std::string_view what, T& out) {
     const std::string key = dotted(prefix, name);
     const toml::node* node = t.get(name);
     if (node == nullptr) {
@@ -364,55 +374,26 @@ class Loader {
                   "missing required key; add '" + std::string(name) + " = <" + std::string(what) +
                       ">' to [" + std::string(prefix) + "]");
     }
-    return to_int(*node, key, what, out);
+    return convert(*node, key, what, out);
   }
-
-  bool integers(const toml::table& t, std::string_view prefix, std::string_view name,
-                std::string_view layout, int* out, std::size_t n, std::string_view element) {
-    const std::string key = dotted(prefix, name);
-    const std::string expected =
-        "an array of " + std::to_string(n) + " integers " + std::string(layout);
-    const toml::node* node = t.get(name);
-    if (node == nullptr) {
-      return fail(&t.source(), key,
-                  "missing required key; add '" + std::string(name) + " = [...]' (" + expected +
-                      ") to [" + std::string(prefix) + "]");
-    }
-    const toml::array* arr = node->as_array();
-    if (arr == nullptr) {
-      return fail(&node->source(), key,
-                  "expected " + expected + ", got " + std::string(type_name(node->type())));
-    }
-    if (arr->size() != n) {
-      return fail(&node->source(), key,
-                  "expected " + expected + ", got " + std::to_string(arr->size()) +
-                      (arr->size() == 1 ? " entry" : " entries") + "; give exactly " +
-                      std::to_string(n));
-    }
-    locations_.insert_or_assign(key, node->source());
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!to_int(*arr->get(i), key + "[" + std::to_string(i) + "]", element, out[i])) return false;
-    }
-    return true;
-  }
-
   bool number(const toml::table& t, std::string_view prefix, std::string_view name,
               std::string_view what, double& out) {
-    const std::string key = dotted(prefix, name);
-    const toml::node* node = t.get(name);
-    if (node == nullptr) {
-      return fail(&t.source(), key,
-                  "missing required key; add '" + std::string(name) + " = <" + std::string(what) +
-                      ">' to [" + std::string(prefix) + "]");
-    }
-    return to_double(*node, key, what, out);
+    return scalar(t, prefix, name, what, out);
+  }
+  bool integer(const toml::table& t, std::string_view prefix, std::string_view name,
+               std::string_view what, int& out) {
+    return scalar(t, prefix, name, what, out);
   }
 
-  bool numbers(const toml::table& t, std::string_view prefix, std::string_view name, std::size_t n,
-               std::string_view layout, double* out, std::string_view element = "a weight") {
+  /// The required key `name` of `t`: an array of exactly n numbers (T double) or integers
+  /// (T int), in the `layout` the messages name.
+  template <typename T>
+  bool array(const toml::table& t, std::string_view prefix, std::string_view name, std::size_t n,
+             std::string_view layout, T* out, std::string_view element) {
     const std::string key = dotted(prefix, name);
-    const std::string expected =
-        "an array of " + std::to_string(n) + " numbers " + std::string(layout);
+    const std::string expected = "an array of " + std::to_string(n) +
+                                 (std::is_same_v<T, int> ? " integers " : " numbers ") +
+                                 std::string(layout);
     const toml::node* node = t.get(name);
     if (node == nullptr) {
       return fail(&t.source(), key,
@@ -432,11 +413,19 @@ class Loader {
     }
     locations_.insert_or_assign(key, node->source());
     for (std::size_t i = 0; i < n; ++i) {
-      if (!to_double(*arr->get(i), key + "[" + std::to_string(i) + "]", element, out[i])) {
+      if (!convert(*arr->get(i), key + "[" + std::to_string(i) + "]", element, out[i])) {
         return false;
       }
     }
     return true;
+  }
+  bool numbers(const toml::table& t, std::string_view prefix, std::string_view name, std::size_t n,
+               std::string_view layout, double* out, std::string_view element = "a weight") {
+    return array(t, prefix, name, n, layout, out, element);
+  }
+  bool integers(const toml::table& t, std::string_view prefix, std::string_view name,
+                std::string_view layout, int* out, std::size_t n, std::string_view element) {
+    return array(t, prefix, name, n, layout, out, element);
   }
 
   bool augmentation(const toml::table& design, Augmentation& out) {

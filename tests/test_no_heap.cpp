@@ -21,27 +21,8 @@
 // instantiating the float solvers here as well would double this file's compile time.
 extern template lqdg::LoopSetup<float> lqdg::make_loop_setup<float>(const lqdg::RigConfig&);
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-// The replacement pairs operator new with malloc and operator delete with free on purpose.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// Every operator new call on a thread is counted (alloc_counter.hpp).
+#include "alloc_counter.hpp"
 
 namespace lqdg {
 namespace {
@@ -49,11 +30,11 @@ namespace {
 /// Runs f with Eigen's heap guard armed and returns how many operator-new calls it made.
 template <typename F>
 long allocations_during(F&& f) {
-  const long before = g_allocations.load();
+  const long before = lqdg_test::thread_allocations();
   Eigen::internal::set_is_malloc_allowed(false);
   f();
   Eigen::internal::set_is_malloc_allowed(true);
-  return g_allocations.load() - before;
+  return lqdg_test::thread_allocations() - before;
 }
 
 TEST(NoHeap, CounterSeesAnAllocation) {

@@ -22,25 +22,8 @@
 #include "sil/disturbance.hpp"
 #include "sil/plant.hpp"
 
-// Every operator-new call is counted, to show the step functions allocate nothing.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// Every operator new call on a thread is counted (alloc_counter.hpp).
+#include "alloc_counter.hpp"
 
 namespace lqdg::sil {
 namespace {
@@ -789,9 +772,9 @@ TEST(PlantAhrs, GravityAndFloat16Rounding) {
 // ---------------------------------------------------------------------------------------------
 
 TEST(PlantNoHeap, StepSampleAndDisturbanceDoNotAllocate) {
-  const long before_vector = g_allocations.load();
+  const long before_vector = lqdg_test::thread_allocations();
   { const std::vector<int> v(3); }
-  EXPECT_GT(g_allocations.load(), before_vector);  // the counter works
+  EXPECT_GT(lqdg_test::thread_allocations(), before_vector);  // the counter works
 
   DisturbanceSpec spec;
   spec.add(StepDisturbance{Axis::pitch, 0.1, 0.01});
@@ -808,7 +791,7 @@ TEST(PlantNoHeap, StepSampleAndDisturbanceDoNotAllocate) {
   Plant plant(p);
   const double wm = p.omega_mean();
   dronecan::AhrsSolution m;
-  const long before = g_allocations.load();
+  const long before = lqdg_test::thread_allocations();
   int delivered = 0;
   double sum_at = 0.0;
   for (int k = 0; k < 500; ++k) {
@@ -819,7 +802,7 @@ TEST(PlantNoHeap, StepSampleAndDisturbanceDoNotAllocate) {
     ahrs.sample(t + 0.002, plant.state());
     while (ahrs.pop(t + 0.002, m)) ++delivered;
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(lqdg_test::thread_allocations() - before, 0);
   EXPECT_EQ(delivered, 499);
   EXPECT_TRUE(std::isfinite(sum_at));
   for (const double x : plant.state().rate) EXPECT_TRUE(std::isfinite(x));

@@ -26,25 +26,8 @@
 #include "lqdg_lcm/telemetry_t.hpp"
 #include "lqdg_os/telemetry_lcm.hpp"
 
-// operator new calls on each thread are counted, to show publish() allocates nothing.
-namespace {
-thread_local long t_allocations = 0;
-}
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  ++t_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  ++t_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// Every operator new call on a thread is counted (alloc_counter.hpp).
+#include "alloc_counter.hpp"
 
 namespace {
 
@@ -277,12 +260,12 @@ TEST(TelemetryLcm, PublishAllocatesNothingOnTheCallingThread) {
   LcmTelemetry pub(lcm);
   const lqdg::Telemetry<double> t = make_telemetry(5);
   const lqdg_os::SimTruth s = make_truth(5);
-  const long before = t_allocations;
+  const long before = lqdg_test::thread_allocations();
   for (int i = 0; i < 2000; ++i) {  // overflows too: the drop path allocates nothing either
     pub.publish(t);
     (void)pub.publish_truth(s);
   }
-  const long during = t_allocations - before;
+  const long during = lqdg_test::thread_allocations() - before;
   pub.stop();
   EXPECT_EQ(during, 0);
   EXPECT_EQ(pub.pushed() + pub.dropped(), 4000U);
