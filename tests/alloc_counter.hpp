@@ -15,7 +15,9 @@ inline long thread_allocations() { return t_allocations; }
 }  // namespace lqdg_test
 
 // The replacement pairs operator new with malloc and operator delete with free on purpose.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 void* operator new(std::size_t n) {
   ++lqdg_test::t_allocations;
   if (void* p = std::malloc(n ? n : 1)) return p;
