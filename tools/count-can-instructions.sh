@@ -10,29 +10,10 @@
 # libcanard (v0, gcc -O2, measured the same way on this machine class; see issue 4): 7,819
 # instructions to reassemble and decode one Solution, 1,069 to encode and queue one RawCommand.
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-cd "$root"
-preset="${PRESET:-release}"
-n="${N:-20000}"
-if ! command -v valgrind >/dev/null || ! command -v callgrind_annotate >/dev/null; then
-  echo "count-can-instructions: needs valgrind (Debian: apt-get install valgrind)" >&2
-  exit 2
-fi
-cmake --preset "$preset" >/dev/null
-cmake --build --preset "$preset" --target lqdg-can-count >/dev/null
-bin="build/$preset/bin/lqdg-can-count"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-
-count() {  # instructions (Ir) inside lqdg_count_* for one mode
-  local what="$1" out="$tmp/$1.out"
-  valgrind --tool=callgrind --callgrind-out-file="$out" --toggle-collect='*lqdg_count_*' \
-    "$bin" "$what" "$n" >"$tmp/$what.log" 2>&1 || {
-    cat "$tmp/$what.log" >&2
-    exit 1
-  }
-  callgrind_annotate "$out" 2>/dev/null | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1; exit }'
-}
+who=count-can-instructions
+target=lqdg-can-count
+# shellcheck source=tools/callgrind-count.sh
+source "$(dirname "${BASH_SOURCE[0]}")/callgrind-count.sh"
 per_call() { awk -v a="$1" -v n="$n" 'BEGIN { printf "%.0f", a / n }'; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.0f %%", 100 * a / b }'; }
 

@@ -10,30 +10,10 @@
 #   mixer       one mixer allocation
 # The loop figures have the harness that stamps each input (mode "inputs") subtracted.
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-cd "$root"
-preset="${PRESET:-release}"
-n="${N:-20000}"
-if ! command -v valgrind >/dev/null || ! command -v callgrind_annotate >/dev/null; then
-  echo "count-loop-instructions: needs valgrind (Debian: apt-get install valgrind)" >&2
-  exit 2
-fi
-cmake --preset "$preset" >/dev/null
-cmake --build --preset "$preset" --target lqdg-loop-count >/dev/null
-bin="build/$preset/bin/lqdg-loop-count"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-
-# Instructions (Ir) collected inside lqdg_count_* for one mode.
-count() {
-  local what="$1" out="$tmp/$1.out"
-  valgrind --tool=callgrind --callgrind-out-file="$out" --toggle-collect='*lqdg_count_*' \
-    "$bin" "$what" "$n" >"$tmp/$what.log" 2>&1 || {
-    cat "$tmp/$what.log" >&2
-    exit 1
-  }
-  callgrind_annotate "$out" 2>/dev/null | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1; exit }'
-}
+who=count-loop-instructions
+target=lqdg-loop-count
+# shellcheck source=tools/callgrind-count.sh
+source "$(dirname "${BASH_SOURCE[0]}")/callgrind-count.sh"
 
 per_call() { awk -v a="$1" -v b="${2:-0}" -v n="$n" 'BEGIN { printf "%.0f", (a - b) / n }'; }
 
