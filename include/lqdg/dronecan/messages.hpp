@@ -355,7 +355,7 @@ struct GetNodeInfoResponse {
   BoundedArray<std::uint8_t, kMaxName> name{};  ///< e.g. "org.lqdg.controller"; not empty
 
   /// Sets the name (truncated to 80 characters).
-  constexpr void set_name(std::string_view s) {
+  constexpr void set_name(std::string_view s) {  // a view, copied into name: allowed
     name.len = 0;
     for (const char c : s.substr(0, kMaxName)) (void)name.push_back(static_cast<std::uint8_t>(c));
   }

@@ -72,7 +72,7 @@ class NodeTable {
 
 struct NodeSettings {
   std::uint8_t node_id = 10;  ///< the controller's node ID (1..127)
-  std::string_view name = "org.lqdg.controller";
+  std::string_view name = "org.lqdg.controller";  // a view of a literal, no heap: allowed
   SoftwareVersion software_version{0, 1, 0, 0, 0};
   std::uint8_t hardware_major = 0;
   std::uint8_t hardware_minor = 0;
