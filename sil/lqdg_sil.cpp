@@ -60,17 +60,12 @@ std::vector<ControllerKind> parse_controllers(const std::string& s, std::string&
   while (pos <= s.size()) {
     const std::size_t comma = s.find(',', pos);
     const std::string name = s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-    bool found = false;
-    for (std::size_t i = 0; i < lqdg::kControllerNames.size(); ++i) {
-      if (name == lqdg::kControllerNames[i]) {
-        out.push_back(static_cast<ControllerKind>(i));
-        found = true;
-      }
-    }
-    if (!found) {
+    const auto c = lqdg::sil::controller_of(name);
+    if (!c) {
       error = "--controller " + s + ": expected lqdg, lqir, lqr, none, all or a comma list";
       return {};
     }
+    out.push_back(*c);
     if (comma == std::string::npos) break;
     pos = comma + 1;
   }

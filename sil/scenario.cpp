@@ -109,11 +109,26 @@ bool parse_number(std::string_view s, double& out) {
   return r.ec == std::errc() && r.ptr == end && std::isfinite(out);
 }
 
-std::optional<ControllerKind> controller_of(std::string_view s) {
-  for (std::size_t i = 0; i < kControllerNames.size(); ++i) {
-    if (s == kControllerNames[i]) return static_cast<ControllerKind>(i);
+/// Every table of the array of tables `[[name]]` of `root`, in order, through `f` (false stops).
+template <typename F>
+bool each_table(const toml::table& root, std::string_view name, std::string& error, F&& f) {
+  const toml::node* n = root.get(name);
+  if (n == nullptr) return true;
+  const std::string expected = std::string(name) + ": expected [[" + std::string(name) + "]] tables";
+  const auto* arr = n->as_array();
+  if (arr == nullptr) {
+    error = where(*n) + expected;
+    return false;
   }
-  return std::nullopt;
+  for (const toml::node& e : *arr) {
+    const auto* t = e.as_table();
+    if (t == nullptr) {
+      error = where(e) + expected;
+      return false;
+    }
+    if (!f(*t)) return false;
+  }
+  return true;
 }
 
 bool load(const toml::table& root, Scenario& sc, std::string& error) {
@@ -155,60 +170,38 @@ bool load(const toml::table& root, Scenario& sc, std::string& error) {
       return false;
     }
   }
-  if (const toml::node* n = root.get("setpoint")) {
-    const auto* arr = n->as_array();
-    if (arr == nullptr) {
-      error = where(*n) + "setpoint: expected [[setpoint]] tables";
-      return false;
-    }
-    for (const toml::node& e : *arr) {
-      const auto* t = e.as_table();
-      if (t == nullptr) {
-        error = where(e) + "setpoint: expected [[setpoint]] tables";
-        return false;
-      }
-      Table s(*t, "setpoint", error);
-      SetpointChange c;
-      if (!s.only({"axis", "deg", "t_s"}) || !s.axis("axis", c.axis, true) ||
-          !s.number("deg", c.deg) || !s.number("t_s", c.t_s)) {
-        return false;
-      }
-      sc.setpoints.push_back(c);
-    }
-  }
-  if (const toml::node* n = root.get("disturbance")) {
-    const auto* arr = n->as_array();
-    if (arr == nullptr) {
-      error = where(*n) + "disturbance: expected [[disturbance]] tables";
-      return false;
-    }
-    for (const toml::node& e : *arr) {
-      const auto* t = e.as_table();
-      if (t == nullptr) {
-        error = where(e) + "disturbance: expected [[disturbance]] tables";
-        return false;
-      }
-      Table s(*t, "disturbance", error);
-      ScenarioDisturbance d;
-      std::string kind = "step";
-      if (!s.only({"axis", "kind", "value", "t_s", "duration_s", "width_s", "freq_hz",
-                   "phase_deg", "cutoff_hz"}) ||
-          !s.axis("axis", d.axis, true) || !s.string("kind", kind) || !s.number("value", d.value) ||
-          !s.number("t_s", d.t_s) || !s.number("duration_s", d.duration_s) ||
-          !s.number("width_s", d.width_s) || !s.number("freq_hz", d.freq_hz) ||
-          !s.number("phase_deg", d.phase_deg) || !s.number("cutoff_hz", d.cutoff_hz)) {
-        return false;
-      }
-      bool found = false;
-      for (std::size_t i = 0; i < kDisturbanceKindNames.size(); ++i) {
-        if (kind == kDisturbanceKindNames[i]) {
-          d.kind = static_cast<DisturbanceKind>(i);
-          found = true;
+  if (!each_table(root, "setpoint", error, [&](const toml::table& t) {
+        Table s(t, "setpoint", error);
+        SetpointChange c;
+        if (!s.only({"axis", "deg", "t_s"}) || !s.axis("axis", c.axis, true) ||
+            !s.number("deg", c.deg) || !s.number("t_s", c.t_s)) {
+          return false;
         }
-      }
-      if (!found) return s.fail(*t->get("kind"), "kind", "expected step, impulse, sine or random");
-      sc.disturbances.push_back(d);
-    }
+        sc.setpoints.push_back(c);
+        return true;
+      })) {
+    return false;
+  }
+  if (!each_table(root, "disturbance", error, [&](const toml::table& t) {
+        Table s(t, "disturbance", error);
+        ScenarioDisturbance d;
+        std::string kind = "step";
+        if (!s.only({"axis", "kind", "value", "t_s", "duration_s", "width_s", "freq_hz",
+                     "phase_deg", "cutoff_hz"}) ||
+            !s.axis("axis", d.axis, true) || !s.string("kind", kind) ||
+            !s.number("value", d.value) || !s.number("t_s", d.t_s) ||
+            !s.number("duration_s", d.duration_s) || !s.number("width_s", d.width_s) ||
+            !s.number("freq_hz", d.freq_hz) || !s.number("phase_deg", d.phase_deg) ||
+            !s.number("cutoff_hz", d.cutoff_hz)) {
+          return false;
+        }
+        const auto k = disturbance_kind(kind);
+        if (!k) return s.fail(*t.get("kind"), "kind", "expected step, impulse, sine or random");
+        d.kind = *k;
+        sc.disturbances.push_back(d);
+        return true;
+      })) {
+    return false;
   }
   if (const toml::table* t = root["sensor"].as_table()) {
     Table s(*t, "sensor", error);
@@ -241,6 +234,20 @@ bool load(const toml::table& root, Scenario& sc, std::string& error) {
 }
 
 }  // namespace
+
+std::optional<ControllerKind> controller_of(std::string_view s) {
+  for (std::size_t i = 0; i < kControllerNames.size(); ++i) {
+    if (s == kControllerNames[i]) return static_cast<ControllerKind>(i);
+  }
+  return std::nullopt;
+}
+
+std::optional<DisturbanceKind> disturbance_kind(std::string_view s) {
+  for (std::size_t i = 0; i < kDisturbanceKindNames.size(); ++i) {
+    if (s == kDisturbanceKindNames[i]) return static_cast<DisturbanceKind>(i);
+  }
+  return std::nullopt;
+}
 
 std::optional<int> parse_axis(std::string_view s) {
   if (s == "roll") return 0;
@@ -325,14 +332,9 @@ bool parse_disturbance(std::string_view s, ScenarioDisturbance& out, std::string
   const auto axis = parse_axis(s.substr(0, c1));
   const std::string_view kind = s.substr(c1 + 1, c2 - c1 - 1);
   ScenarioDisturbance d;
-  bool kind_ok = false;
-  for (std::size_t i = 0; i < kDisturbanceKindNames.size(); ++i) {
-    if (kind == kDisturbanceKindNames[i]) {
-      d.kind = static_cast<DisturbanceKind>(i);
-      kind_ok = true;
-    }
-  }
-  if (!axis || !kind_ok || !parse_number(s.substr(c2 + 1, at - c2 - 1), d.value)) return fail();
+  const auto k = disturbance_kind(kind);
+  if (!axis || !k || !parse_number(s.substr(c2 + 1, at - c2 - 1), d.value)) return fail();
+  d.kind = *k;
   const std::string_view t = c3 == std::string_view::npos ? s.substr(at + 1)
                                                           : s.substr(at + 1, c3 - at - 1);
   if (!parse_number(t, d.t_s)) return fail();

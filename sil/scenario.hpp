@@ -72,6 +72,10 @@ struct Scenario {
 
 /// "roll" / "pitch" / "yaw" -> 0 / 1 / 2.
 std::optional<int> parse_axis(std::string_view s);
+/// "lqdg" / "lqir" / "lqr" / "none" -> the controller.
+std::optional<ControllerKind> controller_of(std::string_view s);
+/// "step" / "impulse" / "sine" / "random" -> the kind.
+std::optional<DisturbanceKind> disturbance_kind(std::string_view s);
 
 /// Loads a scenario file. On error returns nothing and sets `error` ("file:line: key: why").
 std::optional<Scenario> load_scenario_file(const std::string& path, std::string& error);

@@ -15,6 +15,7 @@
 // rotor commands and the disturbance's mean over the piece held constant.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -299,13 +300,13 @@ inline RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& set
       res.failure = std::string("the loop left ARMED at t = ") + std::to_string(t) + " s (" +
                     to_string(tm.event.reason) + ")";
     }
-    for (const double x : r.angle) {
-      if (!std::isfinite(x) || std::abs(x) > 10.0 * std::numbers::pi) {
-        res.failure = "the rig diverged at t = " + std::to_string(t) + " s";
-        break;
-      }
+    const bool diverged = std::any_of(r.angle.begin(), r.angle.end(), [](double x) {
+      return !std::isfinite(x) || std::abs(x) > 10.0 * std::numbers::pi;
+    });
+    if (diverged) {
+      res.failure = "the rig diverged at t = " + std::to_string(t) + " s";
+      break;
     }
-    if (res.failure.find("diverged") != std::string::npos) break;
     if (last) break;
     if (hooks.progress && k % progress_every == 0) {
       hooks.progress(static_cast<double>(k) / static_cast<double>(total_steps));

@@ -82,9 +82,14 @@ TEST(SilScenario, CommandLineForms) {
   EXPECT_TRUE(std::isinf(d.duration_s));
   ASSERT_TRUE(parse_disturbance("pitch:step:0.05@2:1.5", d, err)) << err;
   EXPECT_EQ(d.duration_s, 1.5);
-  ASSERT_TRUE(parse_disturbance("roll:impulse:0.02@6:0.01", d, err)) << err;
+  ASSERT_TRUE(parse_disturbance("roll:impulse:0.02@6:0.03", d, err)) << err;
   EXPECT_EQ(d.kind, DisturbanceKind::impulse);
-  EXPECT_EQ(d.width_s, 0.01);
+  EXPECT_EQ(d.width_s, 0.03);  // an impulse's DURATION is its width
+  EXPECT_TRUE(std::isinf(d.duration_s));
+  ASSERT_TRUE(parse_disturbance("yaw:sine:0.01@1:4", d, err)) << err;
+  EXPECT_EQ(d.kind, DisturbanceKind::sine);
+  EXPECT_EQ(d.axis, 2);
+  EXPECT_EQ(d.duration_s, 4.0);
   for (const char* bad : {"roll", "rol:10", "roll:x", "roll:10:", ""}) {
     EXPECT_FALSE(parse_initial(bad, sc, err)) << bad;
     EXPECT_NE(err.find("--initial"), std::string::npos);
