@@ -9,38 +9,13 @@
 # (e.g. --seed N).
 set -euo pipefail
 
-repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-venv="$repo/.venv"
-out="$repo/tests/data/riccati_reference.json"
-
 # Versions the committed JSON was generated with (its header records them too).
 pins=(numpy==2.4.6 scipy==1.17.1 control==0.10.2 slycot==0.7.1)
-
-if [[ ! -x "$venv/bin/python" ]]; then
-  echo "creating virtualenv $venv" >&2
-  python3 -m venv "$venv"
-fi
-py="$venv/bin/python"
-
-pins_satisfied() {
-  "$py" - "${pins[@]}" <<'EOF'
-import sys
-from importlib.metadata import version, PackageNotFoundError
-for pin in sys.argv[1:]:
-    name, want = pin.split("==")
-    try:
-        if version(name) != want:
-            sys.exit(1)
-    except PackageNotFoundError:
-        sys.exit(1)
-EOF
-}
-
-if ! pins_satisfied; then
-  echo "installing ${pins[*]} into $venv" >&2
-  # wheels only: slycot from source would need a Fortran toolchain
-  "$py" -m pip install --disable-pip-version-check --only-binary=:all: "${pins[@]}"
-fi
+# wheels only: slycot from source would need a Fortran toolchain
+pip_extra=(--only-binary=:all:)
+# shellcheck source=tools/venv.sh
+source "$(dirname "${BASH_SOURCE[0]}")/venv.sh"
+out="$repo/tests/data/riccati_reference.json"
 
 # tiny matrices: a threaded BLAS only slows the run down (results are the same)
 export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
