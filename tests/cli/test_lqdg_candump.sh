@@ -11,15 +11,8 @@ BIN=${1:?lqdg-candump binary}
 WORK=${2:?scratch directory}
 mkdir -p "$WORK"
 
-failures=0
-checks=0
-pass() { checks=$((checks + 1)); echo "ok   $*"; }
-fail() { checks=$((checks + 1)); failures=$((failures + 1)); echo "FAIL $*"; }
-check() {  # check <description> <command...>
-  local what=$1
-  shift
-  if "$@"; then pass "$what"; else fail "$what"; fi
-}
+# shellcheck source=tests/cli/checks.sh
+source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 lines_of() { printf '%s\n' "$1" | grep -c -- "${2:-.}"; }
 
 # The issue's example (a 4-ESC RawCommand from node 10), a 3-frame esc.Status from node 33 made
@@ -77,5 +70,4 @@ check "--help names the input format" grep -qF 'candump -L' "$WORK/help"
 "$BIN" --no-such-option >/dev/null 2>&1; rc=$?
 check "unknown option refused" test "$rc" -ne 0
 
-echo "$checks checks, $failures failed"
-test "$failures" -eq 0
+finish

@@ -11,15 +11,8 @@ HERE=${3:?tests/cli directory}
 WORK=${4:?scratch directory}
 mkdir -p "$WORK"
 
-failures=0
-checks=0
-pass() { checks=$((checks + 1)); echo "ok   $*"; }
-fail() { checks=$((checks + 1)); failures=$((failures + 1)); echo "FAIL $*"; }
-check() {  # check <description> <command...>
-  local what=$1
-  shift
-  if "$@"; then pass "$what"; else fail "$what"; fi
-}
+# shellcheck source=tests/cli/checks.sh
+source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 
 # run <stdin file> <args...>: sets $out, $err and $rc.
 run() {

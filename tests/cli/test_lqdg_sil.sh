@@ -8,15 +8,8 @@ BIN=${1:?lqdg-sil binary}
 WORK=${2:?scratch directory}
 rm -rf "$WORK"
 mkdir -p "$WORK"
-failures=0
-checks=0
-pass() { checks=$((checks + 1)); echo "ok   $*"; }
-fail() { checks=$((checks + 1)); failures=$((failures + 1)); echo "FAIL $*"; }
-check() {
-  local what=$1
-  shift
-  if "$@"; then pass "$what"; else fail "$what"; fi
-}
+# shellcheck source=tests/cli/checks.sh
+source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 nolcm=()
 if "$BIN" --help 2>&1 | grep -q -- '--no-lcm'; then nolcm=(--no-lcm); fi
 
@@ -81,5 +74,4 @@ check "bad controller: exit 2" test "$rc" -eq 2
 check "--help exits 0" test "$rc" -eq 0
 check "--help lists --disturbance" grep -qF -- '--disturbance' "$WORK/help"
 
-echo "$checks checks, $failures failed"
-test "$failures" -eq 0
+finish
