@@ -85,6 +85,55 @@ struct NodeSettings {
   std::uint64_t node_status_period_us = 1'000'000;  ///< 1 Hz (the spec's slowest)
 };
 
+/// A receive filter over the 29-bit CAN ID, as CAN controllers and SocketCAN's CAN_RAW_FILTER
+/// apply them: a frame passes when (frame_id & mask) == (id & mask).
+struct IdFilter {
+  std::uint32_t id = 0;
+  std::uint32_t mask = 0;
+  [[nodiscard]] constexpr bool accepts(std::uint32_t frame_id) const {
+    return (frame_id & mask) == (id & mask);
+  }
+};
+
+/// The filters a node needs, at most kMax of them.
+struct IdFilters {
+  static constexpr std::size_t kMax = 3 + kEscCount;
+  std::array<IdFilter, kMax> items{};
+  std::size_t count = 0;
+  constexpr void add(IdFilter f) {
+    if (count < kMax) items[count++] = f;
+  }
+  [[nodiscard]] constexpr bool accepts(std::uint32_t frame_id) const {
+    for (std::size_t i = 0; i < count; ++i) {
+      if (items[i].accepts(frame_id)) return true;
+    }
+    return false;
+  }
+};
+
+namespace filter_mask {
+inline constexpr std::uint32_t kService = 0x80U;                ///< service-not-message bit
+inline constexpr std::uint32_t kSource = 0x7FU;
+inline constexpr std::uint32_t kMessageType = 0xFFFF00U;
+inline constexpr std::uint32_t kServiceType = 0xFF0000U;
+inline constexpr std::uint32_t kRequest = 0x8000U;
+inline constexpr std::uint32_t kDestination = 0x7F00U;
+}  // namespace filter_mask
+
+/// Messages of `type` from `source` (0: any source), at any priority.
+[[nodiscard]] constexpr IdFilter message_filter(const DataType& type, std::uint8_t source) {
+  using namespace filter_mask;
+  return IdFilter{(static_cast<std::uint32_t>(type.id) << 8) | (source & kSource),
+                  kMessageType | kService | (source != 0U ? kSource : 0U)};
+}
+/// Requests of service `type` addressed to `destination`, from any node, at any priority.
+[[nodiscard]] constexpr IdFilter request_filter(const DataType& type, std::uint8_t destination) {
+  using namespace filter_mask;
+  return IdFilter{((static_cast<std::uint32_t>(type.id) & 0xFFU) << 16) | kRequest |
+                      ((destination & kSource) << 8) | kService,
+                  kServiceType | kRequest | kDestination | kService};
+}
+
 /// The controller node. S: float on the board, double on Linux.
 template <typename S>
 class ControllerNode {
@@ -126,6 +175,30 @@ class ControllerNode {
     info_.set_name(settings.node.name);
   }
 
+  /// Exactly the CAN IDs this node uses, for the driver's hardware or kernel filters: the
+  /// AHRS's Solution (from its node; from any node while none is configured, so the parser can
+  /// count and name the sender), each ESC's Status (any node if a slot says 0), NodeStatus
+  /// from everyone, and GetNodeInfo requests to us.
+  [[nodiscard]] IdFilters receive_filters() const {
+    IdFilters f{};
+    f.add(message_filter(AhrsSolution::kType, settings_.ahrs.node_id));
+    bool any_esc = false;
+    for (const std::uint8_t id : settings_.esc.node_id) any_esc = any_esc || id == 0U;
+    if (any_esc) {
+      f.add(message_filter(EscStatusMessage::kType, 0));
+    } else {
+      for (std::size_t i = 0; i < kEscCount; ++i) {
+        const std::uint8_t id = settings_.esc.node_id[i];
+        bool seen = false;
+        for (std::size_t j = 0; j < i; ++j) seen = seen || settings_.esc.node_id[j] == id;
+        if (!seen) f.add(message_filter(EscStatusMessage::kType, id));
+      }
+    }
+    f.add(message_filter(NodeStatus::kType, 0));
+    f.add(request_filter(GetNodeInfoRequest::kType, settings_.node.node_id));
+    return f;
+  }
+
   /// One received frame (see Receiver::accept).
   RxResult on_frame(std::uint64_t timestamp_us, std::uint32_t can_id, const std::uint8_t* data,
                     std::size_t len) {
@@ -163,12 +236,13 @@ class ControllerNode {
     return on_frame(timestamp_us, f.id, f.data.data(), f.len);
   }
 
-  /// Queues the loop's four ESC commands as one RawCommand. False if the queue is full.
+  /// Queues the loop's four ESC commands as one RawCommand; it replaces a RawCommand still
+  /// waiting in the queue (tx().replaced() counts those). False if the queue is full.
   bool send_esc_command(const std::array<std::uint16_t, kEscCount>& cmd) {
     std::array<CanFrame, 1> f{};
     const TransferMeta meta = message_meta(settings_.node.esc_priority, esc_tid_);
     if (encode_frames(make_raw_command(cmd), meta, f) != 1U) return false;
-    if (!tx_.push(f)) return false;
+    if (!tx_.push_latest(f[0])) return false;
     esc_tid_ = next_tid(esc_tid_);
     return true;
   }

@@ -231,6 +231,22 @@ class TxQueue {
     size_ += frames.size();
     return true;
   }
+  /// Queues a single-frame transfer that supersedes any unsent one with the same CAN ID (the
+  /// ESC command: a newer setpoint replaces a stale one that is still waiting, so the ESCs are
+  /// never fed old commands after the bus was busy). It takes the older one's place in the
+  /// queue; `replaced()` counts these. Otherwise like push().
+  bool push_latest(const CanFrame& frame) {
+    for (std::size_t i = 0; i < size_; ++i) {
+      CanFrame& q = frames_[i];
+      if (q.id == frame.id && q.len > 0 &&
+          (q.data[q.len - 1U] & (tail::kStart | tail::kEnd)) == (tail::kStart | tail::kEnd)) {
+        q = frame;
+        ++replaced_;
+        return true;
+      }
+    }
+    return push(std::span<const CanFrame>(&frame, 1));
+  }
   /// The next frame to send, or nullptr when empty.
   [[nodiscard]] const CanFrame* front() const { return size_ == 0 ? nullptr : &frames_[0]; }
   /// Removes the front frame (after the bus accepted it).
@@ -245,11 +261,14 @@ class TxQueue {
   [[nodiscard]] static constexpr std::size_t capacity() { return Capacity; }
   /// Transfers refused because the queue was full.
   [[nodiscard]] std::uint32_t refused_transfers() const { return refused_transfers_; }
+  /// Unsent frames superseded by push_latest().
+  [[nodiscard]] std::uint32_t replaced() const { return replaced_; }
 
  private:
   std::array<CanFrame, Capacity> frames_{};
   std::size_t size_ = 0;
   std::uint32_t refused_transfers_ = 0;
+  std::uint32_t replaced_ = 0;
 };
 
 // ----------------------------------------------------------------------------------------------
