@@ -25,3 +25,9 @@ add_library(lqdg::telemetry_lcm ALIAS lqdg_telemetry_lcm)
 target_include_directories(lqdg_telemetry_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lqdg_telemetry_lcm PUBLIC lqdg::core lqdg::lcm_types Threads::Threads
                       PRIVATE lqdg_warnings)
+
+# SocketCAN driver (issue 5; docs/socketcan.md): the core's CanBus on a Linux CAN_RAW socket.
+add_library(lqdg_socketcan STATIC socketcan.cpp)
+add_library(lqdg::socketcan ALIAS lqdg_socketcan)
+target_include_directories(lqdg_socketcan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_socketcan PUBLIC lqdg::core PRIVATE lqdg_warnings)
