@@ -1,0 +1,57 @@
+# Tests that need a real SocketCAN stack, run in a VM by tools/vm/vm-run.sh (a Debian kernel
+# with vcan under qemu TCG; the build machines' kernel has no CAN). The kernel, busybox and
+# can-utils are fetched once with apt-get download into <build>/vm-cache. The tests report
+# "skipped" (exit 77) when qemu or the packages are not available. Run them with `ctest -L vm`.
+
+# lqdg_add_vm_test(<name> SCRIPT <guest script> [FILES <files...>] [TIMEOUT <seconds>])
+# SCRIPT (relative to the calling directory) runs in the guest as /opt/lqdg/guest.sh, in
+# /opt/lqdg, with vcan0 up; its exit status is the test's. FILES (paths or generator
+# expressions such as $<TARGET_FILE:tgt>) are copied to /opt/lqdg/<basename> with their shared
+# libraries. TIMEOUT is ctest's (default 600); the VM itself gets 120 s less (half when
+# TIMEOUT is under 240 s), which leaves time for a cold cache and makes a hung guest show up as
+# vm-run.sh's "timed out" with the console in <name>.log rather than as a ctest kill.
+function(lqdg_add_vm_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 VM "" "SCRIPT;TIMEOUT" "FILES")
+  if(VM_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "lqdg_add_vm_test(${name}): unknown arguments ${VM_UNPARSED_ARGUMENTS}")
+  endif()
+  if(NOT VM_SCRIPT)
+    message(FATAL_ERROR "lqdg_add_vm_test(${name}): SCRIPT <guest script> is required")
+  endif()
+  if(NOT DEFINED VM_TIMEOUT)
+    set(VM_TIMEOUT 600)
+  endif()
+  if(NOT VM_TIMEOUT MATCHES "^[1-9][0-9]*$" OR VM_TIMEOUT LESS 60)
+    message(FATAL_ERROR "lqdg_add_vm_test(${name}): TIMEOUT must be at least 60 seconds")
+  endif()
+  if(VM_TIMEOUT LESS 240)
+    math(EXPR vm_timeout "${VM_TIMEOUT} / 2")
+  else()
+    math(EXPR vm_timeout "${VM_TIMEOUT} - 120")
+  endif()
+  cmake_path(ABSOLUTE_PATH VM_SCRIPT BASE_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
+             OUTPUT_VARIABLE script)
+
+  add_test(NAME ${name}
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tools/vm/vm-run.sh
+                   --cache ${PROJECT_BINARY_DIR}/vm-cache
+                   --log ${CMAKE_CURRENT_BINARY_DIR}/${name}.log
+                   --timeout ${vm_timeout}
+                   --script ${script} ${VM_FILES})
+  # RESOURCE_LOCK: one VM test at a time, so two never prepare the cache at once (vm-run.sh
+  # also locks it) and the TCG guests do not compete for the machine's two cores.
+  set_tests_properties(${name} PROPERTIES
+                       LABELS "vm" SKIP_RETURN_CODE 77 TIMEOUT ${VM_TIMEOUT}
+                       RESOURCE_LOCK vm_cache)
+endfunction()
+
+# The bench itself: frames through vcan0 into candump, a tbf qdisc and txqueuelen on vcan0.
+lqdg_add_vm_test(vm_smoke SCRIPT guest_smoke.sh)
+
+# The SocketCAN driver against the real kernel, with candump, cansend and cangen as its peers
+# (docs/socketcan.md): round trip, kernel timestamps, filters, error frames, interface down
+# and up, open errors, and the pressure test.
+if(TARGET test_socketcan_vm)
+  lqdg_add_vm_test(vm_socketcan SCRIPT guest_socketcan.sh
+                   FILES $<TARGET_FILE:test_socketcan_vm> TIMEOUT 600)
+endif()
