@@ -122,3 +122,14 @@ if(TARGET lqdg-sil)
   set_tests_properties(lcm_sil_udpm_netns PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
                        TIMEOUT 120)
 endif()
+
+# SocketCAN driver (issue 5): the logic that needs no kernel here; against a real kernel with
+# vcan under qemu in vm/ (label vm).
+lqdg_add_test(test_can_driver SOURCES test_can_driver.cpp LIBS lqdg::socketcan LABELS can)
+if(TARGET lqdg_candump_decode)
+  # Runs inside the VM only (tests/vm/guest_socketcan.sh): candump/cansend/cangen are its peers.
+  add_executable(test_socketcan_vm vm/test_socketcan_vm.cpp)
+  target_link_libraries(test_socketcan_vm PRIVATE lqdg::socketcan lqdg_candump_decode
+                        GTest::gtest_main lqdg_warnings)
+endif()
+add_subdirectory(vm)
