@@ -10,7 +10,7 @@
 #   lqdg_lcm_java     the types jar (in "all"); its path is the target property LQDG_JAR
 # Cache variables other directories use: LQDG_JAVA, LQDG_JAVAC, LQDG_JAR_TOOL, LQDG_LCM_JAVA_JAR.
 
-set(LQDG_LCM_TYPE_NAMES telemetry_t event_t sil_truth_t stats_t)
+set(LQDG_LCM_TYPE_NAMES telemetry_t event_t sil_truth_t stats_t command_t)
 
 # Required tools, each named with the Debian package that provides it.
 find_program(LQDG_LCM_GEN lcm-gen)

@@ -31,3 +31,13 @@ add_library(lqdg_socketcan STATIC socketcan.cpp)
 add_library(lqdg::socketcan ALIAS lqdg_socketcan)
 target_include_directories(lqdg_socketcan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lqdg_socketcan PUBLIC lqdg::core PRIVATE lqdg_warnings)
+
+# Operator commands over LCM (lcm/command_t.lcm) for the firmware, and the real-time thread
+# set-up (SCHED_FIFO, mlockall, absolute-deadline periodic timer).
+add_library(lqdg_command_lcm STATIC command_lcm.cpp)
+target_include_directories(lqdg_command_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_command_lcm PUBLIC lqdg::core lqdg::lcm_types Threads::Threads
+                      PRIVATE lqdg_warnings)
+add_library(lqdg_rt STATIC rt.cpp)
+target_include_directories(lqdg_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_rt PUBLIC lqdg_socketcan Threads::Threads PRIVATE lqdg_warnings)

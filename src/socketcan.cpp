@@ -262,7 +262,9 @@ bool SocketCan::refill(std::uint64_t now_us) {
       } else if (c->cmsg_type == SO_RXQ_OVFL) {
         std::uint32_t drops = 0;
         std::memcpy(&drops, CMSG_DATA(c), sizeof(drops));
-        if (drops != last_rxq_ovfl_) {
+        if (drops != last_rxq_ovfl_ && discarding_) {
+          last_rxq_ovfl_ = drops;
+        } else if (drops != last_rxq_ovfl_) {
           const std::uint32_t d = drops - last_rxq_ovfl_;  // the kernel's counter wraps
           counters_.rx_kernel_drops += d;
           last_rxq_ovfl_ = drops;
@@ -291,6 +293,20 @@ bool SocketCan::refill(std::uint64_t now_us) {
   }
   counters_.rx_frames += batch_size_;
   return batch_size_ > 0;
+}
+
+std::size_t SocketCan::discard_backlog() {
+  std::size_t n = batch_size_ - batch_next_;
+  discarding_ = true;
+  const SocketCanCounters before = counters_;
+  while (refill(monotonic_us())) n += batch_size_;
+  discarding_ = false;
+  // Not received, not errors: put the receive counters back (health events still count).
+  counters_.rx_frames = before.rx_frames;
+  counters_.rx_batches = before.rx_batches;
+  counters_.rx_no_timestamp = before.rx_no_timestamp;
+  batch_size_ = batch_next_ = 0;
+  return n;
 }
 
 void SocketCan::on_error_frame(const std::uint8_t* data, std::uint32_t can_id,

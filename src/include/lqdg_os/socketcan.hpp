@@ -122,6 +122,11 @@ class SocketCan final : public lqdg::CanBus {
   /// CanBus: offers one frame (TxGuard: false = refused for now, offer it again).
   bool send(const lqdg::dronecan::CanFrame& frame) override;
 
+  /// Reads and drops every frame already queued in the socket, and forgets the kernel's drop
+  /// count so far: for the moment a control loop starts, when what queued up during start-up
+  /// (locking memory can take a while) is stale. Returns the number of frames dropped.
+  std::size_t discard_backlog();
+
   /// The oldest health event not yet taken.
   bool pop_event(CanEvent& event);
 
@@ -139,6 +144,7 @@ class SocketCan final : public lqdg::CanBus {
   bool open_socket(std::string& why);
   void close_socket();
   bool refill(std::uint64_t now_us);
+  bool discarding_ = false;
   void on_error_frame(const std::uint8_t* data, std::uint32_t can_id, std::uint64_t t_us);
   void set_state(BusState s, std::uint64_t t_us);
   void go_down(int err, std::uint64_t t_us);

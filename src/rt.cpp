@@ -1,0 +1,82 @@
+// Real-time set-up (rt.hpp).
+#include "lqdg_os/rt.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
+
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+
+#include "lqdg_os/socketcan.hpp"  // monotonic_us
+
+namespace lqdg_os {
+
+namespace {
+
+/// Touches `bytes` of stack so the pages are resident before the loop needs them.
+[[gnu::noinline]] void prefault_stack(std::size_t bytes) {
+  volatile unsigned char buf[256 * 1024];
+  for (std::size_t i = 0; i < bytes && i < sizeof buf; i += 4096) buf[i] = 0;
+}
+
+std::string why(int err) { return std::strerror(err); }
+
+}  // namespace
+
+std::vector<std::string> apply_realtime(const RtOptions& o) {
+  std::vector<std::string> warnings;
+  if (o.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+      const int e = errno;
+      warnings.push_back("mlockall: " + why(e) +
+                         ": memory may be paged out under pressure (run as root, give "
+                         "CAP_IPC_LOCK, or raise `ulimit -l`)");
+    }
+    prefault_stack(256 * 1024);
+  }
+  if (o.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(static_cast<unsigned>(o.cpu), &set);
+    if (const int e = pthread_setaffinity_np(pthread_self(), sizeof set, &set); e != 0) {
+      warnings.push_back("CPU affinity " + std::to_string(o.cpu) + ": " + why(e));
+    }
+  }
+  if (o.priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = o.priority;
+    if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); e != 0) {
+      warnings.push_back("SCHED_FIFO priority " + std::to_string(o.priority) + ": " + why(e) +
+                         ": the loop runs at normal priority and its timing is not real-time "
+                         "(run as root, give CAP_SYS_NICE, or set `rtprio` in "
+                         "/etc/security/limits.conf)");
+    }
+  }
+  return warnings;
+}
+
+PeriodicTimer::PeriodicTimer(std::uint64_t period_us)
+    : period_us_(period_us == 0 ? 1 : period_us), next_us_(monotonic_us() + period_us_) {}
+
+std::uint64_t PeriodicTimer::wait() {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(next_us_ / 1'000'000U);
+  ts.tv_nsec = static_cast<long>((next_us_ % 1'000'000U) * 1'000U);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+  const std::uint64_t now = monotonic_us();
+  const std::uint64_t late = now > next_us_ ? now - next_us_ : 0;
+  if (late > max_late_us_) max_late_us_ = late;
+  if (late >= period_us_) {
+    ++overruns_;
+    next_us_ = now + period_us_;  // skip the missed deadlines
+  } else {
+    next_us_ += period_us_;
+  }
+  return now;
+}
+
+}  // namespace lqdg_os
