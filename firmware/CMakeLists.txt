@@ -1,1 +1,10 @@
-# firmware: added by later issues (see issues list).
+# lqdg-fw: the rig's flight controller (docs/firmware.md). Linux only: SocketCAN, LCM, RT.
+find_package(CLI11 REQUIRED)
+add_executable(lqdg-fw lqdg_fw.cpp)
+target_link_libraries(lqdg-fw PRIVATE lqdg::config lqdg::design_instances lqdg::socketcan
+                      lqdg::telemetry_lcm lqdg_command_lcm lqdg_rt CLI11::CLI11 lqdg_warnings)
+target_compile_definitions(lqdg-fw PRIVATE LQDG_VERSION="${PROJECT_VERSION}")
+set_target_properties(lqdg-fw PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+install(TARGETS lqdg-fw RUNTIME DESTINATION bin)
+install(FILES ${PROJECT_SOURCE_DIR}/config/rig.toml DESTINATION etc/lqdg)
+install(FILES lqdg-fw.service DESTINATION lib/systemd/system)

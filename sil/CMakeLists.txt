@@ -28,3 +28,10 @@ else()
   target_compile_definitions(lqdg-sil PRIVATE LQDG_SIL_WITH_LCM=0)
 endif()
 set_target_properties(lqdg-sil PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# lqdg-rig-sim: the simulated rig as DroneCAN devices on a SocketCAN interface, for lqdg-fw
+# (the VM test bench flies the two against each other on vcan0).
+add_executable(lqdg-rig-sim lqdg_rig_sim.cpp)
+target_link_libraries(lqdg-rig-sim PRIVATE lqdg::sil lqdg::config lqdg::socketcan lqdg_rt
+                      CLI11::CLI11 lqdg_warnings)
+set_target_properties(lqdg-rig-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
