@@ -132,4 +132,17 @@ if(TARGET lqdg_candump_decode)
   target_link_libraries(test_socketcan_vm PRIVATE lqdg::socketcan lqdg_candump_decode
                         GTest::gtest_main lqdg_warnings)
 endif()
+
+# The firmware (issue 5's driver in lqdg-fw): the command validation in gtest, the programs'
+# refusals on this CAN-less host in bash; flying is vm_flight (vm/).
+lqdg_add_test(test_firmware SOURCES test_firmware.cpp LIBS lqdg_command_lcm LABELS firmware)
+if(TARGET lqdg-fw AND TARGET lqdg-rig-sim AND TARGET lqdg-cmd)
+  add_test(NAME cli_lqdg_fw
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_lqdg_fw.sh $<TARGET_FILE:lqdg-fw>
+                   $<TARGET_FILE:lqdg-rig-sim> $<TARGET_FILE:lqdg-cmd>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_fw)
+  set_tests_properties(cli_lqdg_fw PROPERTIES LABELS "cli;firmware" TIMEOUT 120)
+endif()
+
+# Tests in the qemu VM (label vm).
 add_subdirectory(vm)

@@ -55,3 +55,17 @@ if(TARGET test_socketcan_vm)
   lqdg_add_vm_test(vm_socketcan SCRIPT guest_socketcan.sh
                    FILES $<TARGET_FILE:test_socketcan_vm> TIMEOUT 600)
 endif()
+
+# The firmware flies the simulated rig over the real kernel's CAN stack: lqdg-fw and
+# lqdg-rig-sim on vcan0, lqdg-cmd arming it and giving a setpoint over LCM, then the AHRS
+# falls silent and the firmware must go FAILSAFE (tests/vm/guest_flight.sh).
+# Not in the sanitizer build: ASan's slowdown on an emulated CPU would only make the flight
+# miss real time (the test would report itself skipped); vm_socketcan runs there.
+if(TARGET lqdg-fw AND TARGET lqdg-rig-sim AND TARGET lqdg-cmd AND NOT LQDG_SANITIZE)
+  lqdg_add_vm_test(vm_flight SCRIPT guest_flight.sh
+                   FILES $<TARGET_FILE:lqdg-fw> $<TARGET_FILE:lqdg-cmd>
+                         $<TARGET_FILE:lqdg-rig-sim> ${PROJECT_SOURCE_DIR}/config/rig.toml
+                   TIMEOUT 600)
+  # Real time in an emulated CPU: nothing else may run beside it.
+  set_tests_properties(vm_flight PROPERTIES RUN_SERIAL TRUE)
+endif()

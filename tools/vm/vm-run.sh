@@ -3,7 +3,7 @@
 # tests that need a CAN stack the host kernel lacks (it is built without CONFIG_CAN).
 #
 # Usage:
-#   tools/vm/vm-run.sh --cache DIR [--timeout SECONDS] [--mem MB] [--log FILE]
+#   tools/vm/vm-run.sh --cache DIR [--timeout SECONDS] [--mem MB] [--cpus N] [--log FILE]
 #                      --script GUEST_SCRIPT [FILE...]
 #
 #   --cache DIR       where the kernel, its CAN/tbf modules, busybox and can-utils are kept
@@ -11,6 +11,7 @@
 #                     one entry per kernel version)
 #   --timeout SECONDS wall-time limit for the VM (default 300)
 #   --mem MB          guest memory (default 1024)
+#   --cpus N          guest CPUs, 1..8 (default 1; multi-threaded TCG, one host thread each)
 #   --log FILE        copy of the guest console (default DIR/last-run.log)
 #   --script GUEST_SCRIPT
 #                     shell script run in the guest as `sh ./guest.sh` in /opt/lqdg
@@ -59,7 +60,7 @@ trap 'stop_vm; exit 130' INT
 trap 'stop_vm; exit 143' TERM
 
 # --- arguments ----------------------------------------------------------------------------
-cache="" timeout_s=300 mem_mb=1024 log="" guest_script="" files=()
+cache="" timeout_s=300 mem_mb=1024 cpus=1 log="" guest_script="" files=()
 need_value() { [[ $# -ge 2 && -n $2 ]] || usage_error "$1 needs a value"; }
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -67,6 +68,7 @@ while [[ $# -gt 0 ]]; do
     --cache)   need_value "$@"; cache=$2; shift 2 ;;
     --timeout) need_value "$@"; timeout_s=$2; shift 2 ;;
     --mem)     need_value "$@"; mem_mb=$2; shift 2 ;;
+    --cpus)    need_value "$@"; cpus=$2; shift 2 ;;
     --log)     need_value "$@"; log=$2; shift 2 ;;
     --script)  need_value "$@"; guest_script=$2; shift 2 ;;
     --)        shift; files+=("$@"); break ;;
@@ -78,6 +80,7 @@ done
 [[ -n $guest_script ]] || usage_error "--script GUEST_SCRIPT is required"
 [[ $timeout_s =~ ^[1-9][0-9]*$ ]] || usage_error "--timeout must be a positive integer"
 [[ $mem_mb =~ ^[1-9][0-9]*$ && $mem_mb -ge 128 ]] || usage_error "--mem must be an integer >= 128"
+[[ $cpus =~ ^[1-8]$ ]] || usage_error "--cpus must be 1..8"
 [[ -f $guest_script ]] || fail "guest script not found: $guest_script"
 for f in "${files[@]}"; do
   [[ -f $f ]] || fail "not a regular file: $f"
@@ -312,7 +315,7 @@ info "initramfs: $(du -k "$work/initrd.gz" | cut -f1) KiB gzip'd," \
 info "prepare took $(seconds_since "$t_start") s (cache $cache_state)"
 
 # --- boot ---------------------------------------------------------------------------------
-info "booting (qemu TCG, ${mem_mb} MB, timeout ${timeout_s} s); console also in $log"
+info "booting (qemu TCG, ${cpus} CPU, ${mem_mb} MB, timeout ${timeout_s} s); console also in $log"
 t_vm=$(now_ms)
 # qemu runs in the background so that a signal to this script can stop it (see stop_vm);
 # its console goes through a fifo to stdout and the log.
@@ -321,7 +324,7 @@ sed -u -e 's/\r//g' -e 's/\x1b\[[0-9;?]*[A-Za-z]//g' -e 's/\x1bc//g' <"$work/con
   tee "$log" &
 console_pid=$!
 timeout --kill-after=10 "$timeout_s" \
-  qemu-system-x86_64 -accel tcg -m "$mem_mb" -smp 1 \
+  qemu-system-x86_64 -accel tcg,thread=multi -m "$mem_mb" -smp "$cpus" \
     -kernel "$entry/vmlinuz" -initrd "$work/initrd.gz" \
     -append "console=ttyS0 panic=-1 quiet" -nographic -no-reboot \
     </dev/null >"$work/console" 2>&1 &

@@ -1,0 +1,105 @@
+#!/bin/sh
+# Guest side of the vm_flight test (inside tools/vm/vm-run.sh's VM, /opt/lqdg, vcan0 up): the
+# real firmware binary flies the simulated rig over a real kernel's CAN stack.
+#   lqdg-rig-sim  the rig's AHRS and four ESCs on vcan0 (sil/lqdg_rig_sim.cpp), real time
+#   lqdg-fw       the firmware on vcan0, telemetry and commands on LCM (multicast on lo)
+#   lqdg-cmd      the operator: arm, then a 5 degree roll setpoint
+# The rig starts at roll 10, pitch -8 degrees. Checked: it arms on the command, levels within
+# 1.5 degree, follows the setpoint to 0.5 degree, and when the AHRS falls silent the firmware
+# goes FAILSAFE and the ESCs are commanded to zero.
+#
+# Real time in an emulated CPU: the checks mean something only if the firmware kept its
+# period. A flight in which more than 5 % of the loop's steps overran is not judged but flown
+# again; if the second one overruns too, the test reports itself skipped (77) with the figure.
+set -u
+url='udpm://239.255.76.67:7667?ttl=0'
+ip route add 224.0.0.0/4 dev lo 2>/dev/null || true
+PATH=/opt/lqdg:$PATH
+
+# The guest's one vCPU is emulated (TCG) and shared by both programs, so a step is now and then
+# tens of ms late, which on the rig rightly means FAILSAFE (loop_late); telemetry goes out at
+# 50 Hz (--telemetry-every 10) to leave the CPU to the two loops. The VM's copy of the
+# configuration widens the timing limits to 0.25 s; everything else is the shipped rig.toml.
+# The firmware's loop runs SCHED_FIFO as on the board; the simulated rig at normal priority.
+sed -e 's/^loop_late_s = [0-9.]*/loop_late_s = 0.25/' \
+    -e 's/^ahrs_timeout_s = [0-9.]*/ahrs_timeout_s = 0.25/' \
+    -e 's/^esc_timeout_s = [0-9.]*/esc_timeout_s = 0.25/' \
+    -e 's/^ahrs_max_age_s = [0-9.]*/ahrs_max_age_s = 0.25/' ./rig.toml >/tmp/rig.toml
+grep -E '^(loop_late_s|ahrs_timeout_s|esc_timeout_s|ahrs_max_age_s) ' /tmp/rig.toml
+
+# fly: one flight; its verdict in $verdict (pass, fail or slow) and why in $why.
+fly() {
+  verdict=fail why=""
+  ./lqdg-rig-sim --config /tmp/rig.toml --step 0.002 --can vcan0 --initial roll:10 \
+    --initial pitch:-8 --duration 14 --ahrs-stop 8 --csv /tmp/rig.csv >/tmp/rig.json 2>/tmp/rig.err &
+  rig=$!
+  ./lqdg-fw --config /tmp/rig.toml --can vcan0 --lcm-url "$url" --telemetry-every 10 \
+    --duration 14.5 >/tmp/fw.json 2>/tmp/fw.err &
+  fw=$!
+  # The operator arms, and asks again if the firmware refused (it refuses until the AHRS and
+  # every ESC have been heard from).
+  sleep 1
+  i=0 released=no
+  while [ "$i" -le 100 ]; do
+    if grep -q released /tmp/rig.err; then released=yes; break; fi
+    if [ $((i % 20)) -eq 0 ]; then ./lqdg-cmd --lcm-url "$url" arm || why="lqdg-cmd arm failed"; fi
+    i=$((i + 1))
+    sleep 0.1
+  done
+  if [ "$released" = yes ]; then
+    sleep 3
+    ./lqdg-cmd --lcm-url "$url" setpoint roll:5 || why="lqdg-cmd setpoint failed"
+  fi
+  wait "$rig"; rig_status=$?
+  wait "$fw"; fw_status=$?
+  echo "--- lqdg-fw log"; grep -v ' lqdg roll ' /tmp/fw.err
+  echo "--- lqdg-rig-sim log"; cat /tmp/rig.err
+  echo "--- summaries"; cat /tmp/fw.json /tmp/rig.json
+
+  steps=$(sed -n 's/.*"steps": \([0-9]*\).*/\1/p' /tmp/fw.json)
+  overruns=$(sed -n 's/.*"overruns": \([0-9]*\), "max_lateness.*/\1/p' /tmp/fw.json)
+  if [ -n "$steps" ] && [ -n "$overruns" ] && [ $((overruns * 20)) -gt "$steps" ]; then
+    verdict=slow why="the loop overran in $overruns of $steps steps (over 5 %)"
+    return
+  fi
+  [ -z "$why" ] || return
+  [ "$rig_status" -eq 0 ] || { why="lqdg-rig-sim exited $rig_status (rig never released: not armed?)"; return; }
+  [ "$fw_status" -eq 0 ] || { why="lqdg-fw exited $fw_status"; return; }
+  release=$(sed -n 's/.*"release_s": \([0-9.]*\).*/\1/p' /tmp/rig.json)
+  stop=$(sed -n 's/.*"ahrs_stop_s": \([0-9.]*\).*/\1/p' /tmp/rig.json)
+  [ -n "$release" ] && [ -n "$stop" ] || { why="no release or AHRS stop time in the rig summary"; return; }
+  # Levelled: 1.5 s to 3 s after the release, |roll| and |pitch| under 1.5 degree.
+  awk -F, -v a="$release" 'NR > 1 && $1 >= a + 1.5 && $1 <= a + 3 {
+      r = $3 < 0 ? -$3 : $3; p = $4 < 0 ? -$4 : $4; if (p > r) r = p;
+      if (r > m) { m = r; tm = $1 - a } n++ }
+    END { printf "guest_flight: level hold: max |roll|,|pitch| %.3f deg (%.2f s after the release), %d rows\n", m, tm, n;
+          exit !(n > 50 && m < 1.5) }' /tmp/rig.csv || { why="the rig did not level within 1.5 degree"; return; }
+  # Setpoint: over the last 1.5 s before the AHRS stops, roll within 0.5 degree of 5.
+  awk -F, -v s="$stop" 'NR > 1 && $1 >= s - 1.5 && $1 < s {
+      e = $3 - 5; e = e < 0 ? -e : e; m = e > m ? e : m; n++ }
+    END { printf "guest_flight: roll setpoint 5 deg: max error %.3f deg, %d rows\n", m, n;
+          exit !(n > 50 && m < 0.5) }' /tmp/rig.csv || { why="the rig did not follow the setpoint"; return; }
+  grep -q 'ARMED -> FAILSAFE (ahrs_stale)' /tmp/fw.err ||
+    { why="lqdg-fw did not go ARMED -> FAILSAFE (ahrs_stale) when the AHRS stopped"; return; }
+  grep -q 'FAILSAFE -> DISARMED (disarm_command)' /tmp/fw.err ||
+    { why="lqdg-fw did not disarm when it was stopped"; return; }
+  zero=$(sed -n 's/.*"zero_commands_after_stop_s": \([-0-9.]*\).*/\1/p' /tmp/rig.json)
+  echo "guest_flight: ESC commands zero $zero s after the AHRS stopped"
+  awk -v z="$zero" 'BEGIN { exit !(z >= 0 && z < 0.5) }' ||
+    { why="ESC commands not zero within 0.5 s of the AHRS stopping"; return; }
+  grep -q '"received": [1-9]' /tmp/fw.json || { why="lqdg-fw received no LCM command"; return; }
+  echo "guest_flight: loop overruns $overruns of $steps steps"
+  verdict=pass
+}
+
+for attempt in 1 2; do
+  echo "guest_flight: flight $attempt"
+  fly
+  case $verdict in
+    pass) echo "guest_flight: all checks passed"; exit 0 ;;
+    fail) echo "guest_flight: FAIL: $why"; exit 1 ;;
+    slow) echo "guest_flight: not judged: $why" ;;
+  esac
+done
+echo "guest_flight: SKIP: the emulated CPU did not keep real time in two flights ($why)"
+exit 77
