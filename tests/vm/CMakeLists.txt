@@ -69,3 +69,9 @@ if(TARGET lqdg-fw AND TARGET lqdg-rig-sim AND TARGET lqdg-cmd AND NOT LQDG_SANIT
   # Real time in an emulated CPU: nothing else may run beside it.
   set_tests_properties(vm_flight PROPERTIES RUN_SERIAL TRUE)
 endif()
+
+# The bench's own promise, without booting: no qemu, or no packages, is "skipped", never passed.
+add_test(NAME vm_run_skips
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_vm_run_skips.sh
+                 ${PROJECT_SOURCE_DIR}/tools/vm/vm-run.sh ${CMAKE_CURRENT_BINARY_DIR}/vm_run_skips)
+set_tests_properties(vm_run_skips PROPERTIES LABELS "cli" TIMEOUT 120)
