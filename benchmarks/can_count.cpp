@@ -1,16 +1,19 @@
 // lqdg-can-count: N DroneCAN operations inside one non-inlined function each, for callgrind:
 // tools/count-can-instructions.sh runs it with --toggle-collect on that function and divides
 // the instruction count by N.
-//   lqdg-can-count solution-rx|solution-node|raw-tx|raw-pop [N]
+//   lqdg-can-count solution-rx|solution-node|raw-tx|raw-pop|guard-tx [N]
 //     solution-rx    reassemble + decode one 5-frame ahrs.Solution (what libcanard's figure is)
 //     solution-node  the same through ControllerNode::on_frame, with the AHRS parser
 //     raw-tx         encode + queue one 4-ESC RawCommand, and the bus popping it
 //     raw-pop        queue a prepared frame and pop it (the queue alone, to subtract)
+//     guard-tx       the SocketCAN driver's transmit guard (dronecan::TxGuard::offer) on the
+//                    5 frames of a Solution, with a write that always succeeds (no system call)
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
 #include "can_fixture.hpp"
+#include "lqdg/dronecan/tx_guard.hpp"
 
 namespace {
 
@@ -63,13 +66,32 @@ using namespace lqdg::bench;
   return ok;
 }
 
+volatile std::uint32_t g_written_id = 0;  // what the fake write "sends"
+
+[[gnu::noinline]] long lqdg_count_guard_tx(dronecan::TxGuard& g, const SolutionStream& s,
+                                           long n) {
+  long ok = 0;
+  auto write = [](const dronecan::CanFrame& f) {
+    g_written_id = f.id;
+    return dronecan::WriteResult::ok;
+  };
+  for (long k = 0; k < n; ++k) {
+    bool all = true;
+    for (const dronecan::CanFrame& f : s.frames[static_cast<std::size_t>(k) & 31U]) {
+      all = g.offer(f, 1'000, write) && all;
+    }
+    ok += all ? 1 : 0;
+  }
+  return g.counters().transfers_sent == static_cast<std::uint64_t>(n) ? ok : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const char* what = argc > 1 ? argv[1] : "solution-rx";
   const long n = argc > 2 ? std::atol(argv[2]) : 10000;
   if (n <= 0) {
-    std::fprintf(stderr, "usage: lqdg-can-count solution-rx|solution-node|raw-tx|raw-pop [N > 0]\n");
+    std::fprintf(stderr, "usage: lqdg-can-count solution-rx|solution-node|raw-tx|raw-pop|guard-tx [N > 0]\n");
     return 2;
   }
   static const SolutionStream s;
@@ -84,6 +106,9 @@ int main(int argc, char** argv) {
     ok = lqdg_count_raw_tx(node, n);
   } else if (std::strcmp(what, "raw-pop") == 0) {
     ok = lqdg_count_raw_pop(node, n);
+  } else if (std::strcmp(what, "guard-tx") == 0) {
+    static dronecan::TxGuard guard(10'000);
+    ok = lqdg_count_guard_tx(guard, s, n);
   } else {
     std::fprintf(stderr, "lqdg-can-count: unknown mode '%s'\n", what);
     return 2;
