@@ -163,7 +163,6 @@ int main(int argc, char** argv) {
   bool released = false;
   double max_abs_after_1s = 0.0;      // largest |roll|, |pitch| from 1 s after the release
   std::uint64_t zero_since_us = 0;    // first time all commands were zero after the AHRS stopped
-  std::uint64_t commands_at_stop = 0;
   const double t_end = o.duration;
   while (!g_stop.load()) {
     const std::uint64_t now = timer.wait();
@@ -222,7 +221,6 @@ int main(int argc, char** argv) {
       max_abs_after_1s = std::max({max_abs_after_1s, std::fabs(e[0]), std::fabs(e[1])});
     }
     if (!ahrs_on) {
-      if (commands_at_stop == 0) commands_at_stop = escs.commands() + 1;
       const bool zero = w_cmd[0] == 0.0 && w_cmd[1] == 0.0 && w_cmd[2] == 0.0 && w_cmd[3] == 0.0;
       if (zero && zero_since_us == 0) zero_since_us = now;
     }

@@ -119,30 +119,34 @@ SocketCan::SocketCan(SocketCanOptions options, const dc::IdFilters& filters)
 
 SocketCan::~SocketCan() { close_socket(); }
 
-bool SocketCan::open() {
-  std::string why;
-  if (!open_socket(why)) {
-    error_ = why;
-    return false;
-  }
-  error_.clear();
-  return true;
+bool SocketCan::open() { return open_socket(); }
+
+std::string SocketCan::error() const {
+  return error_step_ == nullptr ? std::string()
+                                : describe_open_error(error_step_, error_errno_, options_.interface);
 }
 
-bool SocketCan::open_socket(std::string& why) {
+// No allocation here (it runs in the loop while the driver looks for a lost interface): a
+// failure is kept as the failing call and its errno, and error() words it when asked.
+bool SocketCan::open_socket() {
   close_socket();
+  error_step_ = nullptr;
+  error_errno_ = 0;
   const std::string& name = options_.interface;
   if (name.empty() || name.size() >= IFNAMSIZ) {
-    why = describe_open_error("interface", ENAMETOOLONG, name);
+    error_step_ = "interface";
+    error_errno_ = ENAMETOOLONG;
     return false;
   }
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) {
-    why = describe_open_error("socket(PF_CAN, SOCK_RAW, CAN_RAW)", errno, name);
+    error_step_ = "socket(PF_CAN, SOCK_RAW, CAN_RAW)";
+    error_errno_ = errno;
     return false;
   }
-  auto fail = [&](const std::string& step, int err) {
-    why = describe_open_error(step, err, name);
+  auto fail = [&](const char* step, int err) {
+    error_step_ = step;
+    error_errno_ = err;
     ::close(fd);
     return false;
   };
@@ -389,14 +393,12 @@ void SocketCan::try_reopen(std::uint64_t now_us) {
   if (now_us - last_reopen_try_us_ < options_.reopen_interval_us) return;
   last_reopen_try_us_ = now_us;
   ++counters_.reopen_attempts;
-  std::string why;
-  if (open_socket(why)) {
+  if (open_socket()) {
     ++counters_.reopens;
     push_event(CanEvent{now_us, CanEventKind::reopened, 0});
   } else {
     outage_ = true;
     state_ = BusState::down;
-    error_ = why;
   }
 }
 

@@ -10,6 +10,8 @@
 #include <set>
 #include <vector>
 
+// Every operator new call on a thread is counted (alloc_counter.hpp).
+#include "alloc_counter.hpp"
 #include "can_pressure.hpp"
 #include "lqdg/dronecan/node.hpp"
 #include "lqdg/dronecan/tx_guard.hpp"
@@ -347,6 +349,29 @@ TEST(SocketCanOpen, RefusesWithTheReasonOnThisHost) {
   f.data[0] = dc::tail::make(true, true, false, 0);
   EXPECT_TRUE(bus.send(f));
   EXPECT_EQ(bus.tx_counters().transfers_aborted, 1U);
+}
+
+// While the bus is unusable the loop keeps calling receive() (which tries to re-open it once
+// per interval) and send(): none of that may allocate, however often it fails.
+TEST(SocketCanOpen, RetryingAnUnusableBusAllocatesNothing) {
+  lqdg_os::SocketCanOptions o;
+  o.interface = "lqdgnosuch0";
+  o.reopen_interval_us = 0;  // try on every receive()
+  lqdg_os::SocketCan bus(o, dc::IdFilters{});
+  ASSERT_FALSE(bus.open());
+  dc::CanFrame f{};
+  f.len = 1;
+  f.data[0] = dc::tail::make(true, true, false, 0);
+  std::uint64_t t = 0;
+  const long before = lqdg_test::thread_allocations();
+  for (int i = 0; i < 1000; ++i) {
+    EXPECT_FALSE(bus.receive(f, t));
+    EXPECT_TRUE(bus.send(f));
+  }
+  EXPECT_EQ(lqdg_test::thread_allocations() - before, 0);
+  EXPECT_EQ(bus.counters().reopen_attempts, 1000U);
+  EXPECT_EQ(bus.counters().reopens, 0U);
+  EXPECT_FALSE(bus.error().empty());  // worded only now, outside the loop
 }
 
 }  // namespace

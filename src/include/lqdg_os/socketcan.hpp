@@ -6,7 +6,8 @@
 //
 // Real-time use: after open(), receive() and send() make no allocation and call only
 // non-blocking socket functions (recvmmsg, send with MSG_DONTWAIT, and during an outage one
-// ioctl per reopen interval). open() allocates (the interface name) and may take milliseconds.
+// attempt to re-open per reopen interval: socket, ioctl, setsockopt, bind). error() allocates
+// (it words the reason); call it from elsewhere.
 #pragma once
 
 #include <array>
@@ -112,7 +113,9 @@ class SocketCan final : public lqdg::CanBus {
   /// Opens and configures the socket. False with error() saying why: no CAN in this kernel,
   /// no such interface, not a CAN interface, interface down, permission denied.
   bool open();
-  [[nodiscard]] const std::string& error() const { return error_; }
+  /// Why the last open (or, during an outage, the last attempt to re-open) failed; empty if it
+  /// did not.
+  [[nodiscard]] std::string error() const;
   [[nodiscard]] bool is_open() const { return fd_ >= 0; }
 
   /// CanBus: the next received data frame and its kernel timestamp on the monotonic clock.
@@ -141,7 +144,7 @@ class SocketCan final : public lqdg::CanBus {
   [[nodiscard]] int fd() const { return fd_; }
 
  private:
-  bool open_socket(std::string& why);
+  bool open_socket();
   void close_socket();
   bool refill(std::uint64_t now_us);
   bool discarding_ = false;
@@ -156,7 +159,8 @@ class SocketCan final : public lqdg::CanBus {
   lqdg::dronecan::IdFilters filters_;
   lqdg::dronecan::TxGuard guard_;
   int fd_ = -1;
-  std::string error_;
+  const char* error_step_ = nullptr;  ///< the call that failed last (a literal), or none
+  int error_errno_ = 0;
   BusState state_ = BusState::down;
   bool outage_ = false;
   std::uint64_t last_reopen_try_us_ = 0;
