@@ -352,14 +352,7 @@ int main(int argc, char** argv) {
   }
   lqdg::ControllerKind controller = cfg.config.control.controller;
   if (!o.controller.empty()) {
-    bool found = false;
-    for (int i = 0; i < lqdg::kControllerKindCount; ++i) {
-      if (o.controller == lqdg::kControllerNames[static_cast<std::size_t>(i)]) {
-        controller = static_cast<lqdg::ControllerKind>(i);
-        found = true;
-      }
-    }
-    if (!found) {
+    if (!lqdg::controller_from_name(o.controller.data(), o.controller.size(), controller)) {
       std::cerr << "lqdg-fw: --controller " << o.controller << ": expected lqdg, lqir, lqr or none\n";
       return 2;
     }

@@ -32,6 +32,6 @@ set_target_properties(lqdg-sil PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINAR
 # lqdg-rig-sim: the simulated rig as DroneCAN devices on a SocketCAN interface, for lqdg-fw
 # (the VM test bench flies the two against each other on vcan0).
 add_executable(lqdg-rig-sim lqdg_rig_sim.cpp)
-target_link_libraries(lqdg-rig-sim PRIVATE lqdg::sil lqdg::config lqdg::socketcan lqdg_rt
+target_link_libraries(lqdg-rig-sim PRIVATE lqdg_sil_host lqdg::config lqdg::socketcan lqdg_rt
                       CLI11::CLI11 lqdg_warnings)
 set_target_properties(lqdg-rig-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -181,4 +181,17 @@ class AhrsModel {
   bool have_last_ = false;
 };
 
+/// The frames of one Solution as the AHRS sends it: from `source` at priority 8, with the
+/// transfer ID `tid`, which is then advanced. Returns the frame count (5 for a Solution
+/// without covariances).
+inline std::size_t solution_frames(const dronecan::AhrsSolution& m, std::uint8_t source,
+                                   std::uint8_t& tid, std::array<dronecan::CanFrame, 13>& frames) {
+  dronecan::TransferMeta meta{};
+  meta.priority = 8;
+  meta.source = source;
+  meta.transfer_id = tid;
+  tid = static_cast<std::uint8_t>((tid + 1U) & dronecan::tail::kTransferIdMask);
+  return dronecan::encode_frames(m, meta, frames);
+}
+
 }  // namespace lqdg::sil

@@ -25,6 +25,7 @@
 #include "lqdg_os/socketcan.hpp"
 #include "sil/ahrs_model.hpp"
 #include "sil/plant.hpp"
+#include "sil/scenario.hpp"
 #include "sil/sim_bus.hpp"
 #include "sil/sim_escs.hpp"
 
@@ -49,28 +50,6 @@ struct Options {
   double release_speed = 0.9;
   int rt_priority = 0;
 };
-
-bool parse_initial(const std::vector<std::string>& args, Vec3& out, std::string& error) {
-  const char* names[3] = {"roll", "pitch", "yaw"};
-  for (const std::string& a : args) {
-    const std::size_t c = a.find(':');
-    bool ok = false;
-    for (std::size_t i = 0; c != std::string::npos && i < 3; ++i) {
-      if (a.compare(0, c, names[i]) != 0) continue;
-      char* end = nullptr;
-      const double v = std::strtod(a.c_str() + c + 1, &end);
-      if (end != nullptr && *end == '\0' && std::isfinite(v)) {
-        out[i] = v * kDeg;
-        ok = true;
-      }
-    }
-    if (!ok) {
-      error = "--initial " + a + ": expected roll:DEG, pitch:DEG or yaw:DEG";
-      return false;
-    }
-  }
-  return true;
-}
 
 }  // namespace
 
@@ -101,12 +80,16 @@ int main(int argc, char** argv) {
     std::cerr << "lqdg-rig-sim: " << cfg.error << "\n";
     return 2;
   }
-  Vec3 init_euler{};
-  std::string error;
-  if (!parse_initial(o.initial, init_euler, error)) {
-    std::cerr << "lqdg-rig-sim: " << error << "\n";
-    return 2;
+  lqdg::sil::Scenario initial{};  // only its initial attitude: lqdg-sil's --initial syntax
+  for (const std::string& a : o.initial) {
+    std::string error;
+    if (!lqdg::sil::parse_initial(a, initial, error)) {
+      std::cerr << "lqdg-rig-sim: " << error << "\n";
+      return 2;
+    }
   }
+  Vec3 init_euler{};
+  for (std::size_t i = 0; i < 3; ++i) init_euler[i] = initial.initial_deg[i] * kDeg;
 
   // The devices, on an in-memory bus whose "stack side" is bridged to SocketCAN.
   lqdg::sil::PlantParams pp = lqdg::sil::PlantParams::from_config(cfg.config);
@@ -201,12 +184,7 @@ int main(int argc, char** argv) {
     while (ahrs.pop(t, m)) {
       if (!ahrs_on) continue;
       std::array<dc::CanFrame, 13> frames{};
-      dc::TransferMeta meta{};
-      meta.priority = 8;
-      meta.source = ahrs_node;
-      meta.transfer_id = ahrs_tid;
-      ahrs_tid = static_cast<std::uint8_t>((ahrs_tid + 1U) & 31U);
-      const std::size_t n = dc::encode_frames(m, meta, frames);
+      const std::size_t n = lqdg::sil::solution_frames(m, ahrs_node, ahrs_tid, frames);
       (void)txq.push(std::span<const dc::CanFrame>(frames.data(), n));
     }
     escs.publish(sim, now, plant.state().omega);

@@ -236,10 +236,9 @@ bool load(const toml::table& root, Scenario& sc, std::string& error) {
 }  // namespace
 
 std::optional<ControllerKind> controller_of(std::string_view s) {
-  for (std::size_t i = 0; i < kControllerNames.size(); ++i) {
-    if (s == kControllerNames[i]) return static_cast<ControllerKind>(i);
-  }
-  return std::nullopt;
+  ControllerKind k{};
+  if (!controller_from_name(s.data(), s.size(), k)) return std::nullopt;
+  return k;
 }
 
 std::optional<DisturbanceKind> disturbance_kind(std::string_view s) {

@@ -180,12 +180,7 @@ inline RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& set
     dronecan::AhrsSolution m{};
     while (ahrs.pop(ahrs_t(us), m)) {
       std::array<dronecan::CanFrame, 13> frames{};
-      dronecan::TransferMeta meta{};
-      meta.priority = 8;
-      meta.source = ahrs_node;
-      meta.transfer_id = ahrs_tid;
-      ahrs_tid = static_cast<std::uint8_t>((ahrs_tid + 1U) & 31U);
-      const std::size_t n = dronecan::encode_frames(m, meta, frames);
+      const std::size_t n = solution_frames(m, ahrs_node, ahrs_tid, frames);
       for (std::size_t k = 0; k < n; ++k) (void)bus.device_send(frames[k], us);
     }
   };

@@ -1186,5 +1186,23 @@ TEST(ConfigValidate, RulesThatTieTablesFollowTheOtherValue) {
                "esc.full_scale_rpm");
 }
 
+TEST(ControllerNames, EveryNameAndNothingElse) {
+  for (std::size_t i = 0; i < kControllerNames.size(); ++i) {
+    ControllerKind k = ControllerKind::none;
+    const std::string name = kControllerNames[i];
+    ASSERT_TRUE(controller_from_name(name.data(), name.size(), k)) << name;
+    EXPECT_EQ(static_cast<std::size_t>(k), i);
+    EXPECT_STREQ(to_string(k), kControllerNames[i]);
+  }
+  ControllerKind k = ControllerKind::lqdg;
+  for (const char* bad : {"", "lq", "lqrx", "LQR", "pid", "lqr "}) {
+    EXPECT_FALSE(controller_from_name(bad, std::char_traits<char>::length(bad), k)) << bad;
+  }
+  EXPECT_EQ(k, ControllerKind::lqdg) << "untouched on failure";
+  // Not NUL-terminated: only `len` characters count.
+  EXPECT_TRUE(controller_from_name("lqrXYZ", 3, k));
+  EXPECT_EQ(k, ControllerKind::lqr);
+}
+
 }  // namespace
 }  // namespace lqdg

@@ -86,12 +86,10 @@ int main(int argc, char** argv) {
     m.set_setpoint = 1;
   }
   if (ctl->parsed()) {
-    for (int i = 0; i < lqdg::kControllerKindCount; ++i) {
-      if (ctl_name == lqdg::kControllerNames[static_cast<std::size_t>(i)]) {
-        m.controller = static_cast<std::int8_t>(i);
-      }
-    }
-    if (m.controller < 0) {
+    lqdg::ControllerKind k{};
+    if (lqdg::controller_from_name(ctl_name.data(), ctl_name.size(), k)) {
+      m.controller = static_cast<std::int8_t>(k);
+    } else {
       std::cerr << "lqdg-cmd: controller '" << ctl_name << "': expected lqdg, lqir, lqr or none\n";
       return 2;
     }

@@ -89,6 +89,21 @@ inline constexpr std::array<const char*, kControllerKindCount> kControllerNames{
   const auto i = static_cast<std::size_t>(k);
   return i < kControllerNames.size() ? kControllerNames[i] : "unknown";
 }
+/// The controller whose name is the `len` characters at `name` (kControllerNames); false if
+/// there is none.
+[[nodiscard]] constexpr bool controller_from_name(const char* name, std::size_t len,
+                                                  ControllerKind& out) {
+  for (std::size_t i = 0; i < kControllerNames.size(); ++i) {
+    const char* k = kControllerNames[i];
+    std::size_t j = 0;
+    while (j < len && k[j] != '\0' && k[j] == name[j]) ++j;
+    if (j == len && k[j] == '\0') {
+      out = static_cast<ControllerKind>(i);
+      return true;
+    }
+  }
+  return false;
+}
 
 /// Setpoint shaping, integrator bound and switching of the per-axis controllers.
 struct ControlConfig {

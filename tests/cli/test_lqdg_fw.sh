@@ -40,7 +40,7 @@ check "lqdg-rig-sim without the interface exits 3" test "$rc" -eq 3
 check "lqdg-rig-sim says why" no_can "$WORK/err"
 "$RIG" --initial tilt:3 >/dev/null 2>"$WORK/err"; rc=$?
 check "lqdg-rig-sim --initial tilt:3 exits 2" test "$rc" -eq 2
-check "lqdg-rig-sim names the axes" grep -q "roll:DEG" "$WORK/err"
+check "lqdg-rig-sim shows the form" grep -q "expected AXIS:DEGREES, e.g. roll:10" "$WORK/err"
 
 "$CMD" --lcm-url memq:// arm; rc=$?
 check "lqdg-cmd arm publishes (memq)" test "$rc" -eq 0
