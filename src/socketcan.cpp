@@ -111,9 +111,16 @@ std::string describe_open_error(const std::string& step, int err, const std::str
 
 SocketCan::SocketCan(SocketCanOptions options, const dc::IdFilters& filters)
     : options_(std::move(options)), filters_(filters), guard_(options_.tx_retry_budget_us) {
+  // The receive headers are set up once; recvmmsg changes only msg_controllen and msg_flags
+  // (and msg_len) of the slots it fills, and refill() puts those back.
   for (std::size_t i = 0; i < kRxBatch; ++i) {
     rx_iov_[i].iov_base = &rx_frames_[i];
     rx_iov_[i].iov_len = sizeof(can_frame);
+    msghdr& h = rx_msgs_[i].msg_hdr;
+    h.msg_iov = &rx_iov_[i];
+    h.msg_iovlen = 1;
+    h.msg_control = rx_control_[i].data();
+    h.msg_controllen = rx_control_[i].size();
   }
 }
 
@@ -209,44 +216,45 @@ void SocketCan::close_socket() {
 }
 
 bool SocketCan::receive(dc::CanFrame& frame, std::uint64_t& rx_us) {
-  if (batch_next_ == batch_size_ && !refill(monotonic_us())) return false;
+  if (batch_next_ == batch_size_) {
+    if (drained_) {  // the last read emptied the socket: no second system call this step
+      drained_ = false;
+      return false;
+    }
+    if (!refill()) return false;
+  }
   frame = batch_[batch_next_].frame;
   rx_us = batch_[batch_next_].t_us;
   ++batch_next_;
   return true;
 }
 
-bool SocketCan::refill(std::uint64_t now_us) {
+bool SocketCan::refill() {
   batch_size_ = batch_next_ = 0;
+  drained_ = false;
   if (outage_ || fd_ < 0) {
-    try_reopen(now_us);
+    try_reopen(monotonic_us());
     if (outage_ || fd_ < 0) return false;
-  }
-  // The kernel stamps on the real-time clock; the loop runs on the monotonic one. One offset per
-  // batch (read next to each other, they agree to a microsecond or so).
-  const std::int64_t offset_ns = realtime_ns() - static_cast<std::int64_t>(now_us) * 1'000;
-  for (std::size_t i = 0; i < kRxBatch; ++i) {
-    msghdr& h = rx_msgs_[i].msg_hdr;
-    h = msghdr{};
-    h.msg_iov = &rx_iov_[i];
-    h.msg_iovlen = 1;
-    h.msg_control = rx_control_[i].data();
-    h.msg_controllen = rx_control_[i].size();
-    rx_msgs_[i].msg_len = 0;
   }
   const int n = recvmmsg(fd_, rx_msgs_.data(), static_cast<unsigned>(kRxBatch), MSG_DONTWAIT,
                          nullptr);
   if (n <= 0) {
     if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
       if (errno == ENETDOWN || errno == ENODEV || errno == ENXIO) {
-        go_down(errno, now_us);
+        go_down(errno, monotonic_us());
       } else {
         ++counters_.rx_errors;
       }
     }
     return false;
   }
+  // The clocks are read after the frames arrived, so no timestamp is later than `now_us`. The
+  // kernel stamps on the real-time clock, the loop runs on the monotonic one: one offset per
+  // batch (read next to each other, they agree to a microsecond or so).
+  const std::uint64_t now_us = monotonic_us();
+  const std::int64_t offset_ns = realtime_ns() - static_cast<std::int64_t>(now_us) * 1'000;
   ++counters_.rx_batches;
+  drained_ = static_cast<std::size_t>(n) < kRxBatch;
   for (int i = 0; i < n; ++i) {
     msghdr& h = rx_msgs_[static_cast<std::size_t>(i)].msg_hdr;
     const can_frame& cf = rx_frames_[static_cast<std::size_t>(i)];
@@ -295,7 +303,13 @@ bool SocketCan::refill(std::uint64_t now_us) {
     std::copy_n(cf.data, cf.can_dlc, item.frame.data.begin());
     item.t_us = t_us;
   }
+  for (int i = 0; i < n; ++i) {
+    msghdr& h = rx_msgs_[static_cast<std::size_t>(i)].msg_hdr;
+    h.msg_controllen = rx_control_[static_cast<std::size_t>(i)].size();
+    h.msg_flags = 0;
+  }
   counters_.rx_frames += batch_size_;
+  if (batch_size_ == 0) drained_ = false;  // only error or refused frames: read again next call
   return batch_size_ > 0;
 }
 
@@ -303,8 +317,9 @@ std::size_t SocketCan::discard_backlog() {
   std::size_t n = batch_size_ - batch_next_;
   discarding_ = true;
   const SocketCanCounters before = counters_;
-  while (refill(monotonic_us())) n += batch_size_;
+  while (refill()) n += batch_size_;
   discarding_ = false;
+  drained_ = false;
   // Not received, not errors: put the receive counters back (health events still count).
   counters_.rx_frames = before.rx_frames;
   counters_.rx_batches = before.rx_batches;

@@ -119,8 +119,10 @@ class SocketCan final : public lqdg::CanBus {
   [[nodiscard]] bool is_open() const { return fd_ >= 0; }
 
   /// CanBus: the next received data frame and its kernel timestamp on the monotonic clock.
-  /// Reads up to kRxBatch frames per system call; while the interface is down, looks for it
-  /// once per reopen interval.
+  /// Reads up to kRxBatch frames per system call. A batch that did not fill left the socket
+  /// empty, so the call after its last frame returns false without asking again (a loop that
+  /// receives until false once per step makes one system call per step, not two). While the
+  /// interface is down, looks for it once per reopen interval.
   bool receive(lqdg::dronecan::CanFrame& frame, std::uint64_t& rx_us) override;
   /// CanBus: offers one frame (TxGuard: false = refused for now, offer it again).
   bool send(const lqdg::dronecan::CanFrame& frame) override;
@@ -146,8 +148,9 @@ class SocketCan final : public lqdg::CanBus {
  private:
   bool open_socket();
   void close_socket();
-  bool refill(std::uint64_t now_us);
+  bool refill();
   bool discarding_ = false;
+  bool drained_ = false;  ///< the last batch did not fill: the socket was empty after it
   void on_error_frame(const std::uint8_t* data, std::uint32_t can_id, std::uint64_t t_us);
   void set_state(BusState s, std::uint64_t t_us);
   void go_down(int err, std::uint64_t t_us);
