@@ -39,6 +39,14 @@ inline std::array<std::uint8_t, kPressurePayload> pressure_payload(std::uint32_t
   return p;
 }
 
+/// The sequence number in the start frame of a test transfer (its data: 2 CRC bytes, then the
+/// payload, which begins with the sequence number, little-endian).
+inline std::uint32_t pressure_seq(const std::uint8_t* start_frame_data) {
+  const std::uint8_t* p = start_frame_data + 2;
+  return p[0] | static_cast<std::uint32_t>(p[1]) << 8 | static_cast<std::uint32_t>(p[2]) << 16 |
+         static_cast<std::uint32_t>(p[3]) << 24;
+}
+
 /// The frames of test transfer `seq` from `source` (TID = seq mod 32).
 inline std::array<dc::CanFrame, kPressureFrames> pressure_frames(std::uint32_t seq,
                                                                  std::uint8_t source,
@@ -84,9 +92,7 @@ class PressureChecker {
         ++bad_frames_;
         return;
       }
-      seq_ = f.data[2] | static_cast<std::uint32_t>(f.data[3]) << 8 |
-             static_cast<std::uint32_t>(f.data[4]) << 16 |
-             static_cast<std::uint32_t>(f.data[5]) << 24;
+      seq_ = pressure_seq(f.data.data());
       expected_ = pressure_frames(seq_, source_, priority_);
       next_ = 0;
     } else if (!in_progress_) {

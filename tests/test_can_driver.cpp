@@ -160,9 +160,7 @@ TEST(TxGuard, RandomRefusalsNeverReorderAndAccountForEveryTransfer) {
       const dc::CanFrame* f = q.front();
       if (f == nullptr) break;
       if ((f->data[f->len - 1U] & dc::tail::kStart) != 0U) {
-        current_seq = f->data[2] | static_cast<std::uint32_t>(f->data[3]) << 8 |
-                      static_cast<std::uint32_t>(f->data[4]) << 16 |
-                      static_cast<std::uint32_t>(f->data[5]) << 24;
+        current_seq = lqdg::test::pressure_seq(f->data.data());
       }
       const std::uint64_t aborted_before = g.counters().transfers_aborted;
       if (!g.offer(*f, now, write)) break;

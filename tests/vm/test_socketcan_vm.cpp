@@ -410,9 +410,7 @@ void pressure(std::uint64_t budget_us, int kTransfers) {
       if (f == nullptr) break;
       const bool test_frame = dc::parse_can_id(f->id).data_type_id == lqdg::test::kPressureType.id;
       if (test_frame && (f->data[f->len - 1U] & dc::tail::kStart) != 0U) {
-        seq_at_head = f->data[2] | static_cast<std::uint32_t>(f->data[3]) << 8 |
-                      static_cast<std::uint32_t>(f->data[4]) << 16 |
-                      static_cast<std::uint32_t>(f->data[5]) << 24;
+        seq_at_head = lqdg::test::pressure_seq(f->data.data());
       }
       const std::uint64_t before = bus->tx_counters().transfers_aborted;
       if (!bus->send(*f)) break;
