@@ -255,7 +255,7 @@ class Firmware {
   lqdg::SpscQueue<LogEvent, 256> events_;
 };
 
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 void print_event(const LogEvent& e, std::uint64_t t0) {
   const double t = static_cast<double>(e.t_us > t0 ? e.t_us - t0 : 0) * 1e-6;
@@ -275,8 +275,8 @@ void print_status(const Snapshot& s) {
   std::fprintf(stderr,
                "lqdg-fw: %8.3f s  %-8s %-4s roll %+7.2f pitch %+7.2f yaw %+7.2f deg  ahrs age "
                "%5.1f ms | can rx %llu tx %llu aborted %llu %s | overruns %llu\n",
-               s.t_s, lqdg::to_string(s.state), lqdg::to_string(s.controller), s.angle[0] * kDeg,
-               s.angle[1] * kDeg, s.angle[2] * kDeg, s.ahrs_age_s * 1e3,
+               s.t_s, lqdg::to_string(s.state), lqdg::to_string(s.controller), s.angle[0] * kRadToDeg,
+               s.angle[1] * kRadToDeg, s.angle[2] * kRadToDeg, s.ahrs_age_s * 1e3,
                static_cast<unsigned long long>(s.can.rx_frames),
                static_cast<unsigned long long>(s.tx.frames_written),
                static_cast<unsigned long long>(s.tx.transfers_aborted), lqdg_os::to_string(s.bus),
@@ -296,7 +296,7 @@ void print_summary(const Snapshot& s, const lqdg_os::LcmCommandCounters& cc,
       "\"commands\": {\"received\": %llu, \"invalid\": %llu, \"applied\": %llu}, "
       "\"telemetry_dropped\": %llu}\n",
       s.t_s, u(s.steps), u(s.overruns), u(s.max_late_us), lqdg::to_string(s.state),
-      s.armed_once ? "true" : "false", s.angle[0] * kDeg, s.angle[1] * kDeg, s.angle[2] * kDeg,
+      s.armed_once ? "true" : "false", s.angle[0] * kRadToDeg, s.angle[1] * kRadToDeg, s.angle[2] * kRadToDeg,
       u(s.can.rx_frames), u(s.can.rx_kernel_drops), u(s.can.error_frames), u(s.can.outages),
       u(s.can.reopens), u(s.tx.frames_written), u(s.tx.transfers_sent), u(s.tx.transfers_aborted),
       u(s.tx.busy_refusals), s.esc_replaced, lqdg_os::to_string(s.bus), u(s.flight.tx_refusals),
