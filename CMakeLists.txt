@@ -7,6 +7,13 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# ccache (Debian's package) when it is there: the Eigen-heavy units take minutes each, and a
+# rebuild of the same sources (another preset's, CI's on the same machine) is then a cache hit.
+find_program(LQDG_CCACHE ccache)
+if(LQDG_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${LQDG_CCACHE}")
+endif()
+
 option(LQDG_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(LQDG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LQDG_BUILD_TESTS "Build the test suite" ON)

@@ -3,7 +3,7 @@
 //   BM_SolutionRxNode   the same through ControllerNode::on_frame: + AHRS parser (checks,
 //                       quaternion -> ZYX angles)
 //   BM_RawCommandTx     encode one 4-ESC RawCommand and queue it (+ the bus taking it)
-// Instruction counts of the same code: tools/count-can-instructions.sh.
+// Instruction counts of the same code: tools/scripts/count-can-instructions.sh.
 #include <benchmark/benchmark.h>
 
 #include "can_fixture.hpp"

@@ -1,10 +1,11 @@
 // lqdg-bench: gain synthesis. One rig axis designed from its continuous model at the loop
 // period: exact ZOH, the discrete Riccati solve (SDA) and every existence check, as the
-// firmware does at start-up. Compare with tools/time_scipy_reference.py (scipy's
-// solve_discrete_are on the same problem) run on the same machine: tools/bench-design.sh.
+// firmware does at start-up. Compare with tools/python/time_scipy_reference.py (scipy's
+// solve_discrete_are on the same problem) run on the same machine: tools/scripts/bench-design.sh.
 #include <benchmark/benchmark.h>
 
-#include "lqdg/design_instances.hpp"
+#include "lqdg/config/defaults.hpp"
+#include "lqdg/design/instances.hpp"
 
 namespace {
 

@@ -1,11 +1,12 @@
 // lqdg-bench: the flight path. One full loop step (AHRS sample in -> four ESC commands and a
 // telemetry record out: health checks, three axis controllers, the mixer, anti-windup), one
-// axis controller step, and one mixer allocation. tools/count-loop-instructions.sh counts the
+// axis controller step, and one mixer allocation. tools/scripts/count-loop-instructions.sh counts the
 // instructions of the same code with callgrind, the figure that does not depend on the VM.
 #include <benchmark/benchmark.h>
 
 #include "loop_inputs.hpp"
-#include "lqdg/mixer.hpp"
+#include "lqdg/config/defaults.hpp"
+#include "lqdg/control/mixer.hpp"
 
 namespace {
 

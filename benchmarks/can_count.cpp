@@ -1,5 +1,5 @@
 // lqdg-can-count: N DroneCAN operations inside one non-inlined function each, for callgrind:
-// tools/count-can-instructions.sh runs it with --toggle-collect on that function and divides
+// tools/scripts/count-can-instructions.sh runs it with --toggle-collect on that function and divides
 // the instruction count by N.
 //   lqdg-can-count solution-rx|solution-node|raw-tx|raw-pop|guard-tx [N]
 //     solution-rx    reassemble + decode one 5-frame ahrs.Solution (what libcanard's figure is)

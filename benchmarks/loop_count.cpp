@@ -1,5 +1,5 @@
 // lqdg-loop-count: runs N loop steps (or controller steps, or mixer calls) inside one
-// non-inlined function, for callgrind to count: tools/count-loop-instructions.sh runs it with
+// non-inlined function, for callgrind to count: tools/scripts/count-loop-instructions.sh runs it with
 // --toggle-collect on that function and divides the instruction count by N.
 //   lqdg-loop-count loop|loop-float|inputs|inputs-float|controller|mixer [N]
 // ("inputs" runs only the harness that stamps the next input, to subtract from "loop").
@@ -8,7 +8,8 @@
 #include <cstring>
 
 #include "loop_inputs.hpp"
-#include "lqdg/mixer.hpp"
+#include "lqdg/config/defaults.hpp"
+#include "lqdg/control/mixer.hpp"
 
 namespace {
 

@@ -8,8 +8,9 @@
 #include <cstdint>
 #include <random>
 
-#include "lqdg/loop_instances.hpp"
-#include "lqdg/loop.hpp"
+#include "lqdg/config/defaults.hpp"
+#include "lqdg/control/loop_instances.hpp"
+#include "lqdg/control/loop.hpp"
 
 namespace lqdg::bench {
 

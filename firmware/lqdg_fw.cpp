@@ -17,15 +17,16 @@
 
 #include <CLI/CLI.hpp>
 
+#include "lqdg/base/units.hpp"
 #include "lqdg/dronecan/settings.hpp"
-#include "lqdg/flight.hpp"
-#include "lqdg/loop_instances.hpp"
-#include "lqdg/spsc_queue.hpp"
-#include "lqdg_os/command_lcm.hpp"
-#include "lqdg_os/config_toml.hpp"
-#include "lqdg_os/rt.hpp"
-#include "lqdg_os/socketcan.hpp"
-#include "lqdg_os/telemetry_lcm.hpp"
+#include "lqdg/flight/stack.hpp"
+#include "lqdg/control/loop_instances.hpp"
+#include "lqdg/base/spsc_queue.hpp"
+#include "lqdg/host/command_lcm.hpp"
+#include "lqdg/host/config_toml.hpp"
+#include "lqdg/host/rt.hpp"
+#include "lqdg/host/socketcan.hpp"
+#include "lqdg/host/telemetry_lcm.hpp"
 
 namespace {
 
@@ -42,7 +43,7 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 struct Options {
   std::string config;
   std::string can = "can0";
-  std::string lcm_url = lqdg_os::LcmTelemetry::kDefaultUrl;
+  std::string lcm_url = lqdg::host::LcmTelemetry::kDefaultUrl;
   bool no_lcm = false;
   std::string controller;
   int rt_priority = 80;
@@ -52,7 +53,7 @@ struct Options {
   double arm_after = -1.0;
   double status_period = 1.0;
   unsigned telemetry_every = 1;
-  std::uint64_t tx_budget_us = lqdg_os::SocketCanOptions{}.tx_retry_budget_us;
+  std::uint64_t tx_budget_us = lqdg::host::SocketCanOptions{}.tx_retry_budget_us;
 };
 
 /// What the loop thread shows the main thread (copied under try_lock: the loop never waits).
@@ -63,9 +64,9 @@ struct Snapshot {
   std::array<double, 3> angle{};
   double ahrs_age_s = 0.0;
   std::uint64_t steps = 0, overruns = 0, max_late_us = 0;
-  lqdg_os::SocketCanCounters can{};
+  lqdg::host::SocketCanCounters can{};
   lqdg::dronecan::TxGuardCounters tx{};
-  lqdg_os::BusState bus = lqdg_os::BusState::down;
+  lqdg::host::BusState bus = lqdg::host::BusState::down;
   lqdg::FlightCounters flight{};
   std::uint32_t esc_replaced = 0;
   bool armed_once = false;
@@ -94,7 +95,7 @@ class DecimatingSink final : public lqdg::TelemetrySink<double> {
 struct LogEvent {
   std::uint64_t t_us = 0;
   bool from_can = false;
-  lqdg_os::CanEvent can{};
+  lqdg::host::CanEvent can{};
   lqdg::LoopEvent loop{};
 };
 
@@ -103,16 +104,16 @@ class Firmware {
   Firmware(const Options& o, const lqdg::RigConfig& cfg, const lqdg::LoopSetup<double>& setup)
       : o_(o),
         cfg_(cfg),
-        stack_(setup, lqdg::dronecan::node_settings<double>(cfg), lqdg_os::monotonic_us()),
+        stack_(setup, lqdg::dronecan::node_settings<double>(cfg), lqdg::host::monotonic_us()),
         bus_(make_can_options(o), stack_.node().receive_filters()) {}
 
   /// LCM first, the CAN socket last: frames queue in the socket from the moment it opens.
   bool open(std::string& error) {
     if (!o_.no_lcm) {
-      tel_ = lqdg_os::LcmTelemetry::open(o_.lcm_url, lqdg_os::LcmTelemetry::kDefaultPrefix, error);
+      tel_ = lqdg::host::LcmTelemetry::open(o_.lcm_url, lqdg::host::LcmTelemetry::kDefaultPrefix, error);
       if (!tel_) return false;
       sink_ = std::make_unique<DecimatingSink>(*tel_, o_.telemetry_every);
-      cmds_ = lqdg_os::LcmCommands::open(o_.lcm_url, lqdg_os::LcmCommands::kDefaultPrefix, error);
+      cmds_ = lqdg::host::LcmCommands::open(o_.lcm_url, lqdg::host::LcmCommands::kDefaultPrefix, error);
       if (!cmds_) return false;
     }
     if (!bus_.open()) {
@@ -124,18 +125,18 @@ class Firmware {
 
   /// The control thread's body.
   void run() {
-    lqdg_os::RtOptions rt;
+    lqdg::host::RtOptions rt;
     rt.priority = o_.rt_priority;
     rt.cpu = o_.cpu;
     rt.lock_memory = !o_.no_mlock;
-    rt_warnings_ = lqdg_os::apply_realtime(rt);
+    rt_warnings_ = lqdg::host::apply_realtime(rt);
     discarded_at_start_ = bus_.discard_backlog();
 
     const auto dt_us = static_cast<std::uint64_t>(std::llround(cfg_.loop.period_s * 1e6));
-    lqdg_os::PeriodicTimer timer(dt_us);
+    lqdg::host::PeriodicTimer timer(dt_us);
     lqdg::OperatorCommand<double> cmd{};
     cmd.controller = controller_;
-    const std::uint64_t t0 = lqdg_os::monotonic_us();
+    const std::uint64_t t0 = lqdg::host::monotonic_us();
     const auto at = [t0](double s) { return t0 + static_cast<std::uint64_t>(s * 1e6); };
     std::uint64_t next_arm_try = o_.arm_after >= 0.0 ? at(o_.arm_after) : UINT64_MAX;
     std::uint64_t stop_at = UINT64_MAX;
@@ -169,7 +170,7 @@ class Firmware {
         e.loop = ev;
         (void)events_.try_push(e);
       }
-      lqdg_os::CanEvent ce{};
+      lqdg::host::CanEvent ce{};
       while (bus_.pop_event(ce)) {
         LogEvent e{};
         e.t_us = ce.t_us;
@@ -183,7 +184,7 @@ class Firmware {
       }
       if (stopping && now >= stop_at) break;
     }
-    publish_snapshot(lqdg_os::monotonic_us() - t0, timer, true);
+    publish_snapshot(lqdg::host::monotonic_us() - t0, timer, true);
     if (tel_) tel_->stop();
     if (cmds_) cmds_->stop();
     done_.store(true);
@@ -193,27 +194,27 @@ class Firmware {
   [[nodiscard]] bool done() const { return done_.load(); }
   [[nodiscard]] const std::vector<std::string>& rt_warnings() const { return rt_warnings_; }
   [[nodiscard]] std::size_t discarded_at_start() const { return discarded_at_start_; }
-  [[nodiscard]] const lqdg_os::SocketCan& bus() const { return bus_; }
+  [[nodiscard]] const lqdg::host::SocketCan& bus() const { return bus_; }
 
   Snapshot snapshot() {
     std::lock_guard<std::mutex> lock(snap_mutex_);
     return snap_;
   }
   bool pop_event(LogEvent& e) { return events_.try_pop(e); }
-  [[nodiscard]] lqdg_os::LcmCommandCounters command_counters() const {
-    return cmds_ ? cmds_->counters() : lqdg_os::LcmCommandCounters{};
+  [[nodiscard]] lqdg::host::LcmCommandCounters command_counters() const {
+    return cmds_ ? cmds_->counters() : lqdg::host::LcmCommandCounters{};
   }
   [[nodiscard]] std::uint64_t telemetry_dropped() const { return tel_ ? tel_->dropped() : 0; }
 
  private:
-  static lqdg_os::SocketCanOptions make_can_options(const Options& o) {
-    lqdg_os::SocketCanOptions c;
+  static lqdg::host::SocketCanOptions make_can_options(const Options& o) {
+    lqdg::host::SocketCanOptions c;
     c.interface = o.can;
     c.tx_retry_budget_us = o.tx_budget_us;
     return c;
   }
 
-  void publish_snapshot(std::uint64_t t_us, const lqdg_os::PeriodicTimer& timer,
+  void publish_snapshot(std::uint64_t t_us, const lqdg::host::PeriodicTimer& timer,
                         bool wait = false) {
     std::unique_lock<std::mutex> lock(snap_mutex_, std::defer_lock);
     if (wait) {
@@ -241,10 +242,10 @@ class Firmware {
   Options o_;
   lqdg::RigConfig cfg_;
   lqdg::FlightStack<double> stack_;
-  lqdg_os::SocketCan bus_;
-  std::unique_ptr<lqdg_os::LcmTelemetry> tel_;
+  lqdg::host::SocketCan bus_;
+  std::unique_ptr<lqdg::host::LcmTelemetry> tel_;
   std::unique_ptr<DecimatingSink> sink_;
-  std::unique_ptr<lqdg_os::LcmCommands> cmds_;
+  std::unique_ptr<lqdg::host::LcmCommands> cmds_;
   lqdg::ControllerKind controller_ = lqdg::ControllerKind::lqdg;
   std::vector<std::string> rt_warnings_;
   bool armed_once_ = false;
@@ -255,13 +256,11 @@ class Firmware {
   lqdg::SpscQueue<LogEvent, 256> events_;
 };
 
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-
 void print_event(const LogEvent& e, std::uint64_t t0) {
   const double t = static_cast<double>(e.t_us > t0 ? e.t_us - t0 : 0) * 1e-6;
   if (e.from_can) {
     std::fprintf(stderr, "lqdg-fw: %8.3f s  CAN %s (detail %u)\n", t,
-                 lqdg_os::to_string(e.can.kind), e.can.detail);
+                 lqdg::host::to_string(e.can.kind), e.can.detail);
   } else if (e.loop.kind == lqdg::LoopEvent::Kind::transition) {
     std::fprintf(stderr, "lqdg-fw: %8.3f s  %s -> %s (%s)\n", t, lqdg::to_string(e.loop.from),
                  lqdg::to_string(e.loop.to), lqdg::to_string(e.loop.reason));
@@ -275,15 +274,15 @@ void print_status(const Snapshot& s) {
   std::fprintf(stderr,
                "lqdg-fw: %8.3f s  %-8s %-4s roll %+7.2f pitch %+7.2f yaw %+7.2f deg  ahrs age "
                "%5.1f ms | can rx %llu tx %llu aborted %llu %s | overruns %llu\n",
-               s.t_s, lqdg::to_string(s.state), lqdg::to_string(s.controller), s.angle[0] * kRadToDeg,
-               s.angle[1] * kRadToDeg, s.angle[2] * kRadToDeg, s.ahrs_age_s * 1e3,
+               s.t_s, lqdg::to_string(s.state), lqdg::to_string(s.controller), s.angle[0] * lqdg::kDegPerRad,
+               s.angle[1] * lqdg::kDegPerRad, s.angle[2] * lqdg::kDegPerRad, s.ahrs_age_s * 1e3,
                static_cast<unsigned long long>(s.can.rx_frames),
                static_cast<unsigned long long>(s.tx.frames_written),
-               static_cast<unsigned long long>(s.tx.transfers_aborted), lqdg_os::to_string(s.bus),
+               static_cast<unsigned long long>(s.tx.transfers_aborted), lqdg::host::to_string(s.bus),
                static_cast<unsigned long long>(s.overruns));
 }
 
-void print_summary(const Snapshot& s, const lqdg_os::LcmCommandCounters& cc,
+void print_summary(const Snapshot& s, const lqdg::host::LcmCommandCounters& cc,
                    std::uint64_t tel_dropped) {
   const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
   std::printf(
@@ -296,10 +295,10 @@ void print_summary(const Snapshot& s, const lqdg_os::LcmCommandCounters& cc,
       "\"commands\": {\"received\": %llu, \"invalid\": %llu, \"applied\": %llu}, "
       "\"telemetry_dropped\": %llu}\n",
       s.t_s, u(s.steps), u(s.overruns), u(s.max_late_us), lqdg::to_string(s.state),
-      s.armed_once ? "true" : "false", s.angle[0] * kRadToDeg, s.angle[1] * kRadToDeg, s.angle[2] * kRadToDeg,
+      s.armed_once ? "true" : "false", s.angle[0] * lqdg::kDegPerRad, s.angle[1] * lqdg::kDegPerRad, s.angle[2] * lqdg::kDegPerRad,
       u(s.can.rx_frames), u(s.can.rx_kernel_drops), u(s.can.error_frames), u(s.can.outages),
       u(s.can.reopens), u(s.tx.frames_written), u(s.tx.transfers_sent), u(s.tx.transfers_aborted),
-      u(s.tx.busy_refusals), s.esc_replaced, lqdg_os::to_string(s.bus), u(s.flight.tx_refusals),
+      u(s.tx.busy_refusals), s.esc_replaced, lqdg::host::to_string(s.bus), u(s.flight.tx_refusals),
       u(s.flight.rx_budget_hits), u(cc.received), u(cc.invalid), u(cc.applied), u(tel_dropped));
 }
 
@@ -339,15 +338,15 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "lqdg-fw " LQDG_VERSION);
   CLI11_PARSE(app, argc, argv);
 
-  const std::string cfg_path = o.config.empty() ? lqdg::default_config_path() : o.config;
-  const lqdg::ConfigResult cfg = lqdg::load_config_file(cfg_path);
+  const std::string cfg_path = o.config.empty() ? lqdg::host::default_config_path() : o.config;
+  const lqdg::host::ConfigResult cfg = lqdg::host::load_config_file(cfg_path);
   if (!cfg.ok) {
     std::cerr << "lqdg-fw: " << cfg.error << "\n";
     return 2;
   }
   const lqdg::LoopSetup<double> setup = lqdg::make_loop_setup<double>(cfg.config);
   if (!setup.gains_ok) {
-    std::cerr << "lqdg-fw: " << cfg_path << ": no valid gains: " << setup.reason << "\n";
+    std::cerr << "lqdg-fw: " << cfg_path << ": no valid gains: " << setup.reason.c_str() << "\n";
     return 2;
   }
   lqdg::ControllerKind controller = cfg.config.control.controller;
@@ -374,7 +373,7 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "lqdg-fw: %s, %s at %.0f Hz on %s, %s\n", cfg_path.c_str(),
                lqdg::to_string(controller), 1.0 / cfg.config.loop.period_s, o.can.c_str(),
                o.no_lcm ? "no LCM" : o.lcm_url.c_str());
-  const std::uint64_t t0 = lqdg_os::monotonic_us();
+  const std::uint64_t t0 = lqdg::host::monotonic_us();
   std::thread loop([&fw] { fw->run(); });
   bool warned = false;
   std::uint64_t next_status = t0;
@@ -392,7 +391,7 @@ int main(int argc, char** argv) {
     }
     LogEvent e;
     while (fw->pop_event(e)) print_event(e, t0);
-    const std::uint64_t now = lqdg_os::monotonic_us();
+    const std::uint64_t now = lqdg::host::monotonic_us();
     if (o.status_period > 0.0 && now >= next_status) {
       print_status(fw->snapshot());
       next_status = now + static_cast<std::uint64_t>(o.status_period * 1e6);

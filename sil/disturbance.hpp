@@ -33,7 +33,8 @@
 #include <cstdint>
 #include <limits>
 
-#include "lqdg/config.hpp"
+#include "lqdg/base/units.hpp"
+#include "lqdg/config/rig_config.hpp"
 #include "sil/random.hpp"
 
 namespace lqdg::sil {
@@ -118,7 +119,7 @@ class RandomProcess {
   explicit RandomProcess(const RandomDisturbance& spec) : spec_(spec) {
     const double ts = spec_.sample_period_s > 0.0 ? spec_.sample_period_s : 0.002;
     spec_.sample_period_s = ts;
-    a_ = std::exp(-2.0 * 3.14159265358979323846 * std::max(spec_.cutoff_hz, 0.0) * ts);
+    a_ = std::exp(-2.0 * kPi * std::max(spec_.cutoff_hz, 0.0) * ts);
     const double var = spec_.rms_nm * spec_.rms_nm;
     if (spec_.order == 2) {
       // x_{k+1} = a x_k + c w_k,  y_{k+1} = a y_k + (1 − a) x_k. Stationary:
@@ -281,7 +282,7 @@ class Disturbance {
  private:
   static std::size_t axis(Axis a) { return std::min<std::size_t>(static_cast<std::size_t>(a), 2U); }
   static double omega(const SineDisturbance& d) {
-    return 2.0 * 3.14159265358979323846 * d.frequency_hz;
+    return 2.0 * kPi * d.frequency_hz;
   }
 
   DisturbanceSpec spec_{};

@@ -20,9 +20,10 @@
 
 #include <CLI/CLI.hpp>
 
-#include "lqdg_os/config_toml.hpp"
-#include "lqdg_os/rt.hpp"
-#include "lqdg_os/socketcan.hpp"
+#include "lqdg/base/units.hpp"
+#include "lqdg/host/config_toml.hpp"
+#include "lqdg/host/rt.hpp"
+#include "lqdg/host/socketcan.hpp"
 #include "sil/ahrs_model.hpp"
 #include "sil/plant.hpp"
 #include "sil/scenario.hpp"
@@ -34,7 +35,6 @@ namespace {
 namespace dc = lqdg::dronecan;
 using lqdg::sil::Vec3;
 using lqdg::sil::Vec4;
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
@@ -74,8 +74,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
-  const std::string cfg_path = o.config.empty() ? lqdg::default_config_path() : o.config;
-  const lqdg::ConfigResult cfg = lqdg::load_config_file(cfg_path);
+  const std::string cfg_path = o.config.empty() ? lqdg::host::default_config_path() : o.config;
+  const lqdg::host::ConfigResult cfg = lqdg::host::load_config_file(cfg_path);
   if (!cfg.ok) {
     std::cerr << "lqdg-rig-sim: " << cfg.error << "\n";
     return 2;
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
     }
   }
   Vec3 init_euler{};
-  for (std::size_t i = 0; i < 3; ++i) init_euler[i] = initial.initial_deg[i] * kDeg;
+  for (std::size_t i = 0; i < 3; ++i) init_euler[i] = initial.initial_deg[i] * lqdg::kRadPerDeg;
 
   // The devices, on an in-memory bus whose "stack side" is bridged to SocketCAN.
   lqdg::sil::PlantParams pp = lqdg::sil::PlantParams::from_config(cfg.config);
@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
   lqdg::sil::Plant plant(pp, init);
   lqdg::sil::AhrsModel ahrs(lqdg::sil::AhrsModelParams{});
   lqdg::sil::EscParams ep{};
-  ep.full_scale_rad_s = cfg.config.esc.full_scale_rpm * 2.0 * 3.14159265358979323846 / 60.0;
+  ep.full_scale_rad_s = cfg.config.esc.full_scale_rpm * lqdg::kRadPerSPerRpm;
   for (std::size_t i = 0; i < 4; ++i) {
     if (cfg.config.can.esc_node_ids[i] != 0) {
       ep.node_id[i] = static_cast<std::uint8_t>(cfg.config.can.esc_node_ids[i]);
@@ -114,9 +114,9 @@ int main(int argc, char** argv) {
   // not needed.
   dc::IdFilters filters{};
   filters.add(dc::message_filter(dc::RawCommand::kType, fw_node));
-  lqdg_os::SocketCanOptions so;
+  lqdg::host::SocketCanOptions so;
   so.interface = o.can;
-  lqdg_os::SocketCan can(so, filters);
+  lqdg::host::SocketCan can(so, filters);
   if (!can.open()) {
     std::cerr << "lqdg-rig-sim: " << can.error() << "\n";
     return 3;
@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  for (const std::string& w : lqdg_os::apply_realtime(lqdg_os::RtOptions{o.rt_priority, -1, false})) {
+  for (const std::string& w : lqdg::host::apply_realtime(lqdg::host::RtOptions{o.rt_priority, -1, false})) {
     std::fprintf(stderr, "lqdg-rig-sim: warning: %s\n", w.c_str());
   }
 
@@ -139,8 +139,8 @@ int main(int argc, char** argv) {
   const double omega_mean = pp.omega_mean();
   dc::TxQueue<256> txq;
   std::uint8_t ahrs_tid = 0;
-  lqdg_os::PeriodicTimer timer(step_us);
-  const std::uint64_t t0 = lqdg_os::monotonic_us();
+  lqdg::host::PeriodicTimer timer(step_us);
+  const std::uint64_t t0 = lqdg::host::monotonic_us();
   std::uint64_t prev = t0, next_row = t0;
   std::uint64_t release_us = 0;
   bool released = false;
@@ -205,8 +205,8 @@ int main(int argc, char** argv) {
     if (csv.is_open() && now >= next_row) {
       next_row = now + 10'000;
       const Vec4& w = plant.state().omega;
-      csv << t << ',' << (released ? 1 : 0) << ',' << e[0] / kDeg << ',' << e[1] / kDeg << ','
-          << e[2] / kDeg << ',' << w[0] << ',' << w[1] << ',' << w[2] << ',' << w[3] << '\n';
+      csv << t << ',' << (released ? 1 : 0) << ',' << e[0] * lqdg::kDegPerRad << ',' << e[1] * lqdg::kDegPerRad << ','
+          << e[2] * lqdg::kDegPerRad << ',' << w[0] << ',' << w[1] << ',' << w[2] << ',' << w[3] << '\n';
     }
   }
   const Vec3& e = plant.state().euler;
@@ -218,8 +218,8 @@ int main(int argc, char** argv) {
       "\"max_tilt_after_1s_deg\": %.4f, \"esc_commands\": %llu, \"ahrs_stop_s\": %.3f, "
       "\"zero_commands_after_stop_s\": %.4f, \"overruns\": %llu, \"can_aborted\": %llu}\n",
       released ? "true" : "false",
-      released ? static_cast<double>(release_us - t0) * 1e-6 : -1.0, e[0] / kDeg, e[1] / kDeg,
-      e[2] / kDeg, max_abs_after_1s / kDeg, static_cast<unsigned long long>(escs.commands()),
+      released ? static_cast<double>(release_us - t0) * 1e-6 : -1.0, e[0] * lqdg::kDegPerRad, e[1] * lqdg::kDegPerRad,
+      e[2] * lqdg::kDegPerRad, max_abs_after_1s * lqdg::kDegPerRad, static_cast<unsigned long long>(escs.commands()),
       stop_t,
       zero_since_us != 0 && stop_t >= 0.0
           ? static_cast<double>(zero_since_us - t0) * 1e-6 - stop_t

@@ -16,14 +16,14 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "lqdg/loop_instances.hpp"
-#include "lqdg_os/config_toml.hpp"
+#include "lqdg/control/loop_instances.hpp"
+#include "lqdg/host/config_toml.hpp"
 #include "sil/metrics.hpp"
 #include "sil/outputs.hpp"
 #include "sil/scenario.hpp"
 #include "sil/simulation.hpp"
 #if LQDG_SIL_WITH_LCM
-#include "lqdg_os/telemetry_lcm.hpp"
+#include "lqdg/host/telemetry_lcm.hpp"
 #endif
 
 namespace {
@@ -97,15 +97,15 @@ class Progress {
 
 int run(const Options& o) {
   // Configuration and gains.
-  const std::string cfg_path = o.config.empty() ? lqdg::default_config_path() : o.config;
-  const lqdg::ConfigResult cfg = lqdg::load_config_file(cfg_path);
+  const std::string cfg_path = o.config.empty() ? lqdg::host::default_config_path() : o.config;
+  const lqdg::host::ConfigResult cfg = lqdg::host::load_config_file(cfg_path);
   if (!cfg.ok) {
     std::cerr << "lqdg-sil: " << cfg.error << "\n";
     return 2;
   }
   const lqdg::LoopSetup<double> setup = lqdg::make_loop_setup<double>(cfg.config);
   if (!setup.gains_ok) {
-    std::cerr << "lqdg-sil: " << cfg_path << ": no valid gains: " << setup.reason << "\n";
+    std::cerr << "lqdg-sil: " << cfg_path << ": no valid gains: " << setup.reason.c_str() << "\n";
     return 2;
   }
 
@@ -170,10 +170,10 @@ int run(const Options& o) {
   lqdg::sil::RunHooks hooks;
   hooks.realtime = o.realtime;
 #if LQDG_SIL_WITH_LCM
-  std::unique_ptr<lqdg_os::LcmTelemetry> lcm;
+  std::unique_ptr<lqdg::host::LcmTelemetry> lcm;
   if (!o.no_lcm) {
     std::string lcm_error;
-    lcm = lqdg_os::LcmTelemetry::open(o.lcm_url, "LQDG_", lcm_error);
+    lcm = lqdg::host::LcmTelemetry::open(o.lcm_url, "LQDG_", lcm_error);
     if (!lcm) {
       // The flight does not need telemetry: say so and fly without it.
       std::cerr << "lqdg-sil: telemetry off: LCM " << o.lcm_url << ": " << lcm_error
@@ -183,7 +183,7 @@ int run(const Options& o) {
   if (lcm) {
     hooks.telemetry = lcm.get();
     hooks.on_row = [&](const lqdg::sil::Row& r) {
-      lqdg_os::SimTruth t{};
+      lqdg::host::SimTruth t{};
       t.t_us = static_cast<std::uint64_t>(std::llround(std::max(0.0, r.t) * 1e6));
       for (std::size_t i = 0; i < 3; ++i) {
         t.angle[i] = r.angle[i];
@@ -259,7 +259,7 @@ int main(int argc, char** argv) {
   CLI::App app{kDescription, "lqdg-sil"};
   Options o;
   app.add_option("--config", o.config,
-                 std::string("rig configuration (TOML); default ") + lqdg::default_config_path());
+                 std::string("rig configuration (TOML); default ") + lqdg::host::default_config_path());
   app.add_option("--scenario", o.scenario,
                  std::string("scenario file (TOML); default ") + LQDG_SIL_SCENARIO_DIR +
                      "/default.toml; others in that directory");

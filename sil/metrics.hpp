@@ -7,9 +7,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
-#include <numbers>
 #include <optional>
 #include <vector>
+
+#include "lqdg/base/units.hpp"
 
 namespace lqdg::sil {
 
@@ -43,7 +44,7 @@ struct MetricOptions {
 };
 
 inline double wrap_pi(double a) {
-  a = std::remainder(a, 2.0 * std::numbers::pi);
+  a = std::remainder(a, 2.0 * kPi);
   return a;
 }
 

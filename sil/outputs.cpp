@@ -205,7 +205,7 @@ std::string comparison_table(const Scenario& sc, const std::vector<RunResult>& r
 }
 
 bool make_plots(const std::string& dir, const Scenario& sc, std::string& message) {
-  const std::string script = std::string(LQDG_SOURCE_DIR) + "/tools/plot_sil.py";
+  const std::string script = std::string(LQDG_SOURCE_DIR) + "/tools/python/plot_sil.py";
   std::string quoted_dir = "'";
   for (const char c : dir) quoted_dir += c == '\'' ? std::string("'\\''") : std::string(1, c);
   quoted_dir += "'";
@@ -230,7 +230,7 @@ bool make_plots(const std::string& dir, const Scenario& sc, std::string& message
   while (!out.empty() && out.back() == '\n') out.pop_back();
   message = out;
   if (st != 0) {
-    if (message.empty()) message = "tools/plot_sil.py failed";
+    if (message.empty()) message = "tools/python/plot_sil.py failed";
     return false;
   }
   return true;

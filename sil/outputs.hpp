@@ -33,7 +33,7 @@ nlohmann::ordered_json run_json(const Scenario& sc, const std::vector<RunResult>
 std::string comparison_table(const Scenario& sc, const std::vector<RunResult>& runs,
                              const nlohmann::ordered_json& metrics);
 
-/// Runs tools/plot_sil.py (matplotlib) on `dir`. False with the reason when it cannot.
+/// Runs tools/python/plot_sil.py (matplotlib) on `dir`. False with the reason when it cannot.
 bool make_plots(const std::string& dir, const Scenario& sc, std::string& message);
 
 }  // namespace lqdg::sil

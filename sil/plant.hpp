@@ -50,8 +50,8 @@
 #include <cmath>
 #include <cstddef>
 
-#include "lqdg/config.hpp"
-#include "lqdg/mixer.hpp"
+#include "lqdg/config/rig_config.hpp"
+#include "lqdg/control/mixer.hpp"
 
 namespace lqdg::sil {
 
@@ -65,7 +65,7 @@ inline constexpr std::array<double, kRotorCount> kRotorSpin{-1.0, 1.0, -1.0, 1.0
 struct PlantParams {
   RigParams rig{};                                  ///< inertias, b, d, arm length, Ω_mean
   double rotor_tau_s = 0.02;                        ///< rotor lag time constant; <= 0: ideal
-  double omega_max = 6000.0 * kRpmToRadPerS;        ///< rotor speed limit, rad/s
+  double omega_max = 6000.0 * kRadPerSPerRpm;        ///< rotor speed limit, rad/s
   Vec3 viscous_nms_per_rad{};                       ///< bearing viscous friction per axis
   Vec3 coulomb_nm{};                                ///< bearing Coulomb torque per axis
   double coulomb_eps_rad_s = 0.01;                  ///< tanh smoothing rate (> 0)
@@ -78,10 +78,10 @@ struct PlantParams {
   [[nodiscard]] static PlantParams from_config(const RigConfig& cfg) {
     PlantParams p;
     p.rig = cfg.rig;
-    p.omega_max = cfg.esc.full_scale_rpm * kRpmToRadPerS;
+    p.omega_max = cfg.esc.full_scale_rpm * kRadPerSPerRpm;
     return p;
   }
-  [[nodiscard]] double omega_mean() const { return rig.omega_mean_rpm * kRpmToRadPerS; }
+  [[nodiscard]] double omega_mean() const { return rig.omega_mean_rpm * kRadPerSPerRpm; }
   [[nodiscard]] Vec3 inertia() const { return {rig.ixx, rig.iyy, rig.izz}; }
 };
 

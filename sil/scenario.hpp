@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "lqdg/config.hpp"
+#include "lqdg/config/rig_config.hpp"
 
 namespace lqdg::sil {
 

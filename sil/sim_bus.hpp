@@ -13,7 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lqdg/flight.hpp"
+#include "lqdg/flight/stack.hpp"
 
 namespace lqdg::sil {
 

@@ -8,17 +8,17 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <numbers>
 
+#include "lqdg/base/units.hpp"
 #include "lqdg/dronecan/messages.hpp"
-#include "lqdg/dronecan/transport.hpp"
+#include "lqdg/dronecan/can_id.hpp"
 #include "sim_bus.hpp"
 
 namespace lqdg::sil {
 
 struct EscParams {
   std::array<std::uint8_t, 4> node_id{30, 31, 32, 33};
-  double full_scale_rad_s = 6000.0 * 2.0 * std::numbers::pi / 60.0;  ///< esc.full_scale_rpm
+  double full_scale_rad_s = 6000.0 * kRadPerSPerRpm;  ///< esc.full_scale_rpm
   std::uint64_t status_period_us = 20'000;                         ///< 50 Hz
   std::uint64_t node_status_period_us = 1'000'000;
   std::uint64_t command_timeout_us = 100'000;  ///< no command for this long: rotor stops
@@ -67,7 +67,7 @@ class SimEscs {
         s.voltage = 16.0F;
         s.current = static_cast<float>(0.5 + 4.0 * omega[i] / p_.full_scale_rad_s);
         s.temperature = 310.0F;
-        s.rpm = static_cast<std::int32_t>(std::lround(omega[i] * 60.0 / (2.0 * std::numbers::pi)));
+        s.rpm = static_cast<std::int32_t>(std::lround(rpm_from_rad_s(omega[i])));
         s.power_rating_pct = static_cast<std::uint8_t>(
             std::lround(100.0 * std::fmax(0.0, static_cast<double>(raw_[i])) / 8191.0));
         s.esc_index = static_cast<std::uint8_t>(i);

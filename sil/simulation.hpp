@@ -20,14 +20,14 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
-#include <numbers>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "lqdg/base/units.hpp"
 #include "lqdg/dronecan/settings.hpp"
-#include "lqdg/flight.hpp"
+#include "lqdg/flight/stack.hpp"
 #include "sil/ahrs_model.hpp"
 #include "sil/disturbance.hpp"
 #include "sil/plant.hpp"
@@ -36,8 +36,6 @@
 #include "sil/sim_escs.hpp"
 
 namespace lqdg::sil {
-
-inline constexpr double kDeg = std::numbers::pi / 180.0;
 
 /// One recorded control step (t >= 0).
 struct Row {
@@ -89,7 +87,7 @@ inline DisturbanceSpec disturbance_spec(const Scenario& sc, double period_s) {
         break;
       case DisturbanceKind::sine:
         (void)spec.add(
-            SineDisturbance{axis, d.value, d.freq_hz, d.phase_deg * kDeg, d.t_s, d.duration_s});
+            SineDisturbance{axis, d.value, d.freq_hz, d.phase_deg * kRadPerDeg, d.t_s, d.duration_s});
         break;
       case DisturbanceKind::random: {
         RandomDisturbance r{};
@@ -139,8 +137,8 @@ inline RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& set
   pp.coulomb_nm = sc.plant.coulomb_nm;
   PlantState init{};
   for (std::size_t a = 0; a < 3; ++a) {
-    init.euler[a] = sc.initial_deg[a] * kDeg;
-    init.rate[a] = sc.initial_rate_dps[a] * kDeg;
+    init.euler[a] = sc.initial_deg[a] * kRadPerDeg;
+    init.rate[a] = sc.initial_rate_dps[a] * kRadPerDeg;
   }
   Plant plant(pp, init);
 
@@ -148,9 +146,9 @@ inline RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& set
   ap.rate_hz = sc.sensor.rate_hz;
   ap.latency_s = sc.sensor.latency_s;
   for (std::size_t a = 0; a < 3; ++a) {
-    ap.angle_noise_rad[a] = sc.sensor.angle_noise_deg * kDeg;
-    ap.rate_noise_rad_s[a] = sc.sensor.rate_noise_dps * kDeg;
-    ap.gyro_bias_rad_s[a] = sc.sensor.gyro_bias_dps[a] * kDeg;
+    ap.angle_noise_rad[a] = sc.sensor.angle_noise_deg * kRadPerDeg;
+    ap.rate_noise_rad_s[a] = sc.sensor.rate_noise_dps * kRadPerDeg;
+    ap.gyro_bias_rad_s[a] = sc.sensor.gyro_bias_dps[a] * kRadPerDeg;
   }
   ap.seed = sc.seed;
   AhrsModel ahrs(ap);
@@ -162,7 +160,7 @@ inline RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& set
   Disturbance dist(disturbance_spec(sc, dt));
 
   EscParams ep{};
-  ep.full_scale_rad_s = cfg.esc.full_scale_rpm * kRpmToRadPerS;
+  ep.full_scale_rad_s = cfg.esc.full_scale_rpm * kRadPerSPerRpm;
   for (std::size_t i = 0; i < 4; ++i) {
     if (cfg.can.esc_node_ids[i] != 0) ep.node_id[i] = static_cast<std::uint8_t>(cfg.can.esc_node_ids[i]);
   }
@@ -204,7 +202,7 @@ inline RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& set
     cmd.controller = controller;
     if (k == arm_step) cmd.request = Request::arm;
     for (int a = 0; a < 3; ++a) {
-      cmd.setpoint[static_cast<std::size_t>(a)] = held ? 0.0 : setpoint_at(sc, a, t_of(now)) * kDeg;
+      cmd.setpoint[static_cast<std::size_t>(a)] = held ? 0.0 : setpoint_at(sc, a, t_of(now)) * kRadPerDeg;
     }
     stack.step(now, cmd, port, hooks.telemetry);
     if (stack.outputs().telemetry.event.kind == LoopEvent::Kind::refusal) {
@@ -296,7 +294,7 @@ inline RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& set
                     to_string(tm.event.reason) + ")";
     }
     const bool diverged = std::any_of(r.angle.begin(), r.angle.end(), [](double x) {
-      return !std::isfinite(x) || std::abs(x) > 10.0 * std::numbers::pi;
+      return !std::isfinite(x) || std::abs(x) > 10.0 * kPi;
     });
     if (diverged) {
       res.failure = "the rig diverged at t = " + std::to_string(t) + " s";

@@ -1,5 +1,10 @@
-# Compiled, OS-facing parts of lqdg (config files, later SocketCAN, LCM, RT threads).
+# src/: every compiled library of lqdg, the hosted side (namespace lqdg::host, headers in
+# include/lqdg/host/): file formats (TOML config, JSON design problems, candump logs), the
+# design report, the OS (SocketCAN, real-time threads) and LCM (telemetry, commands), plus the
+# explicit instantiations of the core's heavy templates. No program logic: each program in
+# tools/, sil/ and firmware/ is a thin main over these. docs/architecture.md has the map.
 find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # TOML rig configuration loader: config/rig.toml -> lqdg::RigConfig (validated).
 add_library(lqdg_config STATIC config_toml.cpp)
@@ -41,3 +46,16 @@ target_link_libraries(lqdg_command_lcm PUBLIC lqdg::core lqdg::lcm_types Threads
 add_library(lqdg_rt STATIC rt.cpp)
 target_include_directories(lqdg_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lqdg_rt PUBLIC lqdg_socketcan Threads::Threads PRIVATE lqdg_warnings)
+
+# JSON <-> design problem/solution, the rig report and the gains header (lqdg-design; tests and
+# the fuzzers link it too).
+add_library(lqdg_design_json STATIC design_json.cpp)
+target_include_directories(lqdg_design_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_design_json PUBLIC lqdg::core lqdg::design_instances
+                      nlohmann_json::nlohmann_json PRIVATE lqdg_warnings)
+
+# candump logs -> DroneCAN transfers as JSON (lqdg-candump, its tests, the fuzzer, the VM test).
+add_library(lqdg_candump_decode STATIC candump_decode.cpp)
+target_include_directories(lqdg_candump_decode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_candump_decode PUBLIC lqdg::core nlohmann_json::nlohmann_json
+                      PRIVATE lqdg_warnings)

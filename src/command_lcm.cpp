@@ -1,5 +1,5 @@
 // Operator commands over LCM (command_lcm.hpp).
-#include "lqdg_os/command_lcm.hpp"
+#include "lqdg/host/command_lcm.hpp"
 
 #include <atomic>
 #include <cmath>
@@ -7,10 +7,10 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "lqdg/spsc_queue.hpp"
+#include "lqdg/base/spsc_queue.hpp"
 #include "lqdg_lcm/command_t.hpp"
 
-namespace lqdg_os {
+namespace lqdg::host {
 
 struct LcmCommands::Impl {
   lqdg::SpscQueue<CommandUpdate, 64> queue;
@@ -119,4 +119,4 @@ LcmCommandCounters LcmCommands::counters() const {
   return c;
 }
 
-}  // namespace lqdg_os
+}  // namespace lqdg::host

@@ -3,7 +3,8 @@
 // Strict by design: a configuration is the record of an experiment, so a typo or a missing
 // value must stop the program instead of silently running the rig with a default. toml++
 // throws on syntax errors; everything is caught here and turned into a ConfigResult.
-#include "lqdg_os/config_toml.hpp"
+#include "lqdg/config/validate.hpp"
+#include "lqdg/host/config_toml.hpp"
 
 #include <toml++/toml.h>
 #include <array>
@@ -25,7 +26,7 @@
 #error "LQDG_DEFAULT_CONFIG must be defined by the build (path of config/rig.toml)"
 #endif
 
-namespace lqdg {
+namespace lqdg::host {
 namespace {
 
 constexpr std::array<std::string_view, 2> kAugmentationNames{"angle_integral", "paper_4state"};
@@ -514,7 +515,7 @@ ConfigResult load_config_string(std::string_view toml_text, std::string_view sou
     }
     const ConfigCheck check = validate(cfg);
     if (!check.ok) {
-      loader.fail_validation(check.key, check.reason);
+      loader.fail_validation(check.key, check.reason.c_str());
       result.error = loader.error();
       return result;
     }
@@ -651,4 +652,4 @@ std::string to_toml(const RigConfig& cfg) {
   return s;
 }
 
-}  // namespace lqdg
+}  // namespace lqdg::host

@@ -1,6 +1,6 @@
 // Explicit instantiations of the design functions (see include/lqdg/design_instances.hpp).
 // Split over two files so that the two halves compile in parallel.
-#include "lqdg/design_instances.hpp"
+#include "lqdg/design/instances.hpp"
 
 #define LQDG_DEFINE_DOUBLE(S, N, M, D) LQDG_DESIGN_INSTANCE_IF_DOUBLE_##S(N, M, D)
 #define LQDG_DESIGN_INSTANCE_IF_DOUBLE_double(N, M, D) LQDG_DESIGN_INSTANCE(, double, N, M, D)

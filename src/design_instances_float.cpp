@@ -1,6 +1,6 @@
 // Explicit instantiations of the design functions (see include/lqdg/design_instances.hpp):
 // the single-precision shapes (the Cortex-M4F build's scalar), compiled beside the double ones.
-#include "lqdg/design_instances.hpp"
+#include "lqdg/design/instances.hpp"
 
 #define LQDG_DEFINE_FLOAT(S, N, M, D) LQDG_DESIGN_INSTANCE_IF_FLOAT_##S(N, M, D)
 #define LQDG_DESIGN_INSTANCE_IF_FLOAT_float(N, M, D) LQDG_DESIGN_INSTANCE(, float, N, M, D)

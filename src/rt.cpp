@@ -1,5 +1,5 @@
 // Real-time set-up (rt.hpp).
-#include "lqdg_os/rt.hpp"
+#include "lqdg/host/rt.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -10,9 +10,9 @@
 #include <cstring>
 #include <ctime>
 
-#include "lqdg_os/socketcan.hpp"  // monotonic_us
+#include "lqdg/host/socketcan.hpp"  // monotonic_us
 
-namespace lqdg_os {
+namespace lqdg::host {
 
 namespace {
 
@@ -79,4 +79,4 @@ std::uint64_t PeriodicTimer::wait() {
   return now;
 }
 
-}  // namespace lqdg_os
+}  // namespace lqdg::host

@@ -1,5 +1,5 @@
 // SocketCAN driver (socketcan.hpp; docs/socketcan.md).
-#include "lqdg_os/socketcan.hpp"
+#include "lqdg/host/socketcan.hpp"
 
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
@@ -14,7 +14,7 @@
 #include <ctime>
 #include <utility>
 
-namespace lqdg_os {
+namespace lqdg::host {
 
 namespace dc = lqdg::dronecan;
 
@@ -467,4 +467,4 @@ dc::WriteResult SocketCan::write_frame(const dc::CanFrame& f) {
   }
 }
 
-}  // namespace lqdg_os
+}  // namespace lqdg::host

@@ -1,6 +1,6 @@
 // LCM telemetry publisher (telemetry_lcm.hpp): the queue, the drain thread, the conversions to
 // the lcm-gen types of lcm/*.lcm.
-#include "lqdg_os/telemetry_lcm.hpp"
+#include "lqdg/host/telemetry_lcm.hpp"
 
 #include <arpa/inet.h>
 
@@ -16,13 +16,13 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "lqdg/spsc_queue.hpp"
+#include "lqdg/base/spsc_queue.hpp"
 #include "lqdg_lcm/event_t.hpp"
 #include "lqdg_lcm/sil_truth_t.hpp"
 #include "lqdg_lcm/stats_t.hpp"
 #include "lqdg_lcm/telemetry_t.hpp"
 
-namespace lqdg_os {
+namespace lqdg::host {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -416,4 +416,4 @@ std::uint64_t LcmTelemetry::published() const {
          impl_->truth_published.load(std::memory_order_relaxed);
 }
 
-}  // namespace lqdg_os
+}  // namespace lqdg::host

@@ -12,7 +12,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "candump_decode.hpp"
+#include "lqdg/host/candump_decode.hpp"
 
 namespace {
 
@@ -24,7 +24,7 @@ void emit(const nlohmann::ordered_json& objects, std::ostream& out, bool flush) 
   if (flush && !objects.empty()) out.flush();
 }
 
-bool run(std::istream& in, lqdg::candump::Decoder& dec, bool flush) {
+bool run(std::istream& in, lqdg::host::candump::Decoder& dec, bool flush) {
   std::string line;
   while (std::getline(in, line)) emit(dec.feed(line), std::cout, flush);
   return !in.bad();
@@ -61,11 +61,11 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("lqdg-candump ") + LQDG_VERSION);
   CLI11_PARSE(app, argc, argv);
 
-  lqdg::candump::Options opt;
+  lqdg::host::candump::Options opt;
   opt.errors = !no_errors;
   opt.unknown = !no_unknown;
   opt.max_text = max_text;
-  lqdg::candump::Decoder dec(opt);
+  lqdg::host::candump::Decoder dec(opt);
   std::ios::sync_with_stdio(false);
 
   int status = 0;
@@ -90,6 +90,6 @@ int main(int argc, char** argv) {
     }
   }
   std::cout.flush();
-  if (!quiet) std::cerr << lqdg::candump::format_summary(dec.summary());
+  if (!quiet) std::cerr << lqdg::host::candump::format_summary(dec.summary());
   return status;
 }

@@ -15,7 +15,8 @@
 #include <CLI/CLI.hpp>
 #include <lcm/lcm-cpp.hpp>
 
-#include "lqdg/config.hpp"
+#include "lqdg/base/units.hpp"
+#include "lqdg/config/rig_config.hpp"
 #include "lqdg_lcm/command_t.hpp"
 
 namespace {
@@ -32,7 +33,7 @@ bool parse_setpoints(const std::vector<std::string>& args, double out[3], std::s
         std::size_t used = 0;
         const double deg = std::stod(a.substr(colon + 1), &used);
         if (used != a.size() - colon - 1 || !std::isfinite(deg)) break;
-        out[i] = deg * 3.14159265358979323846 / 180.0;
+        out[i] = deg * lqdg::kRadPerDeg;
         ok = true;
       } catch (const std::exception&) {
       }

@@ -17,8 +17,8 @@
 #include <iostream>
 #include <string>
 
-#include "design_json.hpp"
-#include "lqdg_os/config_toml.hpp"
+#include "lqdg/host/design_json.hpp"
+#include "lqdg/host/config_toml.hpp"
 
 #ifndef LQDG_VERSION
 #define LQDG_VERSION "unknown"
@@ -26,7 +26,7 @@
 
 namespace {
 
-namespace dj = lqdg::design_json;
+namespace dj = lqdg::host::design_json;
 using lqdg::Status;
 
 constexpr int kExitFailure = 2;
@@ -123,8 +123,8 @@ struct RigOptions {
 };
 
 int run_rig(const RigOptions& o) {
-  const std::string path = o.config.empty() ? std::string(lqdg::default_config_path()) : o.config;
-  const lqdg::ConfigResult cfg = lqdg::load_config_file(path);
+  const std::string path = o.config.empty() ? std::string(lqdg::host::default_config_path()) : o.config;
+  const lqdg::host::ConfigResult cfg = lqdg::host::load_config_file(path);
   if (!cfg.ok) {
     std::cerr << "lqdg-design rig: " << cfg.error << '\n';
     return kExitFailure;
@@ -191,7 +191,7 @@ int run(int argc, char** argv) {
   CLI::App* rig = app.add_subcommand(
       "rig", "Design all three axes of the configured rig (lqdg, lqir, lqr) and print a table");
   rig->add_option("--config", rig_opt.config,
-                  std::string("Rig configuration (TOML); default ") + lqdg::default_config_path())
+                  std::string("Rig configuration (TOML); default ") + lqdg::host::default_config_path())
       ->type_name("PATH");
   rig->add_flag("--json", rig_opt.json, "Print one JSON object instead of the table");
   rig->add_option("--emit-header", rig_opt.header,

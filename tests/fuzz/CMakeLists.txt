@@ -1,5 +1,5 @@
 # Fuzz targets (libFuzzer entry point LLVMFuzzerTestOneInput) over the DroneCAN receive path and
-# lqdg-candump's reader, with committed seed corpora in corpus/ (tools/make_fuzz_corpus.py).
+# lqdg-candump's reader, with committed seed corpora in corpus/ (tools/python/make_fuzz_corpus.py).
 #
 #  * LQDG_BUILD_FUZZ=ON (the `fuzz` preset, clang-14): real libFuzzer binaries under ASan+UBSan;
 #    ctest runs each for LQDG_FUZZ_SECONDS, starting from the seeds, new inputs kept in the
@@ -9,7 +9,7 @@
 find_package(nlohmann_json 3 REQUIRED)
 
 set(LQDG_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzz target runs in ctest (fuzz preset)")
-set(candump_src ${PROJECT_SOURCE_DIR}/tools/candump_decode.cpp)
+set(candump_src ${PROJECT_SOURCE_DIR}/src/candump_decode.cpp)
 
 function(lqdg_fuzz_target name corpus)
   if(LQDG_BUILD_FUZZ)
@@ -34,7 +34,7 @@ function(lqdg_fuzz_target name corpus)
     set(name ${name}_replay)
   endif()
   target_link_libraries(${name} PRIVATE lqdg::core nlohmann_json::nlohmann_json lqdg_warnings)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/include)
 endfunction()
 
 lqdg_fuzz_target(fuzz_dronecan_rx dronecan_rx)

@@ -8,10 +8,10 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "candump_decode.hpp"
+#include "lqdg/host/candump_decode.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* in, std::size_t size) {
-  lqdg::candump::Decoder dec;
+  lqdg::host::candump::Decoder dec;
   const std::string_view text(reinterpret_cast<const char*>(in), size);
   std::size_t start = 0;
   std::uint64_t lines = 0;
@@ -26,8 +26,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* in, std::size_t size) 
     }
     start = end + 1;
   }
-  const lqdg::candump::Summary s = dec.summary();
+  const lqdg::host::candump::Summary s = dec.summary();
   if (s.lines != lines || s.frames > s.lines || s.transfers > s.frames) std::abort();
-  (void)lqdg::candump::format_summary(s);
+  (void)lqdg::host::candump::format_summary(s);
   return 0;
 }

@@ -5,7 +5,7 @@
 // the end of the input). dt advances the clock by dt^2 * 100 us (up to 6.5 s, so the 2 s
 // transfer-ID and 3 s offline timeouts are reached); len up to 15 lets lengths over 8 through,
 // which must be refused without a read past the 8 data bytes a frame has. IDs carry the
-// SocketCAN flags as they come. Seeds: tests/fuzz/corpus/dronecan_rx (tools/make_fuzz_corpus.py
+// SocketCAN flags as they come. Seeds: tests/fuzz/corpus/dronecan_rx (tools/python/make_fuzz_corpus.py
 // writes them from the reference frames).
 //
 // Checked on every frame (a failed check aborts, which libFuzzer reports as a crash): the frame

@@ -3,7 +3,7 @@
 //
 //   lqdg-lcm-peer publish   --url URL --count N [--period-us P] [--prefix P]
 //       N telemetry records (tests/lcm/lcm_records.hpp, one in ten with an event) and N truth
-//       records through lqdg_os::LcmTelemetry, one of each every P µs (default 500); exit 0
+//       records through lqdg::host::LcmTelemetry, one of each every P µs (default 500); exit 0
 //       if every record was published (none dropped, no publish error).
 //   lqdg-lcm-peer subscribe --url URL --count N [--timeout-s T] [--ready FILE] [--prefix P]
 //       receives until N telemetry and N truth messages (and their events) arrived or T s
@@ -39,11 +39,11 @@
 #include "lqdg_lcm/sil_truth_t.hpp"
 #include "lqdg_lcm/stats_t.hpp"
 #include "lqdg_lcm/telemetry_t.hpp"
-#include "lqdg_os/telemetry_lcm.hpp"
+#include "lqdg/host/telemetry_lcm.hpp"
 
 namespace {
 
-using lqdg_os::LcmTelemetry;
+using lqdg::host::LcmTelemetry;
 
 struct Args {
   std::string mode, url = LcmTelemetry::kDefaultUrl, prefix = LcmTelemetry::kDefaultPrefix,
@@ -93,7 +93,7 @@ int publish(const Args& a) {
     std::this_thread::sleep_until(next);
   }
   pub->stop();
-  const lqdg_os::LcmTelemetryCounters c = pub->counters();
+  const lqdg::host::LcmTelemetryCounters c = pub->counters();
   std::cout << "published telemetry=" << c.telemetry_published << " truth=" << c.truth_published
             << " events=" << c.events_published << " stats=" << c.stats_published
             << " dropped=" << c.dropped << " errors=" << c.publish_errors
@@ -333,7 +333,7 @@ int sample(const Args& a) {
   lcm.subscribeFunction("LQDG_.*", +capture, &captured)->setQueueCapacity(1000);
 
   const lqdg::Telemetry<double> t = lqdg_test::make_telemetry(13);  // with a transition
-  const lqdg_os::SimTruth s = lqdg_test::make_truth(13);
+  const lqdg::host::SimTruth s = lqdg_test::make_truth(13);
   {
     LcmTelemetry pub(lcm);
     pub.publish(t);

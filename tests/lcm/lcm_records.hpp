@@ -10,11 +10,11 @@
 #include <string>
 #include <type_traits>
 
-#include "lqdg/loop.hpp"
+#include "lqdg/control/loop.hpp"
 #include "lqdg_lcm/event_t.hpp"
 #include "lqdg_lcm/sil_truth_t.hpp"
 #include "lqdg_lcm/telemetry_t.hpp"
-#include "lqdg_os/telemetry_lcm.hpp"
+#include "lqdg/host/telemetry_lcm.hpp"
 
 namespace lqdg_test {
 
@@ -57,8 +57,8 @@ inline lqdg::Telemetry<double> make_telemetry(std::uint32_t i) {
   return t;
 }
 
-inline lqdg_os::SimTruth make_truth(std::uint32_t i) {
-  lqdg_os::SimTruth s{};
+inline lqdg::host::SimTruth make_truth(std::uint32_t i) {
+  lqdg::host::SimTruth s{};
   s.t_us = 1'000'000ULL + 2'000ULL * i + 1ULL;
   int f = 100;
   for (double& x : s.angle) x = value(i, f++);
@@ -146,7 +146,7 @@ inline std::string diff(const lqdg_lcm::event_t& m, const lqdg::Telemetry<double
   return o.str();
 }
 
-inline std::string diff(const lqdg_lcm::sil_truth_t& m, const lqdg_os::SimTruth& s) {
+inline std::string diff(const lqdg_lcm::sil_truth_t& m, const lqdg::host::SimTruth& s) {
   std::ostringstream o;
   using detail::array;
   detail::field(o, "t_us", m.t_us, static_cast<std::int64_t>(s.t_us));

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The Java types jar decodes what C++ encodes, the way lcm-spy does (ctest "lcm_java_decode"):
-# lqdg-lcm-peer sample publishes one record of each kind through lqdg_os::LcmTelemetry on
+# lqdg-lcm-peer sample publishes one record of each kind through lqdg::host::LcmTelemetry on
 # memq:// and writes the exact bytes of each message with the values they must decode to;
 # DecodeCheck (tests/lcm/DecodeCheck.java) finds each message's class by its fingerprint in
 # lcm-spy's own type database and compares every field. Then two negative controls: a

@@ -3,7 +3,7 @@
 # "lcm_udpm_netns"): `unshare -n` gives a namespace with only a loopback device, which is
 # brought up with a route for 224.0.0.0/4, so the multicast never reaches a real network. A
 # subscriber (lqdg-lcm-peer subscribe) and a publisher (lqdg-lcm-peer publish, through
-# lqdg_os::LcmTelemetry) run in it on udpm://239.255.76.67:7667?ttl=0; the subscriber must
+# lqdg::host::LcmTelemetry) run in it on udpm://239.255.76.67:7667?ttl=0; the subscriber must
 # receive and decode every one of N telemetry records, N truth records and their events.
 #   usage: test_udpm_netns.sh <lqdg-lcm-peer> <scratch directory> [N]
 # Exit 77 (ctest SKIP_RETURN_CODE) with the reason if a network namespace cannot be made here.

@@ -1,4 +1,4 @@
-# Tests that need a real SocketCAN stack, run in a VM by tools/vm/vm-run.sh (a Debian kernel
+# Tests that need a real SocketCAN stack, run in a VM by tests/vm/vm-run.sh (a Debian kernel
 # with vcan under qemu TCG; the build machines' kernel has no CAN). The kernel, busybox and
 # can-utils are fetched once with apt-get download into <build>/vm-cache. The tests report
 # "skipped" (exit 77) when qemu or the packages are not available. Run them with `ctest -L vm`.
@@ -33,7 +33,7 @@ function(lqdg_add_vm_test name)
              OUTPUT_VARIABLE script)
 
   add_test(NAME ${name}
-           COMMAND bash ${PROJECT_SOURCE_DIR}/tools/vm/vm-run.sh
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vm-run.sh
                    --cache ${PROJECT_BINARY_DIR}/vm-cache
                    --log ${CMAKE_CURRENT_BINARY_DIR}/${name}.log
                    --timeout ${vm_timeout}
@@ -44,6 +44,14 @@ function(lqdg_add_vm_test name)
                        LABELS "vm" SKIP_RETURN_CODE 77 TIMEOUT ${VM_TIMEOUT}
                        RESOURCE_LOCK vm_cache)
 endfunction()
+
+# Runs inside the VM only (guest_socketcan.sh): candump/cansend/cangen are its peers.
+if(TARGET lqdg_candump_decode)
+  add_executable(test_socketcan_vm test_socketcan_vm.cpp)
+  target_link_libraries(test_socketcan_vm PRIVATE lqdg::socketcan lqdg_candump_decode
+                        GTest::gtest_main lqdg_warnings)
+  target_include_directories(test_socketcan_vm PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+endif()
 
 # The bench itself: frames through vcan0 into candump, a tbf qdisc and txqueuelen on vcan0.
 lqdg_add_vm_test(vm_smoke SCRIPT guest_smoke.sh)
@@ -73,5 +81,5 @@ endif()
 # The bench's own promise, without booting: no qemu, or no packages, is "skipped", never passed.
 add_test(NAME vm_run_skips
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_vm_run_skips.sh
-                 ${PROJECT_SOURCE_DIR}/tools/vm/vm-run.sh ${CMAKE_CURRENT_BINARY_DIR}/vm_run_skips)
+                 ${CMAKE_CURRENT_SOURCE_DIR}/vm-run.sh ${CMAKE_CURRENT_BINARY_DIR}/vm_run_skips)
 set_tests_properties(vm_run_skips PROPERTIES LABELS "cli" TIMEOUT 120)

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Guest side of the vm_flight test (inside tools/vm/vm-run.sh's VM, /opt/lqdg, vcan0 up): the
+# Guest side of the vm_flight test (inside tests/vm/vm-run.sh's VM, /opt/lqdg, vcan0 up): the
 # real firmware binary flies the simulated rig over a real kernel's CAN stack.
 #   lqdg-rig-sim  the rig's AHRS and four ESCs on vcan0 (sil/lqdg_rig_sim.cpp), real time
 #   lqdg-fw       the firmware on vcan0, telemetry and commands on LCM (multicast on lo)

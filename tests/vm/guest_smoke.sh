@@ -1,5 +1,5 @@
 #!/bin/sh
-# Guest side of the vm_smoke test (runs inside tools/vm/vm-run.sh's VM under /bin/sh, dash, in
+# Guest side of the vm_smoke test (runs inside tests/vm/vm-run.sh's VM under /bin/sh, dash, in
 # /opt/lqdg, with vcan0 up): frames go through vcan0 and candump logs them, and a tbf qdisc
 # (the saturated-bus emulation the CAN tests use) and a short txqueuelen can be set.
 set -u

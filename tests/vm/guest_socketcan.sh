@@ -1,5 +1,5 @@
 #!/bin/sh
-# Guest side of the vm_socketcan test (inside tools/vm/vm-run.sh's VM, in /opt/lqdg, root,
+# Guest side of the vm_socketcan test (inside tests/vm/vm-run.sh's VM, in /opt/lqdg, root,
 # vcan0 up, can-utils on PATH): the SocketCAN driver's tests against the real kernel, with
 # candump, cansend and cangen as its peers (tests/vm/test_socketcan_vm.cpp).
 set -u

@@ -1,4 +1,4 @@
-// The SocketCAN driver against a real Linux kernel: run inside the qemu VM of tools/vm/vm-run.sh
+// The SocketCAN driver against a real Linux kernel: run inside the qemu VM of tests/vm/vm-run.sh
 // (tests/vm/guest_socketcan.sh), as root, with vcan0 up and can-utils on PATH. can-utils are
 // the real peers: what we send must appear in candump's log, what cansend and cangen put on the
 // bus must (or must not) reach our receive path.
@@ -19,17 +19,17 @@
 #include <thread>
 #include <vector>
 
-#include "../can_pressure.hpp"
-#include "candump_decode.hpp"
+#include "support/can_pressure.hpp"
+#include "lqdg/host/candump_decode.hpp"
 #include "lqdg/dronecan/node.hpp"
-#include "lqdg_os/socketcan.hpp"
+#include "lqdg/host/socketcan.hpp"
 
 namespace {
 
 namespace dc = lqdg::dronecan;
-using lqdg_os::CanEvent;
-using lqdg_os::CanEventKind;
-using lqdg_os::SocketCan;
+using lqdg::host::CanEvent;
+using lqdg::host::CanEventKind;
+using lqdg::host::SocketCan;
 
 constexpr std::uint8_t kNode = 10;
 constexpr std::uint8_t kAhrs = 20;
@@ -110,13 +110,13 @@ class Child {
   int status_ = 0;
 };
 
-std::vector<lqdg::candump::LogFrame> read_log(const std::string& path) {
-  std::vector<lqdg::candump::LogFrame> out;
+std::vector<lqdg::host::candump::LogFrame> read_log(const std::string& path) {
+  std::vector<lqdg::host::candump::LogFrame> out;
   std::ifstream in(path);
   std::string line;
   while (std::getline(in, line)) {
-    lqdg::candump::LogFrame f;
-    if (lqdg::candump::parse_line(line, f).status == lqdg::candump::ParseStatus::ok) {
+    lqdg::host::candump::LogFrame f;
+    if (lqdg::host::candump::parse_line(line, f).status == lqdg::host::candump::ParseStatus::ok) {
       out.push_back(f);
     }
   }
@@ -165,7 +165,7 @@ std::vector<std::pair<dc::CanFrame, std::uint64_t>> receive_until(SocketCan& bus
 }
 
 std::unique_ptr<SocketCan> open_bus(std::uint64_t reopen_us = 200'000) {
-  lqdg_os::SocketCanOptions o;
+  lqdg::host::SocketCanOptions o;
   o.interface = kIf;
   o.reopen_interval_us = reopen_us;
   auto bus = std::make_unique<SocketCan>(o, filters());
@@ -185,7 +185,7 @@ TEST(RoundTrip, FramesWeSendAppearInCandumpInOrder) {
   }
   sleep_ms(300);
   dump->stop();
-  std::vector<lqdg::candump::LogFrame> ours;
+  std::vector<lqdg::host::candump::LogFrame> ours;
   for (const auto& f : read_log("/tmp/rt.log")) {
     if (f.extended && f.id == sent[0].id) ours.push_back(f);
   }
@@ -200,11 +200,11 @@ TEST(RoundTrip, FramesWeSendAppearInCandumpInOrder) {
 TEST(RoundTrip, CansendFramesReachUsWithKernelTimestamps) {
   auto bus = open_bus();
   const std::uint32_t id = msg_id(dc::NodeStatus::kType.id, 42);
-  const std::uint64_t t0 = lqdg_os::monotonic_us();
+  const std::uint64_t t0 = lqdg::host::monotonic_us();
   ASSERT_EQ(sh("cansend vcan0 " + cansend_arg(id, {1, 2, 3, 4, 5, 6, 7, 0xC0})), 0);
-  const std::uint64_t t1 = lqdg_os::monotonic_us();
+  const std::uint64_t t1 = lqdg::host::monotonic_us();
   sleep_ms(100);  // read it late: the timestamp must still say when it arrived
-  const std::uint64_t t_read = lqdg_os::monotonic_us();
+  const std::uint64_t t_read = lqdg::host::monotonic_us();
   const auto got = receive_until(*bus, [&](const dc::CanFrame& f) { return f.id == id; }, 3000);
   ASSERT_EQ(got.size(), 1U);
   EXPECT_EQ(got[0].first.len, 8);
@@ -266,7 +266,7 @@ TEST(ErrorFrames, BecomeHealthEventsAndBusState) {
       CanEventKind::no_ack};
   ASSERT_EQ(kinds.size(), want.size());
   for (std::size_t i = 0; i < want.size(); ++i) {
-    EXPECT_EQ(kinds[i], want[i]) << i << ": " << lqdg_os::to_string(kinds[i]);
+    EXPECT_EQ(kinds[i], want[i]) << i << ": " << lqdg::host::to_string(kinds[i]);
   }
   const auto& c = bus->counters();
   EXPECT_EQ(c.error_frames, 6U);
@@ -276,7 +276,7 @@ TEST(ErrorFrames, BecomeHealthEventsAndBusState) {
   EXPECT_EQ(c.lost_arbitration, 1U);
   EXPECT_EQ(c.protocol_violations, 1U);
   EXPECT_EQ(c.no_ack, 1U);
-  EXPECT_EQ(bus->state(), lqdg_os::BusState::active);
+  EXPECT_EQ(bus->state(), lqdg::host::BusState::active);
 }
 
 /// Sends a frame now and then and receives, until `kind` is reported or `ms` elapse.
@@ -295,7 +295,7 @@ bool wait_event(SocketCan& bus, CanEventKind kind, int ms) {
     }
     CanEvent e;
     while (bus.pop_event(e)) {
-      std::printf("  event %s (detail %u)\n", lqdg_os::to_string(e.kind), e.detail);
+      std::printf("  event %s (detail %u)\n", lqdg::host::to_string(e.kind), e.detail);
       if (e.kind == kind) return true;
     }
     sleep_ms(10);
@@ -318,7 +318,7 @@ TEST(Interface, DownAndUpAndRecreatedIsSurvived) {
   auto bus = open_bus(50'000);
   ASSERT_EQ(sh("ip link set vcan0 down"), 0);
   EXPECT_TRUE(wait_event(*bus, CanEventKind::interface_down, 3000));
-  EXPECT_EQ(bus->state(), lqdg_os::BusState::down);
+  EXPECT_EQ(bus->state(), lqdg::host::BusState::down);
   EXPECT_NE(error_after_retry(*bus).find("interface 'vcan0' is down"), std::string::npos)
       << bus->error();
   ASSERT_EQ(sh("ip link set vcan0 up"), 0);
@@ -359,7 +359,7 @@ TEST(Open, SaysWhyItCannot) {
   for (const Case& c : {Case{"nosuch0", "no network interface 'nosuch0'"},
                         Case{"lo", "'lo' is not a CAN interface"},
                         Case{"vcan9", "interface 'vcan9' is down"}}) {
-    lqdg_os::SocketCanOptions o;
+    lqdg::host::SocketCanOptions o;
     o.interface = c.iface;
     SocketCan bus(o, filters());
     EXPECT_FALSE(bus.open()) << c.iface;
@@ -379,7 +379,7 @@ void pressure(std::uint64_t budget_us, int kTransfers) {
   auto dump = start_candump("/tmp/pressure.log");
   Child flood({"cangen", kIf, "-g", "0", "-i", "-I", "100", "-L", "8", "-D", "i"},
               "/dev/null");
-  lqdg_os::SocketCanOptions o;
+  lqdg::host::SocketCanOptions o;
   o.interface = kIf;
   o.tx_retry_budget_us = budget_us;
   auto bus = std::make_unique<SocketCan>(o, filters());
@@ -517,7 +517,7 @@ int transfers() {
 }
 
 TEST(Pressure, DefaultBudgetEveryTransferCompleteAndInOrderOrCountedAborted) {
-  pressure(lqdg_os::SocketCanOptions{}.tx_retry_budget_us, transfers());
+  pressure(lqdg::host::SocketCanOptions{}.tx_retry_budget_us, transfers());
 }
 
 TEST(Pressure, ZeroBudgetAbortsTransfersAndCountsEveryOne) { pressure(0, transfers()); }

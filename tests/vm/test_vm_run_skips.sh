@@ -2,7 +2,7 @@
 # vm-run.sh must report "skipped" (exit 77, a SKIP: line), never "passed", when it cannot run
 # the VM: without qemu, and when the packages cannot be downloaded (registered as ctest
 # "vm_run_skips"; it boots nothing).
-#   usage: test_vm_run_skips.sh <tools/vm/vm-run.sh> <scratch directory>
+#   usage: test_vm_run_skips.sh <tests/vm/vm-run.sh> <scratch directory>
 set -u
 RUN=${1:?vm-run.sh}
 WORK=${2:?scratch directory}

@@ -43,8 +43,8 @@
 #include <cstdint>
 
 #include "lqdg/dronecan/messages.hpp"
-#include "lqdg/dronecan/transport.hpp"
-#include "lqdg/loop.hpp"
+#include "lqdg/dronecan/can_id.hpp"
+#include "lqdg/control/inputs.hpp"
 
 namespace lqdg::dronecan {
 

@@ -31,7 +31,8 @@
 
 #include "lqdg/dronecan/bits.hpp"
 #include "lqdg/dronecan/crc.hpp"
-#include "lqdg/dronecan/transport.hpp"
+#include "lqdg/dronecan/can_id.hpp"
+#include "lqdg/dronecan/receiver.hpp"
 
 namespace lqdg::dronecan {
 

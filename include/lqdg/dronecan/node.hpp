@@ -24,7 +24,8 @@
 #include "lqdg/dronecan/ahrs.hpp"
 #include "lqdg/dronecan/esc.hpp"
 #include "lqdg/dronecan/messages.hpp"
-#include "lqdg/dronecan/transport.hpp"
+#include "lqdg/dronecan/receiver.hpp"
+#include "lqdg/dronecan/tx_queue.hpp"
 
 namespace lqdg::dronecan {
 

@@ -6,9 +6,9 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <numbers>
 
-#include "lqdg/config.hpp"
+#include "lqdg/base/units.hpp"
+#include "lqdg/config/rig_config.hpp"
 #include "lqdg/dronecan/node.hpp"
 
 namespace lqdg::dronecan {
@@ -23,7 +23,7 @@ template <typename S>
   typename ControllerNode<S>::Settings s{};
   s.node.node_id = detail::node_id_of(c.node_id);
   s.ahrs.node_id = detail::node_id_of(c.ahrs_node_id);
-  s.ahrs.max_rate_rad_s = c.ahrs_max_rate_dps * std::numbers::pi / 180.0;
+  s.ahrs.max_rate_rad_s = c.ahrs_max_rate_dps * kRadPerDeg;
   s.ahrs.max_norm_error = c.ahrs_max_norm_error;
   s.ahrs.max_age_us = static_cast<std::uint64_t>(std::max(0.0, c.ahrs_max_age_s) * 1e6 + 0.5);
   s.ahrs.time_base =

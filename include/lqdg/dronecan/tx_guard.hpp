@@ -21,7 +21,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lqdg/dronecan/transport.hpp"
+#include "lqdg/dronecan/can_id.hpp"
 
 namespace lqdg::dronecan {
 

@@ -1,0 +1,41 @@
+// Real-time set-up for the firmware's control thread on Linux: SCHED_FIFO, CPU affinity,
+// locked and pre-faulted memory, and a periodic wake-up on absolute CLOCK_MONOTONIC deadlines.
+// Each step is refused softly: a board without the privilege still flies (with a warning that
+// says how to grant it), because a test bench or a desktop SIL run must work without root.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace lqdg::host {
+
+struct RtOptions {
+  int priority = 80;       ///< SCHED_FIFO priority 1..99; 0 keeps SCHED_OTHER
+  int cpu = -1;            ///< pin the calling thread to this CPU; -1 leaves it free
+  bool lock_memory = true; ///< mlockall(MCL_CURRENT | MCL_FUTURE) and pre-fault the stack
+};
+
+/// Applies `o` to the calling thread and process. Returns one line per step that could not be
+/// applied, each saying why and how to allow it (empty: all applied).
+std::vector<std::string> apply_realtime(const RtOptions& o);
+
+/// Wakes up every `period_us` on absolute deadlines (no drift). A wake-up later than one whole
+/// period counts as an overrun and the schedule skips ahead instead of bursting to catch up.
+class PeriodicTimer {
+ public:
+  explicit PeriodicTimer(std::uint64_t period_us);
+  /// Sleeps until the next deadline; returns the monotonic time on waking (µs).
+  std::uint64_t wait();
+  [[nodiscard]] std::uint64_t overruns() const { return overruns_; }
+  [[nodiscard]] std::uint64_t max_lateness_us() const { return max_late_us_; }
+  [[nodiscard]] std::uint64_t period_us() const { return period_us_; }
+
+ private:
+  std::uint64_t period_us_;
+  std::uint64_t next_us_;
+  std::uint64_t overruns_ = 0;
+  std::uint64_t max_late_us_ = 0;
+};
+
+}  // namespace lqdg::host

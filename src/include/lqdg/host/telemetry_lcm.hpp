@@ -1,0 +1,122 @@
+// LCM telemetry: the control loop's per-step records (and the simulator's ground truth) on LCM
+// channels, for lcm-spy, lcm-logger and anything else that speaks LCM.
+//
+//   loop thread:  publish(record) / publish_truth(truth)
+//                   └─> SpscQueue (fixed records, no heap, never blocks; full: drop + count)
+//   drain thread:   pop ─> lqdg_lcm::*_t (lcm/*.lcm) ─> encode into a preallocated buffer
+//                   ─> lcm publish(bytes) on <prefix>TELEMETRY, <prefix>EVENT (only for a step
+//                      with an event), <prefix>SIL_TRUTH; <prefix>STATS once a second
+//
+// publish() and publish_truth() are the only calls meant for the real-time thread: they copy
+// the record into the queue and return. LCM's UDP publish takes a mutex and can block in
+// sendmsg, so it happens only on the drain thread (an ordinary std::thread). docs/telemetry.md
+// describes the channels and how to watch, record and replay them.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "lqdg/flight/stack.hpp"
+#include "lqdg/control/loop.hpp"
+
+namespace lcm {
+class LCM;
+}
+
+namespace lqdg::host {
+
+/// The simulator's ground truth at one step (published as lqdg_lcm::sil_truth_t).
+struct SimTruth {
+  std::uint64_t t_us = 0;                 ///< simulation time, on the loop's clock (µs)
+  std::array<double, 3> angle{};          ///< true roll, pitch, yaw (rad)
+  std::array<double, 3> rate{};           ///< true body rates p, q, r (rad/s)
+  std::array<double, 4> rotor_speed{};    ///< true rotor speeds (rad/s)
+  std::array<double, 3> disturbance{};    ///< disturbance torque on the rig (N m)
+};
+
+/// Totals since construction (each read on its own: a snapshot, not one instant).
+struct LcmTelemetryCounters {
+  std::uint64_t pushed = 0;               ///< records accepted into the queue
+  std::uint64_t dropped = 0;              ///< records refused: queue full, stopped, or not open
+  std::uint64_t published = 0;            ///< telemetry + truth records LCM accepted
+  std::uint64_t telemetry_published = 0;  ///< of which on <prefix>TELEMETRY
+  std::uint64_t truth_published = 0;      ///< of which on <prefix>SIL_TRUTH
+  std::uint64_t events_published = 0;     ///< messages on <prefix>EVENT
+  std::uint64_t stats_published = 0;      ///< messages on <prefix>STATS
+  std::uint64_t publish_errors = 0;       ///< encode or lcm publish failures (message lost)
+  std::size_t high_water = 0;             ///< most records ever waiting in the queue
+};
+
+class LcmTelemetry final : public lqdg::TelemetrySink<double> {
+ public:
+  static constexpr const char* kDefaultUrl = "udpm://239.255.76.67:7667?ttl=0";
+  static constexpr const char* kDefaultPrefix = "LQDG_";
+  static constexpr std::size_t kQueueCapacity = 1024;  ///< records (2 s at 500 Hz)
+
+  /// Opens LCM at `url` and starts the drain thread; null, with the reason in `error`, if the
+  /// URL is malformed or LCM cannot open it.
+  [[nodiscard]] static std::unique_ptr<LcmTelemetry> open(const std::string& url,
+                                                          const std::string& prefix,
+                                                          std::string& error);
+  [[nodiscard]] static std::unique_ptr<LcmTelemetry> open(std::string& error) {
+    return open(kDefaultUrl, kDefaultPrefix, error);
+  }
+
+  /// Checks an LCM URL without opening it: provider://network?options, a provider liblcm
+  /// knows, and for udpm a multicast IPv4 address, a port and known numeric options. An empty
+  /// URL is LCM's default ($LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0). False, with
+  /// the reason in `error`, when it would not work.
+  [[nodiscard]] static bool check_url(const std::string& url, std::string& error);
+
+  /// Opens LCM at `url`. Never throws for a bad URL: ok() is then false, error() says why, no
+  /// thread runs and every record counts as dropped (open() is the checked way to make one).
+  explicit LcmTelemetry(const std::string& url = kDefaultUrl,
+                        const std::string& prefix = kDefaultPrefix);
+  /// Publishes through an LCM instance the caller owns and keeps alive until stop() or
+  /// destruction (for memq:// in tests, where only the same instance receives).
+  explicit LcmTelemetry(lcm::LCM& lcm, const std::string& prefix = kDefaultPrefix);
+
+  /// stop().
+  ~LcmTelemetry();
+  LcmTelemetry(const LcmTelemetry&) = delete;
+  LcmTelemetry& operator=(const LcmTelemetry&) = delete;
+
+  /// Real-time safe: copies `record` into the queue (never blocks, never allocates); a full
+  /// queue drops it and counts the drop. Goes to <prefix>TELEMETRY, and to <prefix>EVENT too
+  /// when record.event.kind != none.
+  void publish(const lqdg::Telemetry<double>& record) override;
+  /// As publish(), for the simulator's ground truth (<prefix>SIL_TRUTH); false if dropped.
+  bool publish_truth(const SimTruth& truth);
+
+  /// Publishes everything still queued, a last <prefix>STATS, and joins the drain thread.
+  /// Idempotent; records offered afterwards count as dropped. Not real-time safe.
+  void stop();
+
+  [[nodiscard]] bool ok() const { return error_.empty(); }
+  [[nodiscard]] const std::string& error() const { return error_; }
+  [[nodiscard]] const std::string& url() const { return url_; }
+  [[nodiscard]] const std::string& prefix() const { return prefix_; }
+  [[nodiscard]] std::string channel_telemetry() const { return prefix_ + "TELEMETRY"; }
+  [[nodiscard]] std::string channel_event() const { return prefix_ + "EVENT"; }
+  [[nodiscard]] std::string channel_truth() const { return prefix_ + "SIL_TRUTH"; }
+  [[nodiscard]] std::string channel_stats() const { return prefix_ + "STATS"; }
+
+  [[nodiscard]] LcmTelemetryCounters counters() const;
+  [[nodiscard]] std::uint64_t pushed() const;
+  [[nodiscard]] std::uint64_t dropped() const;
+  [[nodiscard]] std::uint64_t published() const;
+
+ private:
+  struct Impl;
+  void start();
+
+  std::string url_;
+  std::string prefix_;
+  std::string error_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lqdg::host

@@ -1,0 +1,28 @@
+# cli/: every program end to end, in bash (checks.sh is the shared harness), label cli.
+if(TARGET lqdg-design)
+  add_test(NAME cli_lqdg_design
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lqdg_design.sh
+                   $<TARGET_FILE:lqdg-design> ${CMAKE_CXX_COMPILER}
+                   ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_design)
+  set_tests_properties(cli_lqdg_design PROPERTIES LABELS "cli" TIMEOUT 600)
+endif()
+if(TARGET lqdg-candump)
+  add_test(NAME cli_lqdg_candump
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lqdg_candump.sh
+                   $<TARGET_FILE:lqdg-candump> ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_candump)
+  set_tests_properties(cli_lqdg_candump PROPERTIES LABELS "cli;can" TIMEOUT 120)
+endif()
+if(TARGET lqdg-sil)
+  add_test(NAME cli_lqdg_sil
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lqdg_sil.sh
+                   $<TARGET_FILE:lqdg-sil> ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_sil)
+  set_tests_properties(cli_lqdg_sil PROPERTIES LABELS "cli;sil" TIMEOUT 600)
+endif()
+# The firmware's and the rig simulator's refusals on this CAN-less host; flying is vm_flight.
+if(TARGET lqdg-fw AND TARGET lqdg-rig-sim AND TARGET lqdg-cmd)
+  add_test(NAME cli_lqdg_fw
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lqdg_fw.sh $<TARGET_FILE:lqdg-fw>
+                   $<TARGET_FILE:lqdg-rig-sim> $<TARGET_FILE:lqdg-cmd>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_fw)
+  set_tests_properties(cli_lqdg_fw PROPERTIES LABELS "cli;firmware" TIMEOUT 120)
+endif()

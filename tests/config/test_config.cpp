@@ -1,0 +1,1211 @@
+// Rig configuration: the shipped config/rig.toml, the strict TOML loader and validate().
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <ostream>
+#include <sstream>
+#include <string>
+#include <string_view>
+
+#include "lqdg/config/defaults.hpp"
+#include "lqdg/config/validate.hpp"
+#include "lqdg/config/rig_config.hpp"
+#include "lqdg/host/config_toml.hpp"
+
+namespace lqdg {
+using namespace host;  // the TOML loader under test
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string shipped_text() {
+  static const std::string text = read_text(default_config_path());
+  return text;
+}
+
+/// Where `key = ...` of [table] starts in `text`, or npos. `table` is the exact header text.
+std::size_t find_key_line(const std::string& text, std::string_view table, std::string_view key) {
+  const std::string header = "[" + std::string(table) + "]\n";
+  std::size_t pos = text.find(header);
+  if (pos == std::string::npos) return pos;
+  pos += header.size();
+  while (pos < text.size() && text[pos] != '[') {
+    const std::size_t end = text.find('\n', pos);
+    const std::string_view line(text.data() + pos,
+                                (end == std::string::npos ? text.size() : end) - pos);
+    if (line.substr(0, key.size()) == key && line.size() > key.size() &&
+        (line[key.size()] == ' ' || line[key.size()] == '=')) {
+      return pos;
+    }
+    if (end == std::string::npos) break;
+    pos = end + 1;
+  }
+  return std::string::npos;
+}
+
+/// `text` with the line `key = ...` of [table] replaced by `key = value` (removed if
+/// `value` is empty). Fails the test if the key is not there, so edits cannot silently miss.
+std::string with_value(std::string text, std::string_view table, std::string_view key,
+                       std::string_view value) {
+  const std::size_t pos = find_key_line(text, table, key);
+  EXPECT_NE(pos, std::string::npos) << "[" << table << "] " << key << " not in the text";
+  if (pos == std::string::npos) return text;
+  std::size_t end = text.find('\n', pos);
+  end = end == std::string::npos ? text.size() : end + 1;
+  // Continuation comment lines (starting with spaces then '#') belong to the removed line.
+  while (end < text.size() && text[end] == ' ') {
+    const std::size_t e = text.find('\n', end);
+    end = e == std::string::npos ? text.size() : e + 1;
+  }
+  const std::string replacement =
+      value.empty() ? std::string() : std::string(key) + " = " + std::string(value) + "\n";
+  text.replace(pos, end - pos, replacement);
+  return text;
+}
+
+/// `text` with `line` inserted right after the [table] header.
+std::string with_line_in(std::string text, std::string_view table, std::string_view line) {
+  const std::string header = "[" + std::string(table) + "]\n";
+  const std::size_t pos = text.find(header);
+  EXPECT_NE(pos, std::string::npos) << header;
+  if (pos == std::string::npos) return text;
+  text.insert(pos + header.size(), std::string(line) + "\n");
+  return text;
+}
+
+/// 1-based line number of `pos` in `text`.
+int line_of(const std::string& text, std::size_t pos) {
+  int line = 1;
+  for (std::size_t i = 0; i < pos && i < text.size(); ++i) line += text[i] == '\n' ? 1 : 0;
+  return line;
+}
+
+ConfigResult load(const std::string& text) {
+  return load_config_string(text, "test.toml");
+}
+
+// ---------------------------------------------------------------- the shipped configuration
+
+std::string paper_table1_path() {
+  return std::string(LQDG_SOURCE_DIR) + "/config/paper-table1.toml";
+}
+
+/// `c` with the design weights of `d` (everything else of `c` kept).
+RigConfig with_design_of(RigConfig c, const RigConfig& d) {
+  c.design = d.design;
+  return c;
+}
+
+TEST(ConfigFile, ShippedFileLoadsWithTheDefaults) {
+  const ConfigResult r = load_config_file(default_config_path());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.error.empty());
+  const RigConfig& c = r.config;
+  // LQIR-DG paper, Table 2 (realigned).
+  EXPECT_EQ(c.rig.ixx, 0.02839);
+  EXPECT_EQ(c.rig.iyy, 0.03066);
+  EXPECT_EQ(c.rig.izz, 0.0439);
+  EXPECT_EQ(c.rig.i_rotor, 4.4398e-5);
+  EXPECT_EQ(c.rig.thrust_coeff, 3.13e-5);
+  EXPECT_EQ(c.rig.drag_coeff, 3.2e-6);
+  EXPECT_EQ(c.rig.omega_mean_rpm, 3000.0);
+  EXPECT_EQ(c.rig.arm_length, 0.2);
+  EXPECT_EQ(c.loop.period_s, 0.002);
+  EXPECT_EQ(c.design.augmentation, Augmentation::angle_integral);
+  EXPECT_EQ(c.design.game_state_count(), 3);
+  // Bryson's rule, the same on every axis: rate 0.5 rad/s, angle 0.05 rad, integral 0.02 rad s,
+  // torque 0.5 N m; R_d = 2R.
+  const double q[3] = {1.0 / (0.5 * 0.5), 1.0 / (0.05 * 0.05), 1.0 / (0.02 * 0.02)};
+  const double r_bryson = 1.0 / (0.5 * 0.5);
+  for (std::size_t a = 0; a < 3; ++a) {
+    SCOPED_TRACE(kAxisNames[a]);
+    for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(c.design.game[a].q[i], q[i], 1e-12 * q[i]);
+    EXPECT_EQ(c.design.game[a].q[0], 4.0);
+    EXPECT_EQ(c.design.game[a].q[1], 400.0);
+    EXPECT_EQ(c.design.game[a].q[2], 2500.0);
+    EXPECT_EQ(c.design.game[a].q[3], 0.0);
+    EXPECT_EQ(c.design.game[a].r, 4.0);
+    EXPECT_NEAR(c.design.game[a].r, r_bryson, 1e-12);
+    EXPECT_EQ(c.design.game[a].rd, 2.0 * c.design.game[a].r);
+    EXPECT_EQ(c.design.game[a].rd, 8.0);
+    // The LQR baseline: the first two game weights, the same R.
+    EXPECT_EQ(c.design.lqr[a].q[0], c.design.game[a].q[0]);
+    EXPECT_EQ(c.design.lqr[a].q[1], c.design.game[a].q[1]);
+    EXPECT_EQ(c.design.lqr[a].r, c.design.game[a].r);
+  }
+  EXPECT_EQ(c.control.controller, ControllerKind::lqdg);
+  EXPECT_EQ(c.control.angle_limit_deg, (std::array<double, 3>{30.0, 30.0, 180.0}));
+  EXPECT_EQ(c.control.rate_limit_dps, (std::array<double, 3>{20.0, 20.0, 20.0}));
+  EXPECT_EQ(c.control.integral_limit_nm, (std::array<double, 3>{0.5, 0.5, 0.5}));
+  EXPECT_EQ(c.control.bumpless_tau_s, 0.5);
+  EXPECT_EQ(c.mixer.omega_min_rpm, 1000.0);
+  EXPECT_EQ(c.mixer.omega_max_rpm, 5000.0);
+  EXPECT_EQ(c.mixer.collective_shift_max, 0.25);
+  EXPECT_EQ(c.esc.full_scale_rpm, 6000.0);
+  EXPECT_EQ(c.failsafe.ahrs_timeout_s, 0.02);
+  EXPECT_EQ(c.failsafe.esc_timeout_s, 0.1);
+  EXPECT_EQ(c.failsafe.loop_late_s, 0.01);
+  EXPECT_EQ(c.failsafe.arming_ramp_s, 2.0);
+  EXPECT_EQ(c.can.node_id, 10);
+  EXPECT_EQ(c.can.ahrs_node_id, 20);
+  EXPECT_EQ(c.can.esc_node_ids, (std::array<int, 4>{0, 0, 0, 0}));
+  EXPECT_EQ(c.can.ahrs_max_rate_dps, 2000.0);
+  EXPECT_EQ(c.can.ahrs_max_norm_error, 0.01);
+  EXPECT_EQ(c.can.ahrs_max_age_s, 0.01);
+  EXPECT_EQ(c.can.ahrs_time_base, AhrsTimeBase::reception);
+  // The firmware's constexpr copy is the same configuration.
+  EXPECT_EQ(c, default_rig_config());
+}
+
+TEST(ConfigFile, PaperTable1FileLoadsWithThePapersNumbers) {
+  const ConfigResult r = load_config_file(paper_table1_path());
+  ASSERT_TRUE(r.ok) << r.error;
+  const RigConfig& c = r.config;
+  EXPECT_EQ(c.design.augmentation, Augmentation::angle_integral);
+  // Table 1 folded onto [rate, angle, ∫(ref - angle)]: angle weight += ∫rate weight.
+  const double roll[3] = {7.91, 0.01 + 631.85, 214.28};
+  const double pitch[3] = {9853.09, 0.12 + 0.01, 873.93};
+  const double yaw[3] = {1.81e-4, 4.5e-4 + 3e-6, 1.7e-5};
+  const double* game[3] = {roll, pitch, yaw};
+  for (std::size_t a = 0; a < 3; ++a) {
+    SCOPED_TRACE(kAxisNames[a]);
+    for (std::size_t i = 0; i < 3; ++i) {
+      EXPECT_NEAR(c.design.game[a].q[i], game[a][i], 1e-12 * (1.0 + game[a][i]));
+    }
+    EXPECT_EQ(c.design.game[a].q[3], 0.0);
+    EXPECT_EQ(c.design.game[a].r, 1.0);
+    // The paper's R_d, except pitch: 1.2577 has no saddle point for the pitch weights at 2 ms
+    // (see config/paper-table1.toml and the rig cases of tests/data/riccati_reference.json).
+    EXPECT_EQ(c.design.game[a].rd, a == 1 ? 55.0 : 1.2577);
+    EXPECT_NEAR(c.design.lqr[a].q[0], game[a][0], 1e-12 * (1.0 + game[a][0]));
+    EXPECT_NEAR(c.design.lqr[a].q[1], game[a][1], 1e-12 * (1.0 + game[a][1]));
+    EXPECT_EQ(c.design.lqr[a].r, 1.0);
+  }
+  EXPECT_EQ(c.design.game[0].q[1], 631.86);
+  EXPECT_EQ(c.design.game[1].q[1], 0.13);
+  EXPECT_EQ(c.design.game[2].q[1], 4.53e-4);
+  // Everything outside [design] is the shipped configuration.
+  EXPECT_NE(c.design, default_rig_config().design);
+  EXPECT_EQ(with_design_of(default_rig_config(), c), c);
+}
+
+TEST(ConfigFile, DefaultPathIsTheSourceTreeConfig) {
+  EXPECT_EQ(std::string(default_config_path()), std::string(LQDG_SOURCE_DIR) + "/config/rig.toml");
+}
+
+TEST(ConfigFile, IntegersAreAcceptedForFloats) {
+  std::string text = with_value(shipped_text(), "rig", "omega_mean_rpm", "3000");
+  text = with_value(text, "design.game.roll", "r", "2");
+  text = with_value(text, "design.lqr.yaw", "q", "[0, 1]");
+  text = with_value(text, "control", "angle_limit_deg", "[20, 25.5, 180]");
+  text = with_value(text, "control", "bumpless_tau_s", "1");
+  text = with_value(text, "mixer", "omega_min_rpm", "0");
+  text = with_value(text, "esc", "full_scale_rpm", "7000");
+  text = with_value(text, "failsafe", "arming_ramp_s", "3");
+  const ConfigResult r = load(text);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.config.rig.omega_mean_rpm, 3000.0);
+  EXPECT_EQ(r.config.design.game[0].r, 2.0);
+  EXPECT_EQ(r.config.design.lqr[2].q[0], 0.0);
+  EXPECT_EQ(r.config.design.lqr[2].q[1], 1.0);
+  EXPECT_EQ(r.config.control.angle_limit_deg, (std::array<double, 3>{20.0, 25.5, 180.0}));
+  EXPECT_EQ(r.config.control.bumpless_tau_s, 1.0);
+  EXPECT_EQ(r.config.mixer.omega_min_rpm, 0.0);
+  EXPECT_EQ(r.config.esc.full_scale_rpm, 7000.0);
+  EXPECT_EQ(r.config.failsafe.arming_ramp_s, 3.0);
+}
+
+TEST(ConfigFile, EveryControllerNameLoads) {
+  const ControllerKind kinds[] = {ControllerKind::lqdg, ControllerKind::lqir, ControllerKind::lqr,
+                                  ControllerKind::none};
+  static_assert(static_cast<int>(std::size(kinds)) == kControllerKindCount);
+  for (const ControllerKind k : kinds) {
+    SCOPED_TRACE(to_string(k));
+    const ConfigResult r = load(with_value(shipped_text(), "control", "controller",
+                                           "\"" + std::string(to_string(k)) + "\""));
+    ASSERT_TRUE(r.ok) << r.error;
+    EXPECT_EQ(r.config.control.controller, k);
+  }
+  EXPECT_STREQ(to_string(ControllerKind::lqir), "lqir");
+  EXPECT_STREQ(to_string(static_cast<ControllerKind>(9)), "unknown");
+}
+
+TEST(ConfigFile, Paper4StateTakesFourRawWeights) {
+  std::string text = with_value(shipped_text(), "design", "augmentation", "\"paper_4state\"");
+  text = with_value(text, "design.game.roll", "q", "[7.91, 0.01, 631.85, 214.28]");
+  text = with_value(text, "design.game.pitch", "q", "[9853.09, 0.12, 0.01, 873.93]");
+  text = with_value(text, "design.game.yaw", "q", "[1.81e-4, 4.5e-4, 3e-6, 1.7e-5]");
+  const ConfigResult r = load(text);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.config.design.augmentation, Augmentation::paper_4state);
+  EXPECT_EQ(r.config.design.game_state_count(), 4);
+  EXPECT_EQ(r.config.design.game[0].q[1], 0.01);
+  EXPECT_EQ(r.config.design.game[0].q[3], 214.28);
+  EXPECT_EQ(r.config.design.game[2].q[2], 3e-6);
+}
+
+TEST(ConfigFile, Paper4StateRefusesThreeWeights) {
+  const std::string text = with_value(shipped_text(), "design", "augmentation", "\"paper_4state\"");
+  const ConfigResult r = load(text);
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("design.game.roll.q"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("4"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("paper_4state"), std::string::npos) << r.error;
+}
+
+// ------------------------------------------------------------------------------ round trip
+
+TEST(ConfigToml, RoundTripOfTheDefault) {
+  const std::string text = to_toml(default_rig_config());
+  const ConfigResult r = load_config_string(text);
+  ASSERT_TRUE(r.ok) << r.error << "\n" << text;
+  EXPECT_EQ(r.config, default_rig_config());
+}
+
+TEST(ConfigToml, RoundTripIsExactForAwkwardNumbers) {
+  RigConfig c = default_rig_config();
+  c.rig.ixx = 0.1 + 0.2;  // 0.30000000000000004
+  c.rig.iyy = 1e-300;
+  c.rig.izz = 123456789.123456789;
+  c.rig.i_rotor = std::nextafter(4.4398e-5, 1.0);
+  c.rig.omega_mean_rpm = 3000.0;  // must come back from "3000.0", not be mistaken
+  c.loop.period_s = 0.1;          // boundary value accepted
+  c.design.augmentation = Augmentation::paper_4state;
+  c.design.game[0].q = {7.91, 0.01, 631.85, 214.28};
+  c.design.game[1].q = {0.0, 1.0 / 3.0, 0.0, 2e22};
+  c.design.game[2].q = {1.81e-4, 4.5e-4, 3e-6, 1.7e-5};
+  c.design.game[1].rd = 5e-324;  // smallest subnormal is still > 0
+  c.design.lqr[1].q = {0.0, 7.0};
+  c.control.controller = ControllerKind::lqr;
+  c.control.angle_limit_deg = {0.1 + 0.2, std::nextafter(30.0, 0.0), 180.0};
+  c.control.rate_limit_dps = {1e-300, 1.0 / 3.0, 30.0};
+  c.control.integral_limit_nm = {0.0, 5e-324, 0.5};
+  c.control.bumpless_tau_s = 1.0 / 7.0;
+  c.mixer.omega_min_rpm = 0.0;                          // boundary value accepted
+  c.mixer.omega_max_rpm = std::nextafter(3000.0, 1e9);  // just above the mean
+  c.mixer.collective_shift_max = 0.9;                   // boundary value accepted
+  c.esc.full_scale_rpm = c.mixer.omega_max_rpm;         // boundary value accepted
+  c.failsafe.ahrs_timeout_s = 0.1;                      // == loop.period_s, accepted
+  c.failsafe.esc_timeout_s = 10.0;                      // boundary value accepted
+  c.failsafe.loop_late_s = std::nextafter(0.1, 1.0);    // just above the period
+  c.failsafe.arming_ramp_s = 60.0;                      // boundary value accepted
+  ASSERT_TRUE(validate(c).ok) << validate(c).key << ": " << validate(c).reason.c_str();
+  const std::string text = to_toml(c);
+  const ConfigResult r = load_config_string(text);
+  ASSERT_TRUE(r.ok) << r.error << "\n" << text;
+  EXPECT_EQ(r.config, c) << text;
+  EXPECT_EQ(r.config.rig.ixx, 0.1 + 0.2);
+  EXPECT_EQ(r.config.design.game[1].rd, 5e-324);
+  EXPECT_EQ(r.config.control.angle_limit_deg[0], 0.1 + 0.2);
+  EXPECT_EQ(r.config.control.integral_limit_nm[1], 5e-324);
+  EXPECT_EQ(r.config.mixer.omega_max_rpm, std::nextafter(3000.0, 1e9));
+  EXPECT_EQ(r.config.failsafe.loop_late_s, std::nextafter(0.1, 1.0));
+}
+
+TEST(ConfigToml, RoundTripOfEveryController) {
+  for (const ControllerKind k :
+       {ControllerKind::lqdg, ControllerKind::lqir, ControllerKind::lqr, ControllerKind::none}) {
+    SCOPED_TRACE(to_string(k));
+    RigConfig c = default_rig_config();
+    c.control.controller = k;
+    const std::string text = to_toml(c);
+    EXPECT_NE(text.find("controller = \"" + std::string(to_string(k)) + "\""), std::string::npos)
+        << text;
+    const ConfigResult r = load_config_string(text);
+    ASSERT_TRUE(r.ok) << r.error << "\n" << text;
+    EXPECT_EQ(r.config, c);
+  }
+}
+
+TEST(ConfigToml, WritesEveryTable) {
+  const std::string text = to_toml(default_rig_config());
+  for (const char* header :
+       {"[rig]\n", "[loop]\n", "[design]\n", "[design.game.roll]\n", "[design.lqr.yaw]\n",
+        "[control]\n", "[mixer]\n", "[esc]\n", "[failsafe]\n", "[can]\n"}) {
+    EXPECT_NE(text.find(header), std::string::npos) << header << "\n" << text;
+  }
+  EXPECT_NE(text.find("angle_limit_deg = [30.0, 30.0, 180.0]\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("full_scale_rpm = 6000.0\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("esc_node_ids = [0, 0, 0, 0]\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("ahrs_time_base = \"reception\"\n"), std::string::npos) << text;
+}
+
+TEST(ConfigToml, RoundTripOfTheCanTable) {
+  RigConfig c = default_rig_config();
+  c.can.node_id = 127;
+  c.can.ahrs_node_id = 1;
+  c.can.esc_node_ids = {0, 126, 5, 6};
+  c.can.ahrs_max_rate_dps = 1234.5;
+  c.can.ahrs_max_norm_error = 0.5;
+  c.can.ahrs_max_age_s = 1.0;  // the upper bound is accepted
+  c.can.ahrs_time_base = AhrsTimeBase::message;
+  ASSERT_TRUE(validate(c).ok) << validate(c).reason.c_str();
+  const ConfigResult r = load_config_string(to_toml(c), "roundtrip.toml");
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.config.can, c.can);
+}
+
+TEST(ConfigToml, RoundTripOfTheShippedFiles) {
+  for (const std::string& path : {std::string(default_config_path()), paper_table1_path()}) {
+    SCOPED_TRACE(path);
+    const ConfigResult a = load_config_file(path);
+    ASSERT_TRUE(a.ok) << a.error;
+    const ConfigResult b = load_config_string(to_toml(a.config));
+    ASSERT_TRUE(b.ok) << b.error;
+    EXPECT_EQ(a.config, b.config);
+  }
+}
+
+// ---------------------------------------------------------------------------- refusals
+
+void expect_refused(const ConfigResult& r, std::string_view must_contain,
+                    std::string_view also = {}) {
+  EXPECT_FALSE(r.ok) << "accepted although it should be refused for " << must_contain;
+  EXPECT_NE(r.error.find(must_contain), std::string::npos)
+      << "error does not name '" << must_contain << "': " << r.error;
+  if (!also.empty()) {
+    EXPECT_NE(r.error.find(also), std::string::npos)
+        << "error does not mention '" << also << "': " << r.error;
+  }
+  EXPECT_EQ(r.error.rfind("test.toml", 0), 0U) << "error does not start with the file: " << r.error;
+}
+
+TEST(ConfigRefuse, UnknownKeyInRig) {
+  const std::string text = with_line_in(shipped_text(), "rig", "ixxx = 0.02839");
+  const ConfigResult r = load(text);
+  expect_refused(r, "unknown key 'rig.ixxx'");
+  // Located at the key's line (the line right after the [rig] header).
+  const int line = line_of(text, text.find("\nixxx = ") + 1);
+  EXPECT_EQ(r.error.rfind("test.toml:" + std::to_string(line) + ":1:", 0), 0U) << r.error;
+}
+
+TEST(ConfigRefuse, UnknownKeyDeepInDesign) {
+  expect_refused(load(with_line_in(shipped_text(), "design.game.pitch", "rdd = 1.0")),
+                 "unknown key 'design.game.pitch.rdd'");
+  expect_refused(load(with_line_in(shipped_text(), "design.lqr.yaw", "rd = 1.0")),
+                 "unknown key 'design.lqr.yaw.rd'");
+  expect_refused(load(with_line_in(shipped_text(), "loop", "period = 0.002")),
+                 "unknown key 'loop.period'");
+  expect_refused(load(with_line_in(shipped_text(), "design", "augmentaton = \"paper_4state\"")),
+                 "unknown key 'design.augmentaton'");
+}
+
+TEST(ConfigRefuse, UnknownKeyInTheNewTables) {
+  const ConfigResult c =
+      load(with_line_in(shipped_text(), "control", "angle_limit = [30.0, 30.0, 180.0]"));
+  expect_refused(c, "unknown key 'control.angle_limit'", "valid keys in [control]: controller");
+  EXPECT_NE(c.error.find("bumpless_tau_s"), std::string::npos) << c.error;
+  expect_refused(load(with_line_in(shipped_text(), "control", "controllers = \"lqr\"")),
+                 "unknown key 'control.controllers'");
+  expect_refused(load(with_line_in(shipped_text(), "mixer", "omega_min = 1000.0")),
+                 "unknown key 'mixer.omega_min'", "collective_shift_max");
+  expect_refused(load(with_line_in(shipped_text(), "esc", "full_scale = 6000.0")),
+                 "unknown key 'esc.full_scale'", "full_scale_rpm");
+  expect_refused(load(with_line_in(shipped_text(), "failsafe", "ahrs_timeout = 0.02")),
+                 "unknown key 'failsafe.ahrs_timeout'", "arming_ramp_s");
+  expect_refused(load(with_line_in(shipped_text(), "failsafe", "rc_timeout_s = 0.1")),
+                 "unknown key 'failsafe.rc_timeout_s'");
+  // Located at the key's line.
+  const std::string text = with_line_in(shipped_text(), "esc", "full_scale = 6000.0");
+  const int line = line_of(text, text.find("\nfull_scale = ") + 1);
+  EXPECT_EQ(load(text).error.rfind("test.toml:" + std::to_string(line) + ":1:", 0), 0U)
+      << load(text).error;
+}
+
+TEST(ConfigRefuse, UnknownTables) {
+  expect_refused(load(shipped_text() + "\n[rigg]\nixx = 1.0\n"), "unknown key 'rigg'");
+  expect_refused(load(shipped_text() + "\n[design.game.rol]\nq = [1.0, 1.0, 1.0]\n"),
+                 "unknown key 'design.game.rol'");
+  expect_refused(load(shipped_text() + "\n[design.lqr.roll.extra]\nx = 1\n"),
+                 "unknown key 'design.lqr.roll.extra'");
+  expect_refused(load("version = 2\n" + shipped_text()), "unknown key 'version'");
+  expect_refused(load(shipped_text() + "\n[control.roll]\nangle_limit_deg = 30.0\n"),
+                 "unknown key 'control.roll'");
+  expect_refused(load(shipped_text() + "\n[mixers]\nomega_min_rpm = 1000.0\n"),
+                 "unknown key 'mixers'", "failsafe");
+  expect_refused(load(shipped_text() + "\n[esc.front]\nfull_scale_rpm = 6000.0\n"),
+                 "unknown key 'esc.front'");
+}
+
+struct KeyCase {
+  const char* table;
+  const char* key;
+};
+
+void PrintTo(const KeyCase& k, std::ostream* os) {
+  *os << k.table << "." << k.key;
+}
+
+class ConfigMissingKey : public ::testing::TestWithParam<KeyCase> {};
+
+TEST_P(ConfigMissingKey, IsRefusedWithItsName) {
+  const KeyCase k = GetParam();
+  const std::string dotted = std::string(k.table) + "." + k.key;
+  expect_refused(load(with_value(shipped_text(), k.table, k.key, "")), dotted, "missing");
+}
+
+constexpr KeyCase kEveryKey[] = {
+    {"rig", "ixx"},
+    {"rig", "iyy"},
+    {"rig", "izz"},
+    {"rig", "i_rotor"},
+    {"rig", "thrust_coeff"},
+    {"rig", "drag_coeff"},
+    {"rig", "omega_mean_rpm"},
+    {"rig", "arm_length"},
+    {"loop", "period_s"},
+    {"design", "augmentation"},
+    {"design.game.roll", "q"},
+    {"design.game.roll", "r"},
+    {"design.game.roll", "rd"},
+    {"design.game.pitch", "q"},
+    {"design.game.pitch", "r"},
+    {"design.game.pitch", "rd"},
+    {"design.game.yaw", "q"},
+    {"design.game.yaw", "r"},
+    {"design.game.yaw", "rd"},
+    {"design.lqr.roll", "q"},
+    {"design.lqr.roll", "r"},
+    {"design.lqr.pitch", "q"},
+    {"design.lqr.pitch", "r"},
+    {"design.lqr.yaw", "q"},
+    {"design.lqr.yaw", "r"},
+    {"control", "controller"},
+    {"control", "angle_limit_deg"},
+    {"control", "rate_limit_dps"},
+    {"control", "integral_limit_nm"},
+    {"control", "bumpless_tau_s"},
+    {"mixer", "omega_min_rpm"},
+    {"mixer", "omega_max_rpm"},
+    {"mixer", "collective_shift_max"},
+    {"esc", "full_scale_rpm"},
+    {"failsafe", "ahrs_timeout_s"},
+    {"failsafe", "esc_timeout_s"},
+    {"failsafe", "loop_late_s"},
+    {"failsafe", "arming_ramp_s"},
+    {"can", "node_id"},
+    {"can", "ahrs_node_id"},
+    {"can", "esc_node_ids"},
+    {"can", "ahrs_max_rate_dps"},
+    {"can", "ahrs_max_norm_error"},
+    {"can", "ahrs_max_age_s"},
+    {"can", "ahrs_time_base"},
+};
+
+// Every key of the shipped file is in kEveryKey (so a key added to the file without a test of
+// its absence fails here), and the list has no key the file lacks.
+TEST(ConfigMissingKeyList, CoversEveryKeyOfTheShippedFile) {
+  const std::string text = shipped_text();
+  std::size_t keys_in_file = 0;
+  std::string table;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty() || line[0] == '#' || line[0] == ' ') continue;
+    if (line[0] == '[') {
+      table = line.substr(1, line.find(']') - 1);
+      continue;
+    }
+    const std::string key = line.substr(0, line.find_first_of(" ="));
+    ++keys_in_file;
+    bool listed = false;
+    for (const KeyCase& k : kEveryKey) listed = listed || (table == k.table && key == k.key);
+    EXPECT_TRUE(listed) << "[" << table << "] " << key << " is not in kEveryKey";
+  }
+  EXPECT_EQ(keys_in_file, std::size(kEveryKey));
+  for (const KeyCase& k : kEveryKey) {
+    EXPECT_NE(find_key_line(text, k.table, k.key), std::string::npos) << k.table << "." << k.key;
+  }
+}
+
+std::string key_case_name(const ::testing::TestParamInfo<KeyCase>& info) {
+  std::string s = std::string(info.param.table) + "_" + info.param.key;
+  for (char& ch : s) ch = ch == '.' ? '_' : ch;
+  return s;
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryKey, ConfigMissingKey, ::testing::ValuesIn(kEveryKey), key_case_name);
+
+/// `text` without the table `[name]` (its header up to the next table header or the end).
+std::string without_table(std::string text, std::string_view name) {
+  const std::string header = "[" + std::string(name) + "]\n";
+  const std::size_t from = text.find(header);
+  EXPECT_NE(from, std::string::npos) << header;
+  if (from == std::string::npos) return text;
+  const std::size_t to = text.find("\n[", from + 1);
+  text.erase(from, to == std::string::npos ? std::string::npos : to + 1 - from);
+  return text;
+}
+
+TEST(ConfigRefuse, MissingTables) {
+  // Drop everything from "[loop]" up to the next table header.
+  std::string text = shipped_text();
+  const std::size_t from = text.find("[loop]\n");
+  ASSERT_NE(from, std::string::npos);
+  const std::size_t to = text.find("\n[", from + 1);
+  ASSERT_NE(to, std::string::npos);
+  text.erase(from, to + 1 - from);
+  expect_refused(load(text), "loop", "missing");
+
+  std::string no_yaw = shipped_text();
+  const std::size_t y = no_yaw.find("[design.lqr.yaw]\n");
+  ASSERT_NE(y, std::string::npos);
+  no_yaw.erase(y);
+  expect_refused(load(no_yaw), "design.lqr.yaw", "missing");
+
+  expect_refused(load_config_string("", "test.toml"), "rig", "missing");
+
+  for (const char* t : {"control", "mixer", "esc", "failsafe", "can"}) {
+    SCOPED_TRACE(t);
+    expect_refused(load(without_table(shipped_text(), t)), t, "missing required table");
+  }
+}
+
+TEST(ConfigRefuse, WrongTypes) {
+  expect_refused(load(with_value(shipped_text(), "rig", "ixx", "\"0.02839\"")), "rig.ixx",
+                 "string");
+  expect_refused(load(with_value(shipped_text(), "loop", "period_s", "true")), "loop.period_s",
+                 "boolean");
+  expect_refused(
+      load(with_value(shipped_text(), "design.game.roll", "q", "[7.91, \"631.86\", 214.28]")),
+      "design.game.roll.q[1]", "string");
+  expect_refused(load(with_value(shipped_text(), "design.lqr.pitch", "q", "9853.09")),
+                 "design.lqr.pitch.q", "array");
+  expect_refused(load(with_value(shipped_text(), "design", "augmentation", "1")),
+                 "design.augmentation", "string");
+  expect_refused(load(with_value(shipped_text(), "design.game.yaw", "rd", "{ value = 1.0 }")),
+                 "design.game.yaw.rd", "table");
+  expect_refused(load("rig = 1\n"), "rig", "table");
+
+  // The new tables.
+  expect_refused(load(with_value(shipped_text(), "control", "controller", "0")),
+                 "control.controller", "expected a string");
+  expect_refused(load(with_value(shipped_text(), "control", "controller", "[\"lqdg\"]")),
+                 "control.controller", "array");
+  expect_refused(load(with_value(shipped_text(), "control", "angle_limit_deg", "30.0")),
+                 "control.angle_limit_deg", "floating-point");
+  expect_refused(
+      load(with_value(shipped_text(), "control", "rate_limit_dps", "[30.0, \"30\", 30.0]")),
+      "control.rate_limit_dps[1]", "string");
+  expect_refused(
+      load(with_value(shipped_text(), "control", "integral_limit_nm", "[0.5, 0.5, true]")),
+      "control.integral_limit_nm[2]", "boolean");
+  expect_refused(load(with_value(shipped_text(), "control", "bumpless_tau_s", "\"0.5\"")),
+                 "control.bumpless_tau_s", "without quotes");
+  expect_refused(load(with_value(shipped_text(), "mixer", "omega_min_rpm", "true")),
+                 "mixer.omega_min_rpm", "boolean");
+  expect_refused(load(with_value(shipped_text(), "mixer", "omega_max_rpm", "[5000.0]")),
+                 "mixer.omega_max_rpm", "array");
+  expect_refused(load(with_value(shipped_text(), "mixer", "collective_shift_max", "\"25%\"")),
+                 "mixer.collective_shift_max", "string");
+  expect_refused(load(with_value(shipped_text(), "esc", "full_scale_rpm", "{ rpm = 6000.0 }")),
+                 "esc.full_scale_rpm", "table");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "ahrs_timeout_s", "\"20ms\"")),
+                 "failsafe.ahrs_timeout_s", "string");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "esc_timeout_s", "false")),
+                 "failsafe.esc_timeout_s", "boolean");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "loop_late_s", "1979-05-27")),
+                 "failsafe.loop_late_s", "date");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "arming_ramp_s", "[2.0]")),
+                 "failsafe.arming_ramp_s", "array");
+  // [can]: node IDs are integers, not floats or strings
+  expect_refused(load(with_value(shipped_text(), "can", "node_id", "10.0")), "can.node_id",
+                 "without a decimal point");
+  expect_refused(load(with_value(shipped_text(), "can", "ahrs_node_id", "\"20\"")),
+                 "can.ahrs_node_id", "without quotes");
+  expect_refused(load(with_value(shipped_text(), "can", "node_id", "99999999999")),
+                 "can.node_id", "out of range");
+  expect_refused(load(with_value(shipped_text(), "can", "esc_node_ids", "[1, 2, 3.5, 4]")),
+                 "can.esc_node_ids[2]", "expected an integer");
+  expect_refused(load(with_value(shipped_text(), "can", "esc_node_ids", "[1, 2, 3]")),
+                 "can.esc_node_ids", "got 3 entries");
+  expect_refused(load(with_value(shipped_text(), "can", "esc_node_ids", "0")),
+                 "can.esc_node_ids", "array");
+  expect_refused(load(with_value(shipped_text(), "can", "ahrs_time_base", "\"gps\"")),
+                 "can.ahrs_time_base", "\"reception\"");
+  expect_refused(load(with_value(shipped_text(), "can", "ahrs_max_age_s", "\"10ms\"")),
+                 "can.ahrs_max_age_s", "string");
+  expect_refused(load(with_line_in(shipped_text(), "can", "bitrate = 1000000")),
+                 "unknown key 'can.bitrate'");
+  for (const char* t : {"control", "mixer", "esc", "failsafe", "can"}) {
+    SCOPED_TRACE(t);
+    expect_refused(load(std::string(t) + " = 1\n" + without_table(shipped_text(), t)), t,
+                   "expected a table [" + std::string(t) + "], got an integer");
+  }
+}
+
+TEST(ConfigRefuse, WrongArrayLengths) {
+  expect_refused(
+      load(with_value(shipped_text(), "design.game.roll", "q", "[7.91, 0.01, 631.85, 214.28]")),
+      "design.game.roll.q", "got 4 entries");
+  expect_refused(load(with_value(shipped_text(), "design.game.yaw", "q", "[1.0, 1.0]")),
+                 "design.game.yaw.q", "got 2 entries");
+  expect_refused(load(with_value(shipped_text(), "design.lqr.pitch", "q", "[1.0, 1.0, 1.0]")),
+                 "design.lqr.pitch.q", "got 3 entries");
+  expect_refused(load(with_value(shipped_text(), "design.lqr.roll", "q", "[]")),
+                 "design.lqr.roll.q", "got 0 entries");
+  expect_refused(load(with_value(shipped_text(), "control", "angle_limit_deg", "[30.0, 30.0]")),
+                 "control.angle_limit_deg", "got 2 entries");
+  expect_refused(
+      load(with_value(shipped_text(), "control", "rate_limit_dps", "[30.0, 30.0, 30.0, 30.0]")),
+      "control.rate_limit_dps", "got 4 entries");
+  expect_refused(load(with_value(shipped_text(), "control", "integral_limit_nm", "[0.5]")),
+                 "control.integral_limit_nm", "got 1 entry");
+  const ConfigResult r = load(with_value(shipped_text(), "control", "integral_limit_nm", "[]"));
+  expect_refused(r, "control.integral_limit_nm", "got 0 entries");
+  EXPECT_NE(r.error.find("[roll, pitch, yaw]"), std::string::npos) << r.error;
+}
+
+TEST(ConfigRefuse, UnknownAugmentationListsTheValidOnes) {
+  const ConfigResult r =
+      load(with_value(shipped_text(), "design", "augmentation", "\"angle-integral\""));
+  expect_refused(r, "design.augmentation", "'angle-integral'");
+  EXPECT_NE(r.error.find("\"angle_integral\""), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("\"paper_4state\""), std::string::npos) << r.error;
+}
+
+TEST(ConfigRefuse, UnknownControllerListsTheValidOnes) {
+  for (const char* bad : {"\"lqdg-game\"", "\"LQR\"", "\"\""}) {
+    SCOPED_TRACE(bad);
+    const std::string text = with_value(shipped_text(), "control", "controller", bad);
+    const ConfigResult r = load(text);
+    expect_refused(r, "control.controller",
+                   "unknown controller '" + std::string(bad).substr(1, std::strlen(bad) - 2) + "'");
+    EXPECT_NE(r.error.find("\"lqdg\", \"lqir\", \"lqr\", \"none\""), std::string::npos) << r.error;
+    // Located at the value.
+    const int line = line_of(text, find_key_line(text, "control", "controller"));
+    EXPECT_EQ(r.error.rfind("test.toml:" + std::to_string(line) + ":14: control.controller", 0), 0U)
+        << r.error;
+  }
+  const ConfigResult missing = load(with_value(shipped_text(), "control", "controller", ""));
+  expect_refused(missing, "control.controller", "add 'controller = \"lqdg\"' to [control]");
+  EXPECT_NE(missing.error.find("\"none\""), std::string::npos) << missing.error;
+}
+
+TEST(ConfigRefuse, SyntaxErrorHasLineAndColumn) {
+  const std::string text = with_value(shipped_text(), "rig", "izz", "0.0439 0.1");
+  const int line = line_of(text, find_key_line(text, "rig", "izz"));
+  const ConfigResult r = load(text);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error.rfind("test.toml:" + std::to_string(line) + ":", 0), 0U) << r.error;
+  EXPECT_NE(r.error.find("syntax"), std::string::npos) << r.error;
+
+  const ConfigResult dup = load(with_line_in(shipped_text(), "rig", "ixx = 1.0"));
+  EXPECT_FALSE(dup.ok);
+  EXPECT_NE(dup.error.find("test.toml:"), std::string::npos) << dup.error;
+  EXPECT_NE(dup.error.find("ixx"), std::string::npos) << dup.error;  // redefinition of ixx
+}
+
+class ConfigNonPositive : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ConfigNonPositive, RigValueIsRefused) {
+  const std::string key = GetParam();
+  for (const char* bad : {"0.0", "-0.1", "0", "-0.0"}) {
+    SCOPED_TRACE(bad);
+    const std::string text = with_value(shipped_text(), "rig", key, bad);
+    const ConfigResult r = load(text);
+    expect_refused(r, "rig." + key, "must be > 0");
+    // Located at the value: the key's line, the column after "key = ".
+    const int line = line_of(text, find_key_line(text, "rig", key));
+    const std::string loc =
+        "test.toml:" + std::to_string(line) + ":" + std::to_string(key.size() + 4) + ": rig.";
+    EXPECT_EQ(r.error.rfind(loc, 0), 0U) << r.error;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Rig, ConfigNonPositive,
+                         ::testing::Values("ixx", "iyy", "izz", "i_rotor", "thrust_coeff",
+                                           "drag_coeff", "omega_mean_rpm", "arm_length"),
+                         [](const ::testing::TestParamInfo<const char*>& p) {
+                           return std::string(p.param);
+                         });
+
+TEST(ConfigRefuse, NanAndInfLiterals) {
+  expect_refused(load(with_value(shipped_text(), "rig", "ixx", "nan")), "rig.ixx", "finite");
+  expect_refused(load(with_value(shipped_text(), "rig", "arm_length", "-nan")), "rig.arm_length",
+                 "finite");
+  expect_refused(load(with_value(shipped_text(), "rig", "iyy", "inf")), "rig.iyy", "finite");
+  expect_refused(load(with_value(shipped_text(), "loop", "period_s", "+inf")), "loop.period_s");
+  expect_refused(load(with_value(shipped_text(), "design.game.pitch", "rd", "inf")),
+                 "design.game.pitch.rd", "finite");
+  expect_refused(load(with_value(shipped_text(), "design.game.yaw", "q", "[nan, 1.0, 1.0]")),
+                 "design.game.yaw.q[0]", "finite");
+  expect_refused(load(with_value(shipped_text(), "design.lqr.roll", "q", "[1.0, -inf]")),
+                 "design.lqr.roll.q[1]", "finite");
+  expect_refused(load(with_value(shipped_text(), "control", "angle_limit_deg", "[30, nan, 180]")),
+                 "control.angle_limit_deg[1]", "finite");
+  expect_refused(load(with_value(shipped_text(), "control", "rate_limit_dps", "[inf, 30, 30]")),
+                 "control.rate_limit_dps[0]", "finite");
+  expect_refused(
+      load(with_value(shipped_text(), "control", "integral_limit_nm", "[0.5, 0.5, inf]")),
+      "control.integral_limit_nm[2]", "finite");
+  expect_refused(load(with_value(shipped_text(), "control", "bumpless_tau_s", "nan")),
+                 "control.bumpless_tau_s", "finite");
+  expect_refused(load(with_value(shipped_text(), "mixer", "omega_max_rpm", "inf")),
+                 "mixer.omega_max_rpm", "finite");
+  expect_refused(load(with_value(shipped_text(), "esc", "full_scale_rpm", "+inf")),
+                 "esc.full_scale_rpm", "finite");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "loop_late_s", "nan")),
+                 "failsafe.loop_late_s");
+}
+
+TEST(ConfigRefuse, OtherValidationFailuresThroughTheLoader) {
+  expect_refused(load(with_value(shipped_text(), "loop", "period_s", "0.2")), "loop.period_s",
+                 "(0, 0.1]");
+  expect_refused(load(with_value(shipped_text(), "loop", "period_s", "0")), "loop.period_s");
+  expect_refused(load(with_value(shipped_text(), "design.game.pitch", "q", "[1.0, -0.5, 1.0]")),
+                 "design.game.pitch.q[1]", ">= 0");
+  expect_refused(load(with_value(shipped_text(), "design.game.roll", "q", "[0, 0.0, 0]")),
+                 "design.game.roll.q", "at least one");
+  expect_refused(load(with_value(shipped_text(), "design.game.roll", "r", "0")),
+                 "design.game.roll.r", "> 0");
+  expect_refused(load(with_value(shipped_text(), "design.game.yaw", "rd", "-1.2577")),
+                 "design.game.yaw.rd", "> 0");
+  expect_refused(load(with_value(shipped_text(), "design.lqr.pitch", "r", "-1")),
+                 "design.lqr.pitch.r", "> 0");
+  expect_refused(load(with_value(shipped_text(), "control", "angle_limit_deg", "[30, 0, 180]")),
+                 "control.angle_limit_deg[1]", "(0, 180] deg");
+  expect_refused(load(with_value(shipped_text(), "control", "angle_limit_deg", "[30, 30, 181]")),
+                 "control.angle_limit_deg[2]", "got 181");
+  expect_refused(load(with_value(shipped_text(), "control", "rate_limit_dps", "[30, 30, 0]")),
+                 "control.rate_limit_dps[2]", "> 0");
+  expect_refused(
+      load(with_value(shipped_text(), "control", "integral_limit_nm", "[-0.5, 0.5, 0.5]")),
+      "control.integral_limit_nm[0]", ">= 0");
+  expect_refused(load(with_value(shipped_text(), "control", "bumpless_tau_s", "0")),
+                 "control.bumpless_tau_s", "> 0");
+  expect_refused(load(with_value(shipped_text(), "mixer", "omega_min_rpm", "3000")),
+                 "mixer.omega_min_rpm", "rig.omega_mean_rpm");
+  expect_refused(load(with_value(shipped_text(), "mixer", "omega_max_rpm", "3000")),
+                 "mixer.omega_max_rpm", "rig.omega_mean_rpm");
+  expect_refused(load(with_value(shipped_text(), "mixer", "collective_shift_max", "1")),
+                 "mixer.collective_shift_max", "[0, 0.9]");
+  expect_refused(load(with_value(shipped_text(), "esc", "full_scale_rpm", "4000")),
+                 "esc.full_scale_rpm", "mixer.omega_max_rpm");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "ahrs_timeout_s", "0.001")),
+                 "failsafe.ahrs_timeout_s", "loop.period_s");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "esc_timeout_s", "11")),
+                 "failsafe.esc_timeout_s", "[loop.period_s, 10] s");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "loop_late_s", "0.002")),
+                 "failsafe.loop_late_s", "(loop.period_s, 1] s");
+  expect_refused(load(with_value(shipped_text(), "failsafe", "arming_ramp_s", "-1")),
+                 "failsafe.arming_ramp_s", "[0, 60] s");
+  // A rule that ties two tables fires on the key of its own table, whichever value moved:
+  // a longer loop period makes the shipped AHRS timeout too short.
+  expect_refused(load(with_value(shipped_text(), "loop", "period_s", "0.05")),
+                 "failsafe.ahrs_timeout_s", "got 0.02");
+}
+
+TEST(ConfigRefuse, ValidationFailuresOfTheNewTablesPointAtTheValue) {
+  {
+    const std::string text = with_value(shipped_text(), "mixer", "omega_min_rpm", "3500.0");
+    const int line = line_of(text, find_key_line(text, "mixer", "omega_min_rpm"));
+    const ConfigResult r = load(text);
+    EXPECT_EQ(r.error.rfind("test.toml:" + std::to_string(line) + ":17: mixer.omega_min_rpm: ", 0),
+              0U)
+        << r.error;
+  }
+  {
+    // An array element: the column of the element, not of the array.
+    const std::string text =
+        with_value(shipped_text(), "control", "angle_limit_deg", "[30.0, 30.0, 200.0]");
+    const int line = line_of(text, find_key_line(text, "control", "angle_limit_deg"));
+    const ConfigResult r = load(text);
+    EXPECT_EQ(
+        r.error.rfind("test.toml:" + std::to_string(line) + ":32: control.angle_limit_deg[2]: ", 0),
+        0U)
+        << r.error;
+  }
+  {
+    const std::string text = with_value(shipped_text(), "failsafe", "loop_late_s", "0.002");
+    const int line = line_of(text, find_key_line(text, "failsafe", "loop_late_s"));
+    const ConfigResult r = load(text);
+    EXPECT_EQ(r.error.rfind("test.toml:" + std::to_string(line) + ":15: failsafe.loop_late_s: ", 0),
+              0U)
+        << r.error;
+  }
+}
+
+TEST(ConfigRefuse, MissingFileNamesThePath) {
+  const std::string path = "/nonexistent-lqdg-dir/rig-missing.toml";
+  const ConfigResult r = load_config_file(path);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error.rfind(path, 0), 0U) << r.error;
+  EXPECT_NE(r.error.find("cannot read"), std::string::npos) << r.error;
+}
+
+TEST(ConfigRefuse, DirectoryIsNotAConfigFile) {
+  const std::string path = std::string(LQDG_SOURCE_DIR) + "/config";
+  const ConfigResult r = load_config_file(path);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find(path), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("directory"), std::string::npos) << r.error;
+}
+
+TEST(ConfigRefuse, FileErrorsCarryTheFileName) {
+  const ConfigResult r = load_config_file(std::string(LQDG_SOURCE_DIR) + "/CMakeLists.txt");
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error.rfind(std::string(LQDG_SOURCE_DIR) + "/CMakeLists.txt:", 0), 0U) << r.error;
+}
+
+// --------------------------------------------------------------------- validate() directly
+
+constexpr RigConfig kConstexprConfig = [] {
+  RigConfig c{};
+  c.rig.ixx = 0.05;
+  c.loop.period_s = 0.001;
+  c.design.augmentation = Augmentation::angle_integral;
+  for (auto& g : c.design.game) g = GameAxisWeights{{1.0, 10.0, 1.0, -5.0}, 1.0, 2.0};
+  for (auto& l : c.design.lqr) l = LqrAxisWeights{{1.0, 10.0}, 1.0};
+  return c;
+}();
+static_assert(kConstexprConfig.design.game_state_count() == 3);
+static_assert(default_rig_config().design.game[0].q[1] == 400.0);
+static_assert(default_rig_config().design.game[1].rd ==
+              2.0 * default_rig_config().design.game[1].r);
+static_assert(default_rig_config().control.controller == ControllerKind::lqdg);
+
+TEST(ConfigValidate, ConstexprConfigsPass) {
+  const ConfigCheck ok = validate(kConstexprConfig);
+  EXPECT_TRUE(ok.ok) << ok.key << ": " << ok.reason.c_str();
+  EXPECT_STREQ(ok.key, "");
+  constexpr RigConfig shipped = default_rig_config();
+  const ConfigCheck ok2 = validate(shipped);
+  EXPECT_TRUE(ok2.ok) << ok2.key << ": " << ok2.reason.c_str();
+}
+
+TEST(ConfigValidate, ValueInitializedConfigIsRefused) {
+  // Its game weights are all zero: nothing would be penalised.
+  const ConfigCheck c = validate(RigConfig{});
+  EXPECT_FALSE(c.ok);
+  EXPECT_STREQ(c.key, "design.game.roll.q");
+}
+
+ConfigCheck check_with(void (*edit)(RigConfig&)) {
+  RigConfig c = kConstexprConfig;
+  edit(c);
+  return validate(c);
+}
+
+TEST(ConfigValidate, EachRuleReportsItsKey) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  struct Case {
+    const char* key;
+    RigConfig cfg;
+  };
+  auto edited = [](auto f) {
+    RigConfig c = kConstexprConfig;
+    f(c);
+    return c;
+  };
+  const Case cases[] = {
+      {"rig.ixx", edited([](RigConfig& c) { c.rig.ixx = 0.0; })},
+      {"rig.iyy", edited([](RigConfig& c) { c.rig.iyy = -0.1; })},
+      {"rig.izz", edited([&](RigConfig& c) { c.rig.izz = nan; })},
+      {"rig.i_rotor", edited([](RigConfig& c) { c.rig.i_rotor = -4e-5; })},
+      {"rig.thrust_coeff", edited([&](RigConfig& c) { c.rig.thrust_coeff = inf; })},
+      {"rig.drag_coeff", edited([](RigConfig& c) { c.rig.drag_coeff = 0.0; })},
+      {"rig.omega_mean_rpm", edited([](RigConfig& c) { c.rig.omega_mean_rpm = -3000.0; })},
+      {"rig.arm_length", edited([&](RigConfig& c) { c.rig.arm_length = -inf; })},
+      {"loop.period_s", edited([](RigConfig& c) { c.loop.period_s = 0.0; })},
+      {"loop.period_s", edited([](RigConfig& c) { c.loop.period_s = 0.1000001; })},
+      {"loop.period_s", edited([&](RigConfig& c) { c.loop.period_s = nan; })},
+      {"design.augmentation",
+       edited([](RigConfig& c) { c.design.augmentation = static_cast<Augmentation>(7); })},
+      {"design.game.roll.q[0]", edited([](RigConfig& c) { c.design.game[0].q[0] = -1.0; })},
+      {"design.game.pitch.q[2]", edited([&](RigConfig& c) { c.design.game[1].q[2] = nan; })},
+      {"design.game.yaw.q", edited([](RigConfig& c) {
+         c.design.game[2].q = {0, 0, 0, 1};
+       })},
+      {"design.game.pitch.r", edited([](RigConfig& c) { c.design.game[1].r = 0.0; })},
+      {"design.game.yaw.rd", edited([](RigConfig& c) { c.design.game[2].rd = -1.0; })},
+      {"design.game.roll.rd", edited([&](RigConfig& c) { c.design.game[0].rd = inf; })},
+      {"design.game.roll.q[3]", edited([](RigConfig& c) {
+         c.design.augmentation = Augmentation::paper_4state;  // q[3] = -5 is now in use
+       })},
+      {"design.lqr.roll.q[1]", edited([](RigConfig& c) { c.design.lqr[0].q[1] = -10.0; })},
+      {"design.lqr.pitch.q", edited([](RigConfig& c) {
+         c.design.lqr[1].q = {0.0, 0.0};
+       })},
+      {"design.lqr.yaw.r", edited([&](RigConfig& c) { c.design.lqr[2].r = nan; })},
+      // [control]
+      {"control.controller",
+       edited([](RigConfig& c) { c.control.controller = static_cast<ControllerKind>(4); })},
+      {"control.angle_limit_deg[0]",
+       edited([](RigConfig& c) { c.control.angle_limit_deg[0] = 0.0; })},
+      {"control.angle_limit_deg[1]",
+       edited([](RigConfig& c) { c.control.angle_limit_deg[1] = 180.0001; })},
+      {"control.angle_limit_deg[2]",
+       edited([](RigConfig& c) { c.control.angle_limit_deg[2] = -30.0; })},
+      {"control.angle_limit_deg[0]",
+       edited([&](RigConfig& c) { c.control.angle_limit_deg[0] = nan; })},
+      {"control.rate_limit_dps[1]",
+       edited([](RigConfig& c) { c.control.rate_limit_dps[1] = 0.0; })},
+      {"control.rate_limit_dps[2]",
+       edited([&](RigConfig& c) { c.control.rate_limit_dps[2] = inf; })},
+      {"control.integral_limit_nm[0]",
+       edited([](RigConfig& c) { c.control.integral_limit_nm[0] = -0.1; })},
+      {"control.integral_limit_nm[2]",
+       edited([&](RigConfig& c) { c.control.integral_limit_nm[2] = nan; })},
+      {"control.integral_limit_nm[1]",
+       edited([&](RigConfig& c) { c.control.integral_limit_nm[1] = inf; })},
+      {"control.bumpless_tau_s", edited([](RigConfig& c) { c.control.bumpless_tau_s = 0.0; })},
+      {"control.bumpless_tau_s", edited([&](RigConfig& c) { c.control.bumpless_tau_s = nan; })},
+      // [mixer] and [esc]: ordered around rig.omega_mean_rpm (3000).
+      {"mixer.omega_min_rpm", edited([](RigConfig& c) {  // omega_min >= omega_mean
+         c.mixer.omega_min_rpm = c.rig.omega_mean_rpm;
+       })},
+      {"mixer.omega_min_rpm", edited([](RigConfig& c) { c.mixer.omega_min_rpm = -1.0; })},
+      {"mixer.omega_min_rpm", edited([&](RigConfig& c) { c.mixer.omega_min_rpm = nan; })},
+      {"mixer.omega_max_rpm", edited([](RigConfig& c) {  // omega_max <= omega_mean
+         c.mixer.omega_max_rpm = c.rig.omega_mean_rpm;
+       })},
+      {"mixer.omega_max_rpm", edited([](RigConfig& c) { c.mixer.omega_max_rpm = 2000.0; })},
+      {"mixer.omega_max_rpm", edited([&](RigConfig& c) {
+         c.mixer.omega_max_rpm = inf;
+         c.esc.full_scale_rpm = inf;
+       })},
+      {"mixer.collective_shift_max",
+       edited([](RigConfig& c) { c.mixer.collective_shift_max = -0.01; })},
+      {"mixer.collective_shift_max",
+       edited([](RigConfig& c) { c.mixer.collective_shift_max = 0.91; })},
+      {"mixer.collective_shift_max",
+       edited([&](RigConfig& c) { c.mixer.collective_shift_max = nan; })},
+      {"esc.full_scale_rpm", edited([](RigConfig& c) {  // full_scale_rpm < omega_max
+         c.esc.full_scale_rpm = std::nextafter(c.mixer.omega_max_rpm, 0.0);
+       })},
+      {"esc.full_scale_rpm", edited([&](RigConfig& c) { c.esc.full_scale_rpm = nan; })},
+      // [failsafe]: bounded below by loop.period_s (0.001 here).
+      {"failsafe.ahrs_timeout_s", edited([](RigConfig& c) {  // below loop.period_s
+         c.failsafe.ahrs_timeout_s = std::nextafter(c.loop.period_s, 0.0);
+       })},
+      {"failsafe.ahrs_timeout_s", edited([](RigConfig& c) { c.failsafe.ahrs_timeout_s = 1.01; })},
+      {"failsafe.ahrs_timeout_s", edited([&](RigConfig& c) { c.failsafe.ahrs_timeout_s = nan; })},
+      {"failsafe.esc_timeout_s", edited([](RigConfig& c) { c.failsafe.esc_timeout_s = 0.0005; })},
+      {"failsafe.esc_timeout_s", edited([](RigConfig& c) { c.failsafe.esc_timeout_s = 10.5; })},
+      {"failsafe.esc_timeout_s", edited([&](RigConfig& c) { c.failsafe.esc_timeout_s = inf; })},
+      {"failsafe.loop_late_s", edited([](RigConfig& c) {  // == loop.period_s
+         c.failsafe.loop_late_s = c.loop.period_s;
+       })},
+      {"failsafe.loop_late_s", edited([](RigConfig& c) { c.failsafe.loop_late_s = 1.5; })},
+      {"failsafe.loop_late_s", edited([&](RigConfig& c) { c.failsafe.loop_late_s = nan; })},
+      {"failsafe.arming_ramp_s", edited([](RigConfig& c) { c.failsafe.arming_ramp_s = -0.1; })},
+      {"failsafe.arming_ramp_s", edited([](RigConfig& c) { c.failsafe.arming_ramp_s = 60.1; })},
+      {"failsafe.arming_ramp_s", edited([&](RigConfig& c) { c.failsafe.arming_ramp_s = inf; })},
+      // [can]
+      {"can.node_id", edited([](RigConfig& c) { c.can.node_id = 0; })},
+      {"can.node_id", edited([](RigConfig& c) { c.can.node_id = 128; })},
+      {"can.ahrs_node_id", edited([](RigConfig& c) { c.can.ahrs_node_id = 0; })},
+      {"can.ahrs_node_id", edited([](RigConfig& c) { c.can.ahrs_node_id = c.can.node_id; })},
+      {"can.esc_node_ids[3]", edited([](RigConfig& c) { c.can.esc_node_ids[3] = 128; })},
+      {"can.esc_node_ids[0]", edited([](RigConfig& c) { c.can.esc_node_ids[0] = -1; })},
+      {"can.esc_node_ids[1]", edited([](RigConfig& c) { c.can.esc_node_ids[1] = c.can.node_id; })},
+      {"can.esc_node_ids[2]",
+       edited([](RigConfig& c) { c.can.esc_node_ids[2] = c.can.ahrs_node_id; })},
+      {"can.ahrs_max_rate_dps", edited([](RigConfig& c) { c.can.ahrs_max_rate_dps = 0.0; })},
+      {"can.ahrs_max_rate_dps", edited([&](RigConfig& c) { c.can.ahrs_max_rate_dps = inf; })},
+      {"can.ahrs_max_norm_error", edited([](RigConfig& c) { c.can.ahrs_max_norm_error = 0.0; })},
+      {"can.ahrs_max_norm_error", edited([](RigConfig& c) { c.can.ahrs_max_norm_error = 0.51; })},
+      {"can.ahrs_max_age_s", edited([](RigConfig& c) { c.can.ahrs_max_age_s = 0.0; })},
+      {"can.ahrs_max_age_s", edited([](RigConfig& c) {
+         c.can.ahrs_max_age_s = std::nextafter(1.0, 2.0);
+       })},
+      {"can.ahrs_max_age_s", edited([&](RigConfig& c) { c.can.ahrs_max_age_s = nan; })},
+      {"can.ahrs_time_base",
+       edited([](RigConfig& c) { c.can.ahrs_time_base = static_cast<AhrsTimeBase>(7); })},
+  };
+  for (const Case& k : cases) {
+    SCOPED_TRACE(k.key);
+    const ConfigCheck c = validate(k.cfg);
+    EXPECT_FALSE(c.ok);
+    EXPECT_STREQ(c.key, k.key);
+    const std::string reason = c.reason.c_str();
+    EXPECT_GT(reason.size(), 20U) << reason;
+    EXPECT_EQ(reason.back(), '.') << "a reason is a full sentence: " << reason;
+  }
+}
+
+TEST(ConfigValidate, ReasonSaysWhatToChangeAndWhatWasFound) {
+  const ConfigCheck c = check_with([](RigConfig& r) { r.rig.ixx = -0.1; });
+  ASSERT_FALSE(c.ok);
+  const std::string reason = c.reason.c_str();
+  EXPECT_NE(reason.find("must be > 0 (kg m^2); got -0.1."), std::string::npos) << reason;
+  EXPECT_NE(reason.find("0.02839"), std::string::npos) << reason;  // the paper's value as hint
+
+  const ConfigCheck n =
+      check_with([](RigConfig& r) { r.rig.drag_coeff = std::numeric_limits<double>::quiet_NaN(); });
+  ASSERT_FALSE(n.ok);
+  EXPECT_NE(std::string(n.reason.c_str()).find("finite"), std::string::npos) << n.reason.c_str();
+  EXPECT_NE(std::string(n.reason.c_str()).find("nan"), std::string::npos) << n.reason.c_str();
+}
+
+TEST(ConfigValidate, BoundariesAndUnusedEntries) {
+  // period_s = 0.1 is allowed (with failsafe times no shorter than it; the defaults are
+  // shorter), zero weights are allowed as long as one is positive.
+  EXPECT_TRUE(check_with([](RigConfig& r) {
+                r.loop.period_s = 0.1;
+                r.failsafe.ahrs_timeout_s = 0.1;
+                r.failsafe.esc_timeout_s = 0.1;
+                r.failsafe.loop_late_s = 0.5;
+              }).ok);
+  EXPECT_STREQ(check_with([](RigConfig& r) { r.loop.period_s = 0.1; }).key,
+               "failsafe.ahrs_timeout_s");
+  EXPECT_TRUE(check_with([](RigConfig& r) { r.design.game[0].q = {0.0, 0.0, 1.0, 0.0}; }).ok);
+  EXPECT_TRUE(check_with([](RigConfig& r) { r.design.lqr[2].q = {0.0, 1e-9}; }).ok);
+  // With angle_integral, q[3] is not a state: its value does not matter.
+  EXPECT_TRUE(check_with([](RigConfig& r) {
+                r.design.game[1].q[3] = std::numeric_limits<double>::quiet_NaN();
+              }).ok);
+  // The first failure is reported (rig before loop before design).
+  const ConfigCheck c = check_with([](RigConfig& r) {
+    r.design.lqr[0].r = 0.0;
+    r.loop.period_s = -1.0;
+    r.rig.izz = 0.0;
+  });
+  EXPECT_STREQ(c.key, "rig.izz");
+}
+
+ConfigCheck check_default_with(void (*edit)(RigConfig&)) {
+  RigConfig c = default_rig_config();
+  edit(c);
+  return validate(c);
+}
+
+// Each bound of the new tables: the value on the bound (or just inside it) passes, the value
+// just outside fails with its key.
+TEST(ConfigValidate, BoundariesOfTheNewTables) {
+  struct Edge {
+    const char* key;
+    void (*inside)(RigConfig&);
+    void (*outside)(RigConfig&);
+  };
+  const Edge edges[] = {
+      {"control.angle_limit_deg[2]", [](RigConfig& r) { r.control.angle_limit_deg[2] = 180.0; },
+       [](RigConfig& r) { r.control.angle_limit_deg[2] = std::nextafter(180.0, 1e3); }},
+      {"control.angle_limit_deg[0]", [](RigConfig& r) { r.control.angle_limit_deg[0] = 5e-324; },
+       [](RigConfig& r) { r.control.angle_limit_deg[0] = 0.0; }},
+      {"control.rate_limit_dps[0]", [](RigConfig& r) { r.control.rate_limit_dps[0] = 5e-324; },
+       [](RigConfig& r) { r.control.rate_limit_dps[0] = -0.0; }},
+      {"control.integral_limit_nm[1]",
+       [](RigConfig& r) { r.control.integral_limit_nm[1] = 0.0; },  // 0: integral action off
+       [](RigConfig& r) { r.control.integral_limit_nm[1] = -5e-324; }},
+      {"control.bumpless_tau_s", [](RigConfig& r) { r.control.bumpless_tau_s = 1e-9; },
+       [](RigConfig& r) { r.control.bumpless_tau_s = -1e-9; }},
+      {"mixer.omega_min_rpm", [](RigConfig& r) { r.mixer.omega_min_rpm = 0.0; },
+       [](RigConfig& r) { r.mixer.omega_min_rpm = -5e-324; }},
+      {"mixer.omega_min_rpm",
+       [](RigConfig& r) { r.mixer.omega_min_rpm = std::nextafter(r.rig.omega_mean_rpm, 0.0); },
+       [](RigConfig& r) { r.mixer.omega_min_rpm = r.rig.omega_mean_rpm; }},
+      {"mixer.omega_max_rpm",
+       [](RigConfig& r) { r.mixer.omega_max_rpm = std::nextafter(r.rig.omega_mean_rpm, 1e9); },
+       [](RigConfig& r) { r.mixer.omega_max_rpm = r.rig.omega_mean_rpm; }},
+      {"mixer.collective_shift_max", [](RigConfig& r) { r.mixer.collective_shift_max = 0.0; },
+       [](RigConfig& r) { r.mixer.collective_shift_max = -5e-324; }},
+      {"mixer.collective_shift_max", [](RigConfig& r) { r.mixer.collective_shift_max = 0.9; },
+       [](RigConfig& r) { r.mixer.collective_shift_max = std::nextafter(0.9, 1.0); }},
+      {"esc.full_scale_rpm", [](RigConfig& r) { r.esc.full_scale_rpm = r.mixer.omega_max_rpm; },
+       [](RigConfig& r) { r.esc.full_scale_rpm = std::nextafter(r.mixer.omega_max_rpm, 0.0); }},
+      {"failsafe.ahrs_timeout_s", [](RigConfig& r) { r.failsafe.ahrs_timeout_s = r.loop.period_s; },
+       [](RigConfig& r) { r.failsafe.ahrs_timeout_s = std::nextafter(r.loop.period_s, 0.0); }},
+      {"failsafe.ahrs_timeout_s", [](RigConfig& r) { r.failsafe.ahrs_timeout_s = 1.0; },
+       [](RigConfig& r) { r.failsafe.ahrs_timeout_s = std::nextafter(1.0, 2.0); }},
+      {"failsafe.esc_timeout_s", [](RigConfig& r) { r.failsafe.esc_timeout_s = r.loop.period_s; },
+       [](RigConfig& r) { r.failsafe.esc_timeout_s = std::nextafter(r.loop.period_s, 0.0); }},
+      {"failsafe.esc_timeout_s", [](RigConfig& r) { r.failsafe.esc_timeout_s = 10.0; },
+       [](RigConfig& r) { r.failsafe.esc_timeout_s = std::nextafter(10.0, 11.0); }},
+      {"failsafe.loop_late_s",
+       [](RigConfig& r) { r.failsafe.loop_late_s = std::nextafter(r.loop.period_s, 1.0); },
+       [](RigConfig& r) { r.failsafe.loop_late_s = r.loop.period_s; }},
+      {"failsafe.loop_late_s", [](RigConfig& r) { r.failsafe.loop_late_s = 1.0; },
+       [](RigConfig& r) { r.failsafe.loop_late_s = std::nextafter(1.0, 2.0); }},
+      {"failsafe.arming_ramp_s",
+       [](RigConfig& r) { r.failsafe.arming_ramp_s = 0.0; },  // 0: no ramp
+       [](RigConfig& r) { r.failsafe.arming_ramp_s = -5e-324; }},
+      {"failsafe.arming_ramp_s", [](RigConfig& r) { r.failsafe.arming_ramp_s = 60.0; },
+       [](RigConfig& r) { r.failsafe.arming_ramp_s = std::nextafter(60.0, 61.0); }},
+  };
+  for (const Edge& e : edges) {
+    SCOPED_TRACE(e.key);
+    const ConfigCheck in = check_default_with(e.inside);
+    EXPECT_TRUE(in.ok) << in.key << ": " << in.reason.c_str();
+    const ConfigCheck out = check_default_with(e.outside);
+    EXPECT_FALSE(out.ok);
+    EXPECT_STREQ(out.key, e.key) << out.reason.c_str();
+  }
+}
+
+TEST(ConfigValidate, RulesThatTieTablesFollowTheOtherValue) {
+  // A faster mean rotor speed leaves the shipped omega_max (5000) below it.
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.rig.omega_mean_rpm = 5000.0; }).key,
+               "mixer.omega_max_rpm");
+  // A slower one puts the shipped idle (1000) above it.
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.rig.omega_mean_rpm = 900.0; }).key,
+               "mixer.omega_min_rpm");
+  // A faster omega_max than the ESC's full scale.
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.mixer.omega_max_rpm = 6500.0; }).key,
+               "esc.full_scale_rpm");
+  // A loop period of 0.01 s makes the shipped loop_late_s (0.01) equal to it; 0.03 s makes the
+  // AHRS timeout (0.02) too short first.
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.loop.period_s = 0.01; }).key,
+               "failsafe.loop_late_s");
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.loop.period_s = 0.03; }).key,
+               "failsafe.ahrs_timeout_s");
+  // The order of the report: design, then control, mixer, esc, failsafe.
+  const ConfigCheck c = check_default_with([](RigConfig& r) {
+    r.failsafe.arming_ramp_s = -1.0;
+    r.esc.full_scale_rpm = 1.0;
+    r.mixer.collective_shift_max = 2.0;
+    r.control.bumpless_tau_s = 0.0;
+    r.design.game[2].rd = 0.0;
+  });
+  EXPECT_STREQ(c.key, "design.game.yaw.rd");
+  EXPECT_STREQ(check_default_with([](RigConfig& r) {
+                 r.failsafe.arming_ramp_s = -1.0;
+                 r.esc.full_scale_rpm = 1.0;
+                 r.mixer.collective_shift_max = 2.0;
+                 r.control.bumpless_tau_s = 0.0;
+               }).key,
+               "control.bumpless_tau_s");
+  EXPECT_STREQ(check_default_with([](RigConfig& r) {
+                 r.failsafe.arming_ramp_s = -1.0;
+                 r.esc.full_scale_rpm = 1.0;
+                 r.mixer.collective_shift_max = 2.0;
+               }).key,
+               "mixer.collective_shift_max");
+  EXPECT_STREQ(check_default_with([](RigConfig& r) {
+                 r.failsafe.arming_ramp_s = -1.0;
+                 r.esc.full_scale_rpm = 1.0;
+               }).key,
+               "esc.full_scale_rpm");
+}
+
+TEST(ControllerNames, EveryNameAndNothingElse) {
+  for (std::size_t i = 0; i < kControllerNames.size(); ++i) {
+    ControllerKind k = ControllerKind::none;
+    const std::string name = kControllerNames[i];
+    ASSERT_TRUE(controller_from_name(name.data(), name.size(), k)) << name;
+    EXPECT_EQ(static_cast<std::size_t>(k), i);
+    EXPECT_STREQ(to_string(k), kControllerNames[i]);
+  }
+  ControllerKind k = ControllerKind::lqdg;
+  for (const char* bad : {"", "lq", "lqrx", "LQR", "pid", "lqr "}) {
+    EXPECT_FALSE(controller_from_name(bad, std::char_traits<char>::length(bad), k)) << bad;
+  }
+  EXPECT_EQ(k, ControllerKind::lqdg) << "untouched on failure";
+  // Not NUL-terminated: only `len` characters count.
+  EXPECT_TRUE(controller_from_name("lqrXYZ", 3, k));
+  EXPECT_EQ(k, ControllerKind::lqr);
+}
+
+}  // namespace
+}  // namespace lqdg

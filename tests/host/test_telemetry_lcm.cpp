@@ -1,0 +1,330 @@
+// The LCM telemetry publisher (src/telemetry_lcm.cpp) over the in-process memq:// provider.
+// memq delivers only to the lcm_t that published (one queue per instance), so the subscriber
+// here and the publisher share one lcm::LCM (LcmTelemetry's non-owning constructor).
+//   - every telemetry, event and truth record arrives, decoded field for field, in order;
+//   - a burst that overflows the queue: what is missing is exactly what was counted dropped;
+//   - the 1 Hz and the final stats; records after stop() are dropped, not sent;
+//   - publish() allocates nothing on the calling thread;
+//   - malformed or unopenable URLs give an error with the reason, not a crash.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <new>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "lcm/lcm_records.hpp"
+#include "lqdg_lcm/event_t.hpp"
+#include "lqdg_lcm/sil_truth_t.hpp"
+#include "lqdg_lcm/stats_t.hpp"
+#include "lqdg_lcm/telemetry_t.hpp"
+#include "lqdg/host/telemetry_lcm.hpp"
+
+// Every operator new call on a thread is counted (alloc_counter.hpp).
+#include "support/alloc_counter.hpp"
+
+namespace {
+
+using lqdg::host::LcmTelemetry;
+using lqdg_test::make_telemetry;
+using lqdg_test::make_truth;
+
+// Subscribed with subscribeFunction (plain function + context), not the member-function
+// subscribe(): LCM 1.3's member-function dispatch, (handler->*method)(...), is miscompiled by
+// GCC 12 under -fsanitize=vptr (part of UBSan) and crashes; docs/telemetry.md has the details.
+struct Collector {
+  std::vector<lqdg_lcm::telemetry_t> telemetry;
+  std::vector<lqdg_lcm::event_t> events;
+  std::vector<lqdg_lcm::sil_truth_t> truth;
+  std::vector<lqdg_lcm::stats_t> stats;
+
+  static void on_telemetry(const lcm::ReceiveBuffer*, const std::string&,
+                           const lqdg_lcm::telemetry_t* m, Collector* c) {
+    c->telemetry.push_back(*m);
+  }
+  static void on_event(const lcm::ReceiveBuffer*, const std::string&, const lqdg_lcm::event_t* m,
+                       Collector* c) {
+    c->events.push_back(*m);
+  }
+  static void on_truth(const lcm::ReceiveBuffer*, const std::string&,
+                       const lqdg_lcm::sil_truth_t* m, Collector* c) {
+    c->truth.push_back(*m);
+  }
+  static void on_stats(const lcm::ReceiveBuffer*, const std::string&, const lqdg_lcm::stats_t* m,
+                       Collector* c) {
+    c->stats.push_back(*m);
+  }
+
+  void subscribe(lcm::LCM& lcm, const std::string& prefix = "LQDG_") {
+    constexpr int kUnbounded = 1'000'000;  // the default (30) would drop a burst
+    lcm.subscribeFunction(prefix + "TELEMETRY", &Collector::on_telemetry, this)
+        ->setQueueCapacity(kUnbounded);
+    lcm.subscribeFunction(prefix + "EVENT", &Collector::on_event, this)
+        ->setQueueCapacity(kUnbounded);
+    lcm.subscribeFunction(prefix + "SIL_TRUTH", &Collector::on_truth, this)
+        ->setQueueCapacity(kUnbounded);
+    lcm.subscribeFunction(prefix + "STATS", &Collector::on_stats, this)
+        ->setQueueCapacity(kUnbounded);
+  }
+
+  /// Handles until nothing has arrived for `quiet_ms` (all published messages are queued
+  /// already when this is called after stop()).
+  void pump(lcm::LCM& lcm, int quiet_ms = 200) {
+    while (lcm.handleTimeout(quiet_ms) > 0) {
+    }
+  }
+};
+
+std::size_t events_in(std::uint32_t first, std::uint32_t count) {
+  std::size_t n = 0;
+  for (std::uint32_t i = first; i < first + count; ++i) {
+    n += make_telemetry(i).event.kind != lqdg::LoopEvent::Kind::none ? 1 : 0;
+  }
+  return n;
+}
+
+TEST(TelemetryLcm, MemqDeliversEveryRecordFieldForField) {
+  constexpr std::uint32_t kRecords = 300;  // telemetry + truth: 600 < the queue's 1024
+  lcm::LCM lcm("memq://");
+  ASSERT_TRUE(lcm.good());
+  Collector c;
+  c.subscribe(lcm);
+  LcmTelemetry pub(lcm);
+  ASSERT_TRUE(pub.ok()) << pub.error();
+  for (std::uint32_t i = 0; i < kRecords; ++i) {
+    pub.publish(make_telemetry(i));
+    EXPECT_TRUE(pub.publish_truth(make_truth(i)));
+  }
+  pub.stop();
+  c.pump(lcm);
+
+  ASSERT_EQ(c.telemetry.size(), kRecords);
+  for (std::uint32_t i = 0; i < kRecords; ++i) {
+    EXPECT_EQ(lqdg_test::diff(c.telemetry[i], make_telemetry(i)), "") << "telemetry " << i;
+  }
+  ASSERT_EQ(c.truth.size(), kRecords);
+  for (std::uint32_t i = 0; i < kRecords; ++i) {
+    EXPECT_EQ(lqdg_test::diff(c.truth[i], make_truth(i)), "") << "truth " << i;
+  }
+  ASSERT_EQ(c.events.size(), events_in(0, kRecords));
+  std::size_t e = 0;
+  for (std::uint32_t i = 0; i < kRecords; ++i) {
+    const lqdg::Telemetry<double> t = make_telemetry(i);
+    if (t.event.kind == lqdg::LoopEvent::Kind::none) continue;
+    EXPECT_EQ(lqdg_test::diff(c.events[e++], t), "") << "event of record " << i;
+  }
+  EXPECT_EQ(c.events[1].reason_name, "failsafe_latched");
+  EXPECT_EQ(c.events[1].kind_name, "refusal");
+
+  // The final stats carry the totals.
+  ASSERT_FALSE(c.stats.empty());
+  const lqdg_lcm::stats_t& s = c.stats.back();
+  EXPECT_EQ(s.records_pushed, 2 * kRecords);
+  EXPECT_EQ(s.records_dropped, 0);
+  EXPECT_EQ(s.records_published, 2 * kRecords);
+  EXPECT_EQ(s.telemetry_published, kRecords);
+  EXPECT_EQ(s.truth_published, kRecords);
+  EXPECT_EQ(s.events_published, static_cast<std::int64_t>(events_in(0, kRecords)));
+  EXPECT_EQ(s.publish_errors, 0);
+  EXPECT_EQ(s.queue_capacity, static_cast<std::int32_t>(LcmTelemetry::kQueueCapacity));
+  EXPECT_GE(s.queue_high_water, 1);
+  EXPECT_LE(s.queue_high_water, 2 * static_cast<std::int32_t>(kRecords));
+
+  const lqdg::host::LcmTelemetryCounters k = pub.counters();
+  EXPECT_EQ(k.pushed, 2U * kRecords);
+  EXPECT_EQ(k.dropped, 0U);
+  EXPECT_EQ(k.published, 2U * kRecords);
+  EXPECT_EQ(pub.published(), 2U * kRecords);
+  EXPECT_EQ(k.events_published, events_in(0, kRecords));
+  EXPECT_EQ(k.stats_published, c.stats.size());
+  EXPECT_EQ(k.publish_errors, 0U);
+}
+
+TEST(TelemetryLcm, ChannelPrefixIsApplied) {
+  lcm::LCM lcm("memq://");
+  Collector mine, theirs;
+  mine.subscribe(lcm, "RIG2_");
+  theirs.subscribe(lcm, "LQDG_");
+  LcmTelemetry pub(lcm, "RIG2_");
+  EXPECT_EQ(pub.channel_telemetry(), "RIG2_TELEMETRY");
+  EXPECT_EQ(pub.channel_event(), "RIG2_EVENT");
+  EXPECT_EQ(pub.channel_truth(), "RIG2_SIL_TRUTH");
+  EXPECT_EQ(pub.channel_stats(), "RIG2_STATS");
+  pub.publish(make_telemetry(3));  // carries an event
+  (void)pub.publish_truth(make_truth(3));
+  pub.stop();
+  mine.pump(lcm);
+  EXPECT_EQ(mine.telemetry.size(), 1U);
+  EXPECT_EQ(mine.events.size(), 1U);
+  EXPECT_EQ(mine.truth.size(), 1U);
+  EXPECT_EQ(mine.stats.size(), 1U);
+  EXPECT_TRUE(theirs.telemetry.empty() && theirs.events.empty() && theirs.truth.empty() &&
+              theirs.stats.empty());
+}
+
+// A burst far faster than the drain thread can publish overflows the queue: nothing blocks,
+// the received steps strictly increase, the missing steps are exactly as many as the drops
+// counted, and dropped_records in the messages never decreases and ends at that count.
+TEST(TelemetryLcm, OverflowDropsAreCountedAndAccountedFor) {
+  constexpr std::uint32_t kOffered = 6 * static_cast<std::uint32_t>(LcmTelemetry::kQueueCapacity);
+  lcm::LCM lcm("memq://");
+  Collector c;
+  c.subscribe(lcm);
+  LcmTelemetry pub(lcm);
+  for (std::uint32_t i = 0; i < kOffered; ++i) pub.publish(make_telemetry(i));
+  pub.stop();
+  c.pump(lcm);
+
+  const lqdg::host::LcmTelemetryCounters k = pub.counters();
+  EXPECT_GT(k.dropped, 0U) << "the burst did not overflow the queue";
+  EXPECT_EQ(k.pushed + k.dropped, kOffered);
+  EXPECT_EQ(k.published, k.pushed);
+  EXPECT_EQ(k.high_water, LcmTelemetry::kQueueCapacity);
+  ASSERT_EQ(c.telemetry.size(), k.pushed);
+  std::int64_t last_step = -1, last_dropped = 0, missing = 0;
+  bool increasing = true, dropped_monotonic = true, fields_ok = true;
+  for (const lqdg_lcm::telemetry_t& m : c.telemetry) {
+    increasing = increasing && m.step > last_step;
+    missing += m.step - last_step - 1;
+    dropped_monotonic = dropped_monotonic && m.dropped_records >= last_dropped;
+    fields_ok = fields_ok &&
+                lqdg_test::diff(m, make_telemetry(static_cast<std::uint32_t>(m.step)),
+                                m.dropped_records)
+                    .empty();
+    last_step = m.step;
+    last_dropped = m.dropped_records;
+  }
+  missing += static_cast<std::int64_t>(kOffered) - 1 - last_step;
+  EXPECT_TRUE(increasing);
+  EXPECT_TRUE(dropped_monotonic);
+  EXPECT_TRUE(fields_ok);
+  EXPECT_EQ(missing, static_cast<std::int64_t>(k.dropped));
+  EXPECT_LE(last_dropped, static_cast<std::int64_t>(k.dropped));
+  ASSERT_FALSE(c.stats.empty());
+  EXPECT_EQ(c.stats.back().records_dropped, static_cast<std::int64_t>(k.dropped));
+  EXPECT_EQ(c.stats.back().queue_high_water,
+            static_cast<std::int32_t>(LcmTelemetry::kQueueCapacity));
+}
+
+TEST(TelemetryLcm, StatsArriveOnceASecondWhileRunning) {
+  lcm::LCM lcm("memq://");
+  Collector c;
+  c.subscribe(lcm);
+  LcmTelemetry pub(lcm);
+  pub.publish(make_telemetry(0));
+  const auto t0 = std::chrono::steady_clock::now();
+  while (c.stats.empty() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(3)) {
+    lcm.handleTimeout(100);
+  }
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(c.stats.size(), 1U) << "no periodic stats within 3 s";
+  EXPECT_GT(waited, 0.8);  // not before its second is up
+  EXPECT_EQ(c.stats[0].records_pushed, 1);
+  EXPECT_EQ(c.stats[0].telemetry_published, 1);
+  const auto now_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                          std::chrono::system_clock::now().time_since_epoch())
+                          .count();
+  EXPECT_NEAR(static_cast<double>(c.stats[0].t_us), static_cast<double>(now_us), 5e6);
+  pub.stop();
+  c.pump(lcm);
+  EXPECT_EQ(c.stats.size(), 2U);  // and the final one
+}
+
+TEST(TelemetryLcm, RecordsAfterStopAreDroppedNotSent) {
+  lcm::LCM lcm("memq://");
+  Collector c;
+  c.subscribe(lcm);
+  LcmTelemetry pub(lcm);
+  pub.publish(make_telemetry(1));
+  pub.stop();
+  pub.stop();  // idempotent
+  pub.publish(make_telemetry(2));
+  EXPECT_FALSE(pub.publish_truth(make_truth(2)));
+  c.pump(lcm);
+  EXPECT_EQ(c.telemetry.size(), 1U);
+  EXPECT_TRUE(c.truth.empty());
+  EXPECT_EQ(pub.pushed(), 1U);
+  EXPECT_EQ(pub.dropped(), 2U);
+  EXPECT_EQ(pub.published(), 1U);
+}
+
+TEST(TelemetryLcm, PublishAllocatesNothingOnTheCallingThread) {
+  lcm::LCM lcm("memq://");
+  LcmTelemetry pub(lcm);
+  const lqdg::Telemetry<double> t = make_telemetry(5);
+  const lqdg::host::SimTruth s = make_truth(5);
+  const long before = lqdg_test::thread_allocations();
+  for (int i = 0; i < 2000; ++i) {  // overflows too: the drop path allocates nothing either
+    pub.publish(t);
+    (void)pub.publish_truth(s);
+  }
+  const long during = lqdg_test::thread_allocations() - before;
+  pub.stop();
+  EXPECT_EQ(during, 0);
+  EXPECT_EQ(pub.pushed() + pub.dropped(), 4000U);
+}
+
+TEST(TelemetryLcm, InvalidUrlsGiveTheReasonNotACrash) {
+  struct Case {
+    const char* url;
+    const char* says;
+  };
+  const Case cases[] = {
+      {"239.255.76.67:7667", "has no provider"},
+      {"bogus://somewhere", "unknown provider \"bogus\""},
+      {"udpm://300.1.2.3:7667", "is not an IPv4 address"},
+      {"udpm://10.1.2.3:7667", "is not a multicast address"},
+      {"udpm://239.255.76.67:99999", "is not a number from 1 to 65535"},
+      {"udpm://239.255.76.67:76x67", "is not a number from 1 to 65535"},
+      {"udpm://239.255.76.67:7667?ttl=abc", "ttl \"abc\""},
+      {"udpm://239.255.76.67:7667?ttl=256", "ttl \"256\""},
+      {"udpm://239.255.76.67:7667?tll=0", "unknown udpm option \"tll\""},
+      {"file://", "needs a path"},
+      // Well-formed, but liblcm cannot open it (a log to read that does not exist).
+      {"file:///nonexistent-dir/none.lcmlog?mode=r", "liblcm could not open"},
+  };
+  for (const Case& k : cases) {
+    std::string error;
+    std::unique_ptr<LcmTelemetry> t = LcmTelemetry::open(k.url, "LQDG_", error);
+    EXPECT_EQ(t, nullptr) << k.url;
+    EXPECT_NE(error.find(k.says), std::string::npos) << k.url << " gave: " << error;
+  }
+  // The constructor never throws: not ok, the same reason, records dropped, no thread.
+  LcmTelemetry bad("bogus://x");
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().find("unknown provider"), std::string::npos);
+  bad.publish(make_telemetry(0));
+  EXPECT_FALSE(bad.publish_truth(make_truth(0)));
+  EXPECT_EQ(bad.dropped(), 2U);
+  EXPECT_EQ(bad.pushed(), 0U);
+  bad.stop();
+
+  std::string error;
+  EXPECT_EQ(LcmTelemetry::open("memq://", "", error), nullptr);
+  EXPECT_NE(error.find("prefix"), std::string::npos) << error;
+}
+
+TEST(TelemetryLcm, ValidUrlsOpen) {
+  for (const char* url : {"memq://", "udpm://239.255.76.67:7667?ttl=0",
+                          "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152"}) {
+    std::string error;
+    EXPECT_TRUE(LcmTelemetry::check_url(url, error)) << url << ": " << error;
+  }
+  std::string error;
+  std::unique_ptr<LcmTelemetry> t = LcmTelemetry::open("memq://", "LQDG_", error);
+  ASSERT_NE(t, nullptr) << error;
+  EXPECT_TRUE(error.empty());
+  EXPECT_TRUE(t->ok());
+  EXPECT_EQ(t->url(), "memq://");
+  EXPECT_EQ(t->prefix(), "LQDG_");
+  EXPECT_STREQ(LcmTelemetry::kDefaultUrl, "udpm://239.255.76.67:7667?ttl=0");
+}
+
+}  // namespace

@@ -1,0 +1,50 @@
+# lcm/: LCM telemetry end to end (docs/telemetry.md), label "lcm": UDP multicast in a private
+# network namespace (skipped, exit 77, where no namespace can be made); the Java types jar
+# decoding C++'s bytes as lcm-spy does; and tools/lcm-spy. lqdg-lcm-peer (lcm_peer.cpp) is the
+# scripts' publisher, subscriber and sample writer.
+add_executable(lqdg-lcm-peer lcm_peer.cpp)
+target_link_libraries(lqdg-lcm-peer PRIVATE lqdg::telemetry_lcm lqdg_warnings)
+target_include_directories(lqdg-lcm-peer PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_test(NAME lcm_udpm_netns
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_udpm_netns.sh
+                 $<TARGET_FILE:lqdg-lcm-peer> ${CMAKE_CURRENT_BINARY_DIR}/lcm_udpm_netns 1000)
+set_tests_properties(lcm_udpm_netns PROPERTIES LABELS "lcm" SKIP_RETURN_CODE 77 TIMEOUT 60)
+
+get_target_property(lqdg_types_jar lqdg_lcm_java LQDG_JAR)
+# lcm-spy's classpath (jchart2d too: spy's type database scans lcm.jar's own classes).
+find_file(LQDG_JCHART2D_JAR jchart2d.jar PATHS /usr/share/java NO_DEFAULT_PATH)
+if(NOT LQDG_JCHART2D_JAR)
+  message(FATAL_ERROR "/usr/share/java/jchart2d.jar not found: lcm-spy needs it. Install the "
+                      "Debian package libjchart2d-java (apt-get install libjchart2d-java).")
+endif()
+set(lqdg_decode_dir ${CMAKE_CURRENT_BINARY_DIR}/lcm_java)
+add_custom_command(
+  OUTPUT ${lqdg_decode_dir}/DecodeCheck.class
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${lqdg_decode_dir}
+  COMMAND ${LQDG_JAVAC} -encoding UTF-8 -Xlint:all -Werror
+          -cp ${LQDG_LCM_JAVA_JAR}:${lqdg_types_jar} -d ${lqdg_decode_dir}
+          ${CMAKE_CURRENT_SOURCE_DIR}/DecodeCheck.java
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/DecodeCheck.java ${lqdg_types_jar} lqdg_lcm_java
+  COMMENT "javac DecodeCheck.java"
+  VERBATIM)
+add_custom_target(lqdg_lcm_decode_check ALL DEPENDS ${lqdg_decode_dir}/DecodeCheck.class)
+add_test(NAME lcm_java_decode
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_java_decode.sh
+                 $<TARGET_FILE:lqdg-lcm-peer> ${LQDG_JAVA}
+                 ${LQDG_LCM_JAVA_JAR}:${LQDG_JCHART2D_JAR}:${lqdg_types_jar}:${lqdg_decode_dir}
+                 ${CMAKE_CURRENT_BINARY_DIR}/lcm_java_decode)
+set_tests_properties(lcm_java_decode PROPERTIES LABELS "lcm" TIMEOUT 120)
+add_test(NAME lcm_spy_script
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lcm_spy_script.sh
+                 ${PROJECT_SOURCE_DIR}/tools/lcm-spy ${lqdg_types_jar})
+set_tests_properties(lcm_spy_script PROPERTIES LABELS "lcm" TIMEOUT 120)
+if(TARGET lqdg-sil)
+  # lqdg-sil itself publishing, received by a subscriber built from the same .lcm files.
+  add_test(NAME lcm_sil_udpm_netns
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sil_udpm_netns.sh
+                   $<TARGET_FILE:lqdg-lcm-peer> $<TARGET_FILE:lqdg-sil>
+                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_udpm_netns)
+  set_tests_properties(lcm_sil_udpm_netns PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
+                       TIMEOUT 120)
+endif()
+

@@ -1,0 +1,317 @@
+// The SIL: scenarios, metrics, and closed-loop flights of the flight stack against the
+// nonlinear plant with sensor noise (sil/simulation.hpp).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "lqdg/control/loop_instances.hpp"
+#include "lqdg/host/config_toml.hpp"
+#include "sil/metrics.hpp"
+#include "sil/outputs.hpp"
+#include "sil/scenario.hpp"
+#include "sil/simulation.hpp"
+
+namespace {
+
+using namespace lqdg;
+using namespace lqdg::sil;
+using namespace lqdg::host;
+
+const RigConfig& config() {
+  static const RigConfig c = [] {
+    const ConfigResult r = load_config_file(default_config_path());
+    EXPECT_TRUE(r.ok) << r.error;
+    return r.config;
+  }();
+  return c;
+}
+const LoopSetup<double>& setup() {
+  static const LoopSetup<double> s = make_loop_setup<double>(config());
+  return s;
+}
+Scenario scenario_file(const std::string& name) {
+  std::string error;
+  auto sc = load_scenario_file(std::string(LQDG_SOURCE_DIR) + "/sil/scenarios/" + name, error);
+  EXPECT_TRUE(sc.has_value()) << error;
+  return sc.value_or(Scenario{});
+}
+
+// ----------------------------------------------------------------------------------------------
+// Scenarios
+
+TEST(SilScenario, ShippedFilesLoad) {
+  for (const char* f : {"default.toml", "setpoint-steps.toml", "sine-disturbance.toml",
+                        "random-disturbance.toml"}) {
+    SCOPED_TRACE(f);
+    const Scenario sc = scenario_file(f);
+    EXPECT_FALSE(sc.name.empty());
+    EXPECT_GT(sc.duration_s, 0.0);
+  }
+  const Scenario d = scenario_file("default.toml");
+  EXPECT_EQ(d.initial_deg[0], 10.0);
+  EXPECT_EQ(d.initial_deg[1], -8.0);
+  ASSERT_EQ(d.disturbances.size(), 1U);
+  EXPECT_EQ(d.disturbances[0].axis, 1);
+  EXPECT_EQ(d.disturbances[0].value, 0.1);
+  EXPECT_EQ(d.disturbances[0].t_s, 4.0);
+  EXPECT_EQ(d.controllers.size(), 3U);
+}
+
+TEST(SilScenario, CommandLineForms) {
+  std::string err;
+  Scenario sc;
+  ASSERT_TRUE(parse_initial("roll:10", sc, err)) << err;
+  EXPECT_EQ(sc.initial_deg[0], 10.0);
+  ASSERT_TRUE(parse_initial("yaw:-45.5", sc, err)) << err;
+  EXPECT_EQ(sc.initial_deg[2], -45.5);
+  SetpointChange c;
+  ASSERT_TRUE(parse_setpoint("pitch:5@3", c, err)) << err;
+  EXPECT_EQ(c.axis, 1);
+  EXPECT_EQ(c.deg, 5.0);
+  EXPECT_EQ(c.t_s, 3.0);
+  ASSERT_TRUE(parse_setpoint("roll:-2", c, err)) << err;
+  EXPECT_EQ(c.t_s, 0.0);
+  ScenarioDisturbance d;
+  ASSERT_TRUE(parse_disturbance("pitch:step:0.05@2", d, err)) << err;
+  EXPECT_EQ(d.kind, DisturbanceKind::step);
+  EXPECT_EQ(d.value, 0.05);
+  EXPECT_EQ(d.t_s, 2.0);
+  EXPECT_TRUE(std::isinf(d.duration_s));
+  ASSERT_TRUE(parse_disturbance("pitch:step:0.05@2:1.5", d, err)) << err;
+  EXPECT_EQ(d.duration_s, 1.5);
+  ASSERT_TRUE(parse_disturbance("roll:impulse:0.02@6:0.03", d, err)) << err;
+  EXPECT_EQ(d.kind, DisturbanceKind::impulse);
+  EXPECT_EQ(d.width_s, 0.03);  // an impulse's DURATION is its width
+  EXPECT_TRUE(std::isinf(d.duration_s));
+  ASSERT_TRUE(parse_disturbance("yaw:sine:0.01@1:4", d, err)) << err;
+  EXPECT_EQ(d.kind, DisturbanceKind::sine);
+  EXPECT_EQ(d.axis, 2);
+  EXPECT_EQ(d.duration_s, 4.0);
+  for (const char* bad : {"roll", "rol:10", "roll:x", "roll:10:", ""}) {
+    EXPECT_FALSE(parse_initial(bad, sc, err)) << bad;
+    EXPECT_NE(err.find("--initial"), std::string::npos);
+  }
+  for (const char* bad : {"pitch:5@", "pitch@3", "pitch:five@3", "x:1@1"}) {
+    EXPECT_FALSE(parse_setpoint(bad, c, err)) << bad;
+  }
+  for (const char* bad : {"pitch:step:0.05", "pitch:kick:0.05@2", "pitch:step:a@2",
+                          "pitch:step:0.05@2:b", "step:0.05@2"}) {
+    EXPECT_FALSE(parse_disturbance(bad, d, err)) << bad;
+    EXPECT_NE(err.find("AXIS:KIND:VALUE@SECONDS"), std::string::npos);
+  }
+}
+
+TEST(SilScenario, BadFilesAreRefusedWithTheKey) {
+  std::string err;
+  EXPECT_FALSE(load_scenario_string("[scenario]\nduraton_s = 3\n", "x.toml", err));
+  EXPECT_NE(err.find("scenario.duraton_s: unknown key"), std::string::npos) << err;
+  EXPECT_FALSE(load_scenario_string("[[disturbance]]\naxis = \"tilt\"\n", "x.toml", err));
+  EXPECT_NE(err.find("disturbance.axis"), std::string::npos) << err;
+  EXPECT_FALSE(load_scenario_string("[[disturbance]]\naxis = \"roll\"\nkind = \"kick\"\n",
+                                    "x.toml", err));
+  EXPECT_NE(err.find("disturbance.kind"), std::string::npos) << err;
+  EXPECT_FALSE(load_scenario_string("[scenario]\nduration_s = -1\n", "x.toml", err));
+  EXPECT_NE(err.find("scenario.duration_s"), std::string::npos) << err;
+  EXPECT_FALSE(load_scenario_string("[initial]\nattitude_deg = [1, 2]\n", "x.toml", err));
+  EXPECT_NE(err.find("initial.attitude_deg"), std::string::npos) << err;
+  EXPECT_FALSE(load_scenario_string("[scenario]\ncontrollers = [\"pid\"]\n", "x.toml", err));
+  EXPECT_NE(err.find("scenario.controllers"), std::string::npos) << err;
+  EXPECT_FALSE(load_scenario_string("[sensor]\nlatency_s = 1.0\n", "x.toml", err));
+  EXPECT_NE(err.find("sensor.latency_s"), std::string::npos) << err;
+  EXPECT_FALSE(load_scenario_string("[plant\n", "x.toml", err));
+  EXPECT_NE(err.find("x.toml:1"), std::string::npos) << err;
+  EXPECT_FALSE(load_scenario_string("[wind]\n", "x.toml", err));
+  EXPECT_NE(err.find("unknown table"), std::string::npos) << err;
+  EXPECT_FALSE(load_scenario_file("/nonexistent/s.toml", err));
+  EXPECT_NE(err.find("cannot open"), std::string::npos) << err;
+}
+
+// ----------------------------------------------------------------------------------------------
+// Metrics on traces with known answers
+
+AxisTrace exponential(double e0, double tau, double dt, double T) {
+  AxisTrace tr;
+  for (double t = 0; t <= T + 1e-12; t += dt) {
+    tr.t.push_back(t);
+    tr.angle.push_back(e0 * std::exp(-t / tau));  // error = 0 - angle
+    tr.setpoint.push_back(0.0);
+    tr.torque.push_back(1.0);
+    tr.saturated.push_back(t < 1.0 ? 1 : 0);
+  }
+  return tr;
+}
+
+TEST(SilMetrics, FirstOrderDecay) {
+  const double e0 = 0.2, tau = 0.5, dt = 1e-4;
+  const AxisMetrics m = compute_metrics(exponential(e0, tau, dt, 10.0), MetricOptions{});
+  ASSERT_TRUE(m.settling_time_s.has_value());
+  EXPECT_NEAR(*m.settling_time_s, tau * std::log(50.0), 2 * dt);  // |e| = 2 % of e0
+  ASSERT_TRUE(m.overshoot_pct.has_value());
+  EXPECT_NEAR(*m.overshoot_pct, 0.0, 1e-12);
+  EXPECT_NEAR(m.iae_rad_s, e0 * tau * (1 - std::exp(-20.0)), 1e-6);
+  EXPECT_NEAR(m.control_effort, 10.0, 1e-9);
+  EXPECT_NEAR(m.saturation_fraction, 0.1, 1e-3);
+  EXPECT_FALSE(m.peak_deviation_rad.has_value());
+  ASSERT_TRUE(m.steady_state_error_rad.has_value());
+  EXPECT_NEAR(*m.steady_state_error_rad, 0.0, 1e-7);
+}
+
+TEST(SilMetrics, DampedOscillationOvershootAndDisturbancePeak) {
+  // angle(t) = 1 - e^{-zeta w t}(cos wd t + ...) for a unit step: overshoot exp(-pi zeta/sqrt(1-zeta^2))
+  const double zeta = 0.3, w = 5.0, wd = w * std::sqrt(1 - zeta * zeta), dt = 1e-4;
+  AxisTrace tr;
+  for (double t = 0; t <= 8.0; t += dt) {
+    const double y = 1 - std::exp(-zeta * w * t) *
+                             (std::cos(wd * t) + zeta / std::sqrt(1 - zeta * zeta) * std::sin(wd * t));
+    tr.t.push_back(t);
+    tr.angle.push_back(0.1 * y + (t >= 6.0 ? 0.01 : 0.0));  // a 10 mrad bump after t = 6
+    tr.setpoint.push_back(0.1);
+    tr.torque.push_back(0.0);
+    tr.saturated.push_back(0);
+  }
+  MetricOptions o;
+  o.first_disturbance_s = 6.0;
+  const AxisMetrics m = compute_metrics(tr, o);
+  ASSERT_TRUE(m.overshoot_pct.has_value());
+  EXPECT_NEAR(*m.overshoot_pct, 100 * std::exp(-std::acos(-1.0) * zeta / std::sqrt(1 - zeta * zeta)),
+              0.01);
+  ASSERT_TRUE(m.settling_time_s.has_value());
+  EXPECT_GT(*m.settling_time_s, 4.0 / (zeta * w) * 0.7);  // the classic 4/(zeta w) estimate
+  EXPECT_LT(*m.settling_time_s, 4.0 / (zeta * w) * 1.3);
+  ASSERT_TRUE(m.peak_deviation_rad.has_value());
+  EXPECT_NEAR(*m.peak_deviation_rad, 0.01, 1e-4);
+}
+
+TEST(SilMetrics, NoStepMeansNoSettlingOrOvershoot) {
+  AxisTrace tr = exponential(0.001, 0.5, 1e-3, 5.0);  // 1 mrad: below the 0.5 deg threshold
+  const AxisMetrics m = compute_metrics(tr, MetricOptions{});
+  EXPECT_FALSE(m.settling_time_s.has_value());
+  EXPECT_FALSE(m.overshoot_pct.has_value());
+  // a step that never settles
+  AxisTrace slow = exponential(0.2, 50.0, 1e-3, 5.0);
+  EXPECT_FALSE(compute_metrics(slow, MetricOptions{}).settling_time_s.has_value());
+}
+
+// ----------------------------------------------------------------------------------------------
+// Closed-loop flights on the nonlinear plant
+
+TEST(SilFlight, DefaultScenarioMeetsTheLoopTargetsAndTheGameBeatsLqr) {
+  ASSERT_TRUE(setup().gains_ok) << setup().reason.c_str();
+  const Scenario sc = scenario_file("default.toml");
+  std::vector<RunResult> runs;
+  for (const ControllerKind c : {ControllerKind::lqdg, ControllerKind::lqir, ControllerKind::lqr}) {
+    runs.push_back(run_scenario(config(), setup(), sc, c));
+    const RunResult& r = runs.back();
+    ASSERT_TRUE(r.ok) << to_string(c) << ": " << r.failure;
+    EXPECT_EQ(r.rows.size(), static_cast<std::size_t>(std::llround(sc.duration_s / 0.002)) + 1);
+    EXPECT_EQ(r.counters.esc_command_refused, 0U);
+    EXPECT_GT(r.ahrs_accepted, 5000U);
+    EXPECT_EQ(r.ahrs_rejected, 0U);
+    for (int a = 0; a < 2; ++a) {  // roll and pitch start tilted
+      SCOPED_TRACE(std::string(to_string(c)) + " axis " + std::to_string(a));
+      const AxisMetrics m = axis_metrics(sc, r, a);
+      ASSERT_TRUE(m.settling_time_s.has_value()) << "did not settle";
+      EXPECT_LT(*m.settling_time_s, 3.0);
+      ASSERT_TRUE(m.overshoot_pct.has_value());
+      EXPECT_LT(*m.overshoot_pct, 10.0);
+    }
+  }
+  const AxisMetrics game = axis_metrics(sc, runs[0], 1);
+  const AxisMetrics lqir = axis_metrics(sc, runs[1], 1);
+  const AxisMetrics lqr = axis_metrics(sc, runs[2], 1);
+  ASSERT_TRUE(game.peak_deviation_rad && lqr.peak_deviation_rad && lqir.peak_deviation_rad);
+  EXPECT_LT(*game.peak_deviation_rad, *lqr.peak_deviation_rad);
+  EXPECT_LT(*game.peak_deviation_rad, *lqir.peak_deviation_rad);
+  // integral action removes the constant disturbance's offset; LQR keeps one (about tau/K)
+  ASSERT_TRUE(game.steady_state_error_rad && lqr.steady_state_error_rad);
+  EXPECT_LT(std::abs(*game.steady_state_error_rad), 1e-3);
+  EXPECT_GT(std::abs(*lqr.steady_state_error_rad), 5e-3);
+}
+
+TEST(SilFlight, SetpointStepsSettleOnTheNonlinearPlant) {
+  const Scenario sc = scenario_file("setpoint-steps.toml");
+  const RunResult r = run_scenario(config(), setup(), sc, ControllerKind::lqdg);
+  ASSERT_TRUE(r.ok) << r.failure;
+  for (int a = 0; a < 3; ++a) {
+    SCOPED_TRACE(a);
+    const AxisMetrics m = axis_metrics(sc, r, a);
+    ASSERT_TRUE(m.settling_time_s.has_value());
+    EXPECT_LT(*m.settling_time_s, 3.0);
+    EXPECT_LT(*m.overshoot_pct, 10.0);
+  }
+  // yaw at 30 deg from t = 7 s until the end
+  EXPECT_NEAR(r.rows.back().angle[2], 30.0 * kRadPerDeg, 0.5 * kRadPerDeg);
+}
+
+TEST(SilFlight, DeterministicForASeedAndNoiseChangesWithIt) {
+  Scenario sc = scenario_file("random-disturbance.toml");
+  sc.duration_s = 2.0;
+  const RunResult a = run_scenario(config(), setup(), sc, ControllerKind::lqdg);
+  const RunResult b = run_scenario(config(), setup(), sc, ControllerKind::lqdg);
+  ASSERT_TRUE(a.ok && b.ok) << a.failure << b.failure;
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  bool same = true;
+  for (std::size_t i = 0; i < a.rows.size(); ++i) {
+    same = same && a.rows[i].angle == b.rows[i].angle && a.rows[i].torque == b.rows[i].torque;
+  }
+  EXPECT_TRUE(same);
+  sc.seed += 1;
+  const RunResult c = run_scenario(config(), setup(), sc, ControllerKind::lqdg);
+  EXPECT_NE(c.rows.back().angle, a.rows.back().angle);
+}
+
+TEST(SilFlight, NoControlDriftsAndAWrongAhrsNodeNeverArms) {
+  Scenario sc = scenario_file("default.toml");
+  sc.duration_s = 2.0;
+  sc.disturbances[0].t_s = 0.5;
+  const RunResult none = run_scenario(config(), setup(), sc, ControllerKind::none);
+  ASSERT_TRUE(none.ok) << none.failure;
+  // Without control the 0.1 N m pitch torque spins the rig up about body y: q = tau t / Iyy
+  // after t = 1.5 s of it (the rotors stay balanced, so no gyroscopic coupling; the Euler
+  // angles themselves pass the pitch singularity, so the rates are what to check).
+  const Row& end = none.rows.back();
+  EXPECT_NEAR(end.rate[1], 0.1 * (end.t - 0.5) / config().rig.iyy, 1e-3);
+  EXPECT_NEAR(end.rate[0], 0.0, 1e-9);
+  EXPECT_NEAR(end.rate[2], 0.0, 1e-9);
+  sc.sensor.node_id = 99;  // the AHRS sends from 99, the config trusts 20: refused -> stale
+  const RunResult r = run_scenario(config(), setup(), sc, ControllerKind::lqdg);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.failure.find("did not arm"), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find("ahrs_stale"), std::string::npos) << r.failure;
+}
+
+TEST(SilFlight, CsvAndMetricsJsonHaveTheDocumentedShape) {
+  Scenario sc = scenario_file("default.toml");
+  sc.duration_s = 5.0;
+  std::vector<RunResult> runs{run_scenario(config(), setup(), sc, ControllerKind::lqdg)};
+  const auto j = metrics_json(sc, runs);
+  for (const char* axis : {"roll", "pitch", "yaw"}) {
+    const auto& m = j.at("lqdg").at(axis);
+    for (const char* k : {"settling_time_s", "overshoot_pct", "steady_state_error_rad",
+                          "peak_deviation_rad", "iae_rad_s", "control_effort",
+                          "saturation_fraction"}) {
+      EXPECT_TRUE(m.contains(k)) << axis << "." << k;
+    }
+  }
+  EXPECT_TRUE(j["lqdg"]["yaw"]["settling_time_s"].is_null());  // yaw starts level: no step
+  EXPECT_TRUE(j["lqdg"]["pitch"]["peak_deviation_rad"].is_number());
+  const std::string path = ::testing::TempDir() + "lqdg_sil_test.csv";
+  std::string err;
+  ASSERT_TRUE(write_csv(path, runs[0], err)) << err;
+  std::ifstream f(path);
+  std::string header, first;
+  std::getline(f, header);
+  std::getline(f, first);
+  EXPECT_EQ(header.rfind("t,roll,pitch,yaw,p,q,r,roll_meas,", 0), 0U) << header;
+  EXPECT_NE(header.find(",omega4,d_roll,d_pitch,d_yaw,sat_roll,sat_pitch,sat_yaw,state"),
+            std::string::npos);
+  const auto commas = [](const std::string& s) { return std::count(s.begin(), s.end(), ','); };
+  EXPECT_EQ(commas(first), commas(header));
+  EXPECT_EQ(first.rfind("0,0.1745329", 0), 0U) << first;  // t = 0 at the 10 deg roll tilt
+}
+
+}  // namespace
