@@ -56,8 +56,18 @@ if(LQDG_BUILD_FUZZ)
   return()
 endif()
 
-# The default rig configuration every program loads unless given --config.
-set(LQDG_DEFAULT_CONFIG "${CMAKE_CURRENT_SOURCE_DIR}/config/rig.toml")
+# The build tree mirrors the install layout next to bin/, so the programs find what they ship
+# relative to themselves (src/install_paths.cpp) whether run from here or installed:
+# etc/lqdg/rig.toml and share/lqdg/{plot_sil.py,scenarios} are links into the source tree.
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/etc/lqdg ${CMAKE_BINARY_DIR}/share/lqdg)
+foreach(link IN ITEMS "etc/lqdg/rig.toml|config/rig.toml"
+                      "share/lqdg/plot_sil.py|tools/python/plot_sil.py"
+                      "share/lqdg/scenarios|sil/scenarios")
+  string(REPLACE "|" ";" pair "${link}")
+  list(GET pair 0 to)
+  list(GET pair 1 from)
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/${from} ${CMAKE_BINARY_DIR}/${to} SYMBOLIC)
+endforeach()
 
 add_subdirectory(src)
 if(LQDG_BUILD_TOOLS)

@@ -108,19 +108,17 @@ class Firmware {
         bus_(make_can_options(o), stack_.node().receive_filters()) {}
 
   /// LCM first, the CAN socket last: frames queue in the socket from the moment it opens.
-  bool open(std::string& error) {
+  lqdg::host::Result<void> open() {
     if (!o_.no_lcm) {
-      tel_ = lqdg::host::LcmTelemetry::open(o_.lcm_url, lqdg::host::LcmTelemetry::kDefaultPrefix, error);
-      if (!tel_) return false;
+      auto tel = lqdg::host::LcmTelemetry::open(o_.lcm_url, lqdg::host::LcmTelemetry::kDefaultPrefix);
+      if (!tel) return tel.error();
+      tel_ = std::move(*tel);
       sink_ = std::make_unique<DecimatingSink>(*tel_, o_.telemetry_every);
-      cmds_ = lqdg::host::LcmCommands::open(o_.lcm_url, lqdg::host::LcmCommands::kDefaultPrefix, error);
-      if (!cmds_) return false;
+      auto cmds = lqdg::host::LcmCommands::open(o_.lcm_url, lqdg::host::LcmCommands::kDefaultPrefix);
+      if (!cmds) return cmds.error();
+      cmds_ = std::move(*cmds);
     }
-    if (!bus_.open()) {
-      error = bus_.error();
-      return false;
-    }
-    return true;
+    return bus_.open();
   }
 
   /// The control thread's body.
@@ -338,18 +336,17 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "lqdg-fw " LQDG_VERSION);
   CLI11_PARSE(app, argc, argv);
 
-  const std::string cfg_path = o.config.empty() ? lqdg::host::default_config_path() : o.config;
-  const lqdg::host::ConfigResult cfg = lqdg::host::load_config_file(cfg_path);
-  if (!cfg.ok) {
-    std::cerr << "lqdg-fw: " << cfg.error << "\n";
+  const lqdg::host::Result<lqdg::host::ConfigFile> cfg = lqdg::host::load_config(o.config);
+  if (!cfg) {
+    std::cerr << "lqdg-fw: " << cfg.message() << "\n";
     return 2;
   }
-  const lqdg::LoopSetup<double> setup = lqdg::make_loop_setup<double>(cfg.config);
+  const lqdg::LoopSetup<double> setup = lqdg::make_loop_setup<double>(cfg->config);
   if (!setup.gains_ok) {
-    std::cerr << "lqdg-fw: " << cfg_path << ": no valid gains: " << setup.reason.c_str() << "\n";
+    std::cerr << "lqdg-fw: " << cfg->path << ": no valid gains: " << setup.reason.c_str() << "\n";
     return 2;
   }
-  lqdg::ControllerKind controller = cfg.config.control.controller;
+  lqdg::ControllerKind controller = cfg->config.control.controller;
   if (!o.controller.empty()) {
     if (!lqdg::controller_from_name(o.controller.data(), o.controller.size(), controller)) {
       std::cerr << "lqdg-fw: --controller " << o.controller << ": expected lqdg, lqir, lqr or none\n";
@@ -357,11 +354,10 @@ int main(int argc, char** argv) {
     }
   }
 
-  auto fw = std::make_unique<Firmware>(o, cfg.config, setup);
+  auto fw = std::make_unique<Firmware>(o, cfg->config, setup);
   fw->set_controller(controller);
-  std::string error;
-  if (!fw->open(error)) {
-    std::cerr << "lqdg-fw: " << error << "\n";
+  if (const lqdg::host::Result<void> opened = fw->open(); !opened) {
+    std::cerr << "lqdg-fw: " << opened.message() << "\n";
     return 3;
   }
   struct sigaction sa {};
@@ -370,8 +366,8 @@ int main(int argc, char** argv) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 
-  std::fprintf(stderr, "lqdg-fw: %s, %s at %.0f Hz on %s, %s\n", cfg_path.c_str(),
-               lqdg::to_string(controller), 1.0 / cfg.config.loop.period_s, o.can.c_str(),
+  std::fprintf(stderr, "lqdg-fw: %s, %s at %.0f Hz on %s, %s\n", cfg->path.c_str(),
+               lqdg::to_string(controller), 1.0 / cfg->config.loop.period_s, o.can.c_str(),
                o.no_lcm ? "no LCM" : o.lcm_url.c_str());
   const std::uint64_t t0 = lqdg::host::monotonic_us();
   std::thread loop([&fw] { fw->run(); });

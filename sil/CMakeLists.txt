@@ -8,19 +8,15 @@ target_include_directories(lqdg_sil INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE
 target_link_libraries(lqdg_sil INTERFACE lqdg::core)
 
 # lqdg-sil: the flight stack (include/lqdg/flight.hpp) against the simulated rig.
-find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 add_library(lqdg_sil_host STATIC scenario.cpp outputs.cpp)
-target_link_libraries(lqdg_sil_host PUBLIC lqdg::sil nlohmann_json::nlohmann_json
-                      PRIVATE tomlplusplus::tomlplusplus lqdg_warnings)
-target_compile_definitions(lqdg_sil_host PRIVATE LQDG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-set(LQDG_SIL_SCENARIO_DIR "${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
+target_link_libraries(lqdg_sil_host PUBLIC lqdg::sil lqdg_host_io nlohmann_json::nlohmann_json
+                      PRIVATE lqdg_warnings)
 
 add_executable(lqdg-sil lqdg_sil.cpp)
 target_link_libraries(lqdg-sil PRIVATE lqdg_sil_host lqdg::config lqdg::design_instances
                       CLI11::CLI11 lqdg_warnings)
-target_compile_definitions(lqdg-sil PRIVATE LQDG_SIL_SCENARIO_DIR="${LQDG_SIL_SCENARIO_DIR}")
 if(TARGET lqdg::telemetry_lcm)
   target_link_libraries(lqdg-sil PRIVATE lqdg::telemetry_lcm)
   target_compile_definitions(lqdg-sil PRIVATE LQDG_SIL_WITH_LCM=1)

@@ -74,17 +74,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
-  const std::string cfg_path = o.config.empty() ? lqdg::host::default_config_path() : o.config;
-  const lqdg::host::ConfigResult cfg = lqdg::host::load_config_file(cfg_path);
-  if (!cfg.ok) {
-    std::cerr << "lqdg-rig-sim: " << cfg.error << "\n";
+  const lqdg::host::Result<lqdg::host::ConfigFile> cfg = lqdg::host::load_config(o.config);
+  if (!cfg) {
+    std::cerr << "lqdg-rig-sim: " << cfg.message() << "\n";
     return 2;
   }
   lqdg::sil::Scenario initial{};  // only its initial attitude: lqdg-sil's --initial syntax
   for (const std::string& a : o.initial) {
-    std::string error;
-    if (!lqdg::sil::parse_initial(a, initial, error)) {
-      std::cerr << "lqdg-rig-sim: " << error << "\n";
+    if (const auto r = lqdg::sil::parse_initial(a, initial); !r) {
+      std::cerr << "lqdg-rig-sim: " << r.message() << "\n";
       return 2;
     }
   }
@@ -92,23 +90,23 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < 3; ++i) init_euler[i] = initial.initial_deg[i] * lqdg::kRadPerDeg;
 
   // The devices, on an in-memory bus whose "stack side" is bridged to SocketCAN.
-  lqdg::sil::PlantParams pp = lqdg::sil::PlantParams::from_config(cfg.config);
+  lqdg::sil::PlantParams pp = lqdg::sil::PlantParams::from_config(cfg->config);
   lqdg::sil::PlantState init{};
   init.euler = init_euler;
   lqdg::sil::Plant plant(pp, init);
   lqdg::sil::AhrsModel ahrs(lqdg::sil::AhrsModelParams{});
   lqdg::sil::EscParams ep{};
-  ep.full_scale_rad_s = cfg.config.esc.full_scale_rpm * lqdg::kRadPerSPerRpm;
+  ep.full_scale_rad_s = cfg->config.esc.full_scale_rpm * lqdg::kRadPerSPerRpm;
   for (std::size_t i = 0; i < 4; ++i) {
-    if (cfg.config.can.esc_node_ids[i] != 0) {
-      ep.node_id[i] = static_cast<std::uint8_t>(cfg.config.can.esc_node_ids[i]);
+    if (cfg->config.can.esc_node_ids[i] != 0) {
+      ep.node_id[i] = static_cast<std::uint8_t>(cfg->config.can.esc_node_ids[i]);
     }
   }
   lqdg::sil::SimEscs escs(ep);
   lqdg::sil::SimBus sim;
   lqdg::sil::SimBus::StackPort port = sim.stack_port();
-  const auto ahrs_node = static_cast<std::uint8_t>(cfg.config.can.ahrs_node_id);
-  const auto fw_node = static_cast<std::uint8_t>(cfg.config.can.node_id);
+  const auto ahrs_node = static_cast<std::uint8_t>(cfg->config.can.ahrs_node_id);
+  const auto fw_node = static_cast<std::uint8_t>(cfg->config.can.node_id);
 
   // What the devices hear: RawCommand from the controller, and GetNodeInfo/NodeStatus are
   // not needed.
@@ -117,8 +115,8 @@ int main(int argc, char** argv) {
   lqdg::host::SocketCanOptions so;
   so.interface = o.can;
   lqdg::host::SocketCan can(so, filters);
-  if (!can.open()) {
-    std::cerr << "lqdg-rig-sim: " << can.error() << "\n";
+  if (const lqdg::host::Result<void> opened = can.open(); !opened) {
+    std::cerr << "lqdg-rig-sim: " << opened.message() << "\n";
     return 3;
   }
   struct sigaction sa {};

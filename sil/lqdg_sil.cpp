@@ -18,6 +18,7 @@
 
 #include "lqdg/control/loop_instances.hpp"
 #include "lqdg/host/config_toml.hpp"
+#include "lqdg/host/install_paths.hpp"
 #include "sil/metrics.hpp"
 #include "sil/outputs.hpp"
 #include "sil/scenario.hpp"
@@ -51,9 +52,10 @@ struct Options {
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
 };
 
-std::vector<ControllerKind> parse_controllers(const std::string& s, std::string& error) {
+lqdg::host::Result<std::vector<ControllerKind>> parse_controllers(const std::string& s) {
   if (s == "all") {
-    return {ControllerKind::lqdg, ControllerKind::lqir, ControllerKind::lqr, ControllerKind::none};
+    return std::vector<ControllerKind>{ControllerKind::lqdg, ControllerKind::lqir, ControllerKind::lqr,
+                                       ControllerKind::none};
   }
   std::vector<ControllerKind> out;
   std::size_t pos = 0;
@@ -62,8 +64,8 @@ std::vector<ControllerKind> parse_controllers(const std::string& s, std::string&
     const std::string name = s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
     const auto c = lqdg::sil::controller_of(name);
     if (!c) {
-      error = "--controller " + s + ": expected lqdg, lqir, lqr, none, all or a comma list";
-      return {};
+      return lqdg::host::error("--controller " + lqdg::sil::quoted_prefix(s) +
+                               ": expected lqdg, lqir, lqr, none, all or a comma list");
     }
     out.push_back(*c);
     if (comma == std::string::npos) break;
@@ -71,6 +73,9 @@ std::vector<ControllerKind> parse_controllers(const std::string& s, std::string&
   }
   return out;
 }
+
+/// The shipped default scenario, found next to the program (share/lqdg/scenarios/).
+std::string default_scenario_path() { return lqdg::host::data_path("scenarios/default.toml"); }
 
 /// A progress bar on a terminal for runs that take a while.
 class Progress {
@@ -97,65 +102,62 @@ class Progress {
 
 int run(const Options& o) {
   // Configuration and gains.
-  const std::string cfg_path = o.config.empty() ? lqdg::host::default_config_path() : o.config;
-  const lqdg::host::ConfigResult cfg = lqdg::host::load_config_file(cfg_path);
-  if (!cfg.ok) {
-    std::cerr << "lqdg-sil: " << cfg.error << "\n";
+  const lqdg::host::Result<lqdg::host::ConfigFile> cfg = lqdg::host::load_config(o.config);
+  if (!cfg) {
+    std::cerr << "lqdg-sil: " << cfg.message() << "\n";
     return 2;
   }
-  const lqdg::LoopSetup<double> setup = lqdg::make_loop_setup<double>(cfg.config);
+  const lqdg::LoopSetup<double> setup = lqdg::make_loop_setup<double>(cfg->config);
   if (!setup.gains_ok) {
-    std::cerr << "lqdg-sil: " << cfg_path << ": no valid gains: " << setup.reason.c_str() << "\n";
+    std::cerr << "lqdg-sil: " << cfg->path << ": no valid gains: " << setup.reason.c_str() << "\n";
     return 2;
   }
 
   // Scenario: the file (default.toml unless --scenario), then the command line on top.
-  std::string error;
-  const std::string sc_path = o.scenario.empty()
-                                  ? std::string(LQDG_SIL_SCENARIO_DIR) + "/default.toml"
-                                  : o.scenario;
-  std::optional<lqdg::sil::Scenario> loaded = lqdg::sil::load_scenario_file(sc_path, error);
+  const std::string sc_path = o.scenario.empty() ? default_scenario_path() : o.scenario;
+  lqdg::host::Result<lqdg::sil::Scenario> loaded = lqdg::sil::load_scenario_file(sc_path);
   if (!loaded) {
-    std::cerr << "lqdg-sil: " << error << "\n";
+    std::cerr << "lqdg-sil: " << loaded.message() << "\n";
     return 2;
   }
   lqdg::sil::Scenario sc = *loaded;
   if (!o.controller.empty()) {
-    sc.controllers = parse_controllers(o.controller, error);
-    if (sc.controllers.empty()) {
-      std::cerr << "lqdg-sil: " << error << "\n";
+    auto controllers = parse_controllers(o.controller);
+    if (!controllers) {
+      std::cerr << "lqdg-sil: " << controllers.message() << "\n";
       return 2;
     }
+    sc.controllers = std::move(*controllers);
   }
   if (o.duration > 0.0) sc.duration_s = o.duration;
   if (o.seed >= 0) sc.seed = static_cast<std::uint64_t>(o.seed);
   if (!o.initial.empty()) sc.initial_deg = {0.0, 0.0, 0.0};
   for (const std::string& s : o.initial) {
-    if (!lqdg::sil::parse_initial(s, sc, error)) {
-      std::cerr << "lqdg-sil: " << error << "\n";
+    if (const auto r = lqdg::sil::parse_initial(s, sc); !r) {
+      std::cerr << "lqdg-sil: " << r.message() << "\n";
       return 2;
     }
   }
   if (!o.setpoints.empty()) sc.setpoints.clear();
   for (const std::string& s : o.setpoints) {
-    lqdg::sil::SetpointChange c;
-    if (!lqdg::sil::parse_setpoint(s, c, error)) {
-      std::cerr << "lqdg-sil: " << error << "\n";
+    const auto c = lqdg::sil::parse_setpoint(s);
+    if (!c) {
+      std::cerr << "lqdg-sil: " << c.message() << "\n";
       return 2;
     }
-    sc.setpoints.push_back(c);
+    sc.setpoints.push_back(*c);
   }
   if (!o.disturbances.empty()) sc.disturbances.clear();
   for (const std::string& s : o.disturbances) {
-    lqdg::sil::ScenarioDisturbance d;
-    if (!lqdg::sil::parse_disturbance(s, d, error)) {
-      std::cerr << "lqdg-sil: " << error << "\n";
+    const auto d = lqdg::sil::parse_disturbance(s);
+    if (!d) {
+      std::cerr << "lqdg-sil: " << d.message() << "\n";
       return 2;
     }
-    sc.disturbances.push_back(d);
+    sc.disturbances.push_back(*d);
   }
-  if (!lqdg::sil::validate_scenario(sc, error)) {
-    std::cerr << "lqdg-sil: scenario " << sc_path << ": " << error << "\n";
+  if (const auto v = lqdg::sil::validate_scenario(sc); !v) {
+    std::cerr << "lqdg-sil: scenario " << sc_path << ": " << v.message() << "\n";
     return 2;
   }
 
@@ -172,11 +174,12 @@ int run(const Options& o) {
 #if LQDG_SIL_WITH_LCM
   std::unique_ptr<lqdg::host::LcmTelemetry> lcm;
   if (!o.no_lcm) {
-    std::string lcm_error;
-    lcm = lqdg::host::LcmTelemetry::open(o.lcm_url, "LQDG_", lcm_error);
-    if (!lcm) {
+    auto opened = lqdg::host::LcmTelemetry::open(o.lcm_url, "LQDG_");
+    if (opened) {
+      lcm = std::move(*opened);
+    } else {
       // The flight does not need telemetry: say so and fly without it.
-      std::cerr << "lqdg-sil: telemetry off: LCM " << o.lcm_url << ": " << lcm_error
+      std::cerr << "lqdg-sil: telemetry off: LCM " << o.lcm_url << ": " << opened.message()
                 << " (--lcm-url to choose another, --no-lcm to silence this)\n";
     }
   }
@@ -198,8 +201,8 @@ int run(const Options& o) {
 
   if (!o.quiet) {
     std::cout << "scenario " << sc.name << ": " << sc.description << "\n"
-              << "  " << sc.duration_s << " s, seed " << sc.seed << ", config " << cfg_path
-              << ", loop " << 1.0 / cfg.config.loop.period_s << " Hz, "
+              << "  " << sc.duration_s << " s, seed " << sc.seed << ", config " << cfg->path
+              << ", loop " << 1.0 / cfg->config.loop.period_s << " Hz, "
               << (o.realtime ? "real time" : "as fast as possible") << "\n";
   }
   Progress progress(!o.quiet && !o.realtime);
@@ -208,7 +211,7 @@ int run(const Options& o) {
   for (const ControllerKind c : sc.controllers) {
     const char* name = lqdg::to_string(c);
     hooks.progress = [&](double f) { progress.update(name, f); };
-    results.push_back(lqdg::sil::run_scenario(cfg.config, setup, sc, c, hooks));
+    results.push_back(lqdg::sil::run_scenario(cfg->config, setup, sc, c, hooks));
     progress.clear();
     const lqdg::sil::RunResult& r = results.back();
     if (!r.ok) {
@@ -216,8 +219,8 @@ int run(const Options& o) {
       status = 1;
     }
     const std::string csv = (fs::path(o.out) / (std::string(name) + ".csv")).string();
-    if (!lqdg::sil::write_csv(csv, r, error)) {
-      std::cerr << "lqdg-sil: " << error << "\n";
+    if (const auto w = lqdg::sil::write_csv(csv, r); !w) {
+      std::cerr << "lqdg-sil: " << w.message() << "\n";
       return 2;
     }
   }
@@ -243,11 +246,11 @@ int run(const Options& o) {
     std::cout << "metrics.json,run.json}\n";
   }
   if (!o.no_plots) {
-    std::string plot_msg;
-    if (lqdg::sil::make_plots(o.out, sc, plot_msg)) {
-      if (!o.quiet) std::cout << plot_msg << "\n";
+    const lqdg::host::Result<std::string> plots = lqdg::sil::make_plots(o.out, sc);
+    if (plots) {
+      if (!o.quiet) std::cout << *plots << "\n";
     } else {
-      std::cerr << "lqdg-sil: plots skipped: " << plot_msg << "\n";
+      std::cerr << "lqdg-sil: plots skipped: " << plots.message() << "\n";
     }
   }
   return status;
@@ -261,8 +264,8 @@ int main(int argc, char** argv) {
   app.add_option("--config", o.config,
                  std::string("rig configuration (TOML); default ") + lqdg::host::default_config_path());
   app.add_option("--scenario", o.scenario,
-                 std::string("scenario file (TOML); default ") + LQDG_SIL_SCENARIO_DIR +
-                     "/default.toml; others in that directory");
+                 "scenario file (TOML); default " + default_scenario_path() +
+                     "; others in that directory");
   app.add_option("--controller", o.controller,
                  "lqdg|lqir|lqr|none|all or a comma list (default: the scenario's)");
   app.add_option("--duration", o.duration, "seconds of flight after release")->check(CLI::PositiveNumber);

@@ -1,5 +1,7 @@
 #include "sil/outputs.hpp"
 
+#include "lqdg/host/install_paths.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -57,12 +59,9 @@ std::vector<std::string> csv_columns() {
   return c;
 }
 
-bool write_csv(const std::string& path, const RunResult& r, std::string& error) {
+host::Result<void> write_csv(const std::string& path, const RunResult& r) {
   std::ofstream f(path);
-  if (!f) {
-    error = "cannot write " + path;
-    return false;
-  }
+  if (!f) return host::error("cannot write " + path);
   std::string line;
   const auto cols = csv_columns();
   for (std::size_t i = 0; i < cols.size(); ++i) line += (i ? "," : "") + cols[i];
@@ -99,11 +98,8 @@ bool write_csv(const std::string& path, const RunResult& r, std::string& error) 
     line += to_string(x.state);
     f << line << '\n';
   }
-  if (!f) {
-    error = "error writing " + path;
-    return false;
-  }
-  return true;
+  if (!f) return host::error("error writing " + path);
+  return host::ok();
 }
 
 AxisMetrics axis_metrics(const Scenario& sc, const RunResult& r, int axis) {
@@ -204,11 +200,13 @@ std::string comparison_table(const Scenario& sc, const std::vector<RunResult>& r
   return s.str();
 }
 
-bool make_plots(const std::string& dir, const Scenario& sc, std::string& message) {
-  const std::string script = std::string(LQDG_SOURCE_DIR) + "/tools/python/plot_sil.py";
-  std::string quoted_dir = "'";
-  for (const char c : dir) quoted_dir += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  quoted_dir += "'";
+host::Result<std::string> make_plots(const std::string& dir, const Scenario& sc) {
+  const std::string script = host::data_path("plot_sil.py");
+  const auto quoted = [](const std::string& x) {
+    std::string q = "'";
+    for (const char c : x) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
   std::string title;
   for (const char c : sc.name) {
     if (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.') title += c;
@@ -216,24 +214,17 @@ bool make_plots(const std::string& dir, const Scenario& sc, std::string& message
   // Debian's interpreter, which python3-matplotlib installs into (a python3 earlier on PATH,
   // e.g. pyenv's, does not see it).
   const char* python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
-  const std::string cmd = std::string(python) + " '" + script + "' " + quoted_dir + " --title '" +
-                          title + "' 2>&1";
+  const std::string cmd = std::string(python) + " " + quoted(script) + " " + quoted(dir) +
+                          " --title '" + title + "' 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) {
-    message = "cannot run python3";
-    return false;
-  }
+  if (p == nullptr) return host::error("cannot run python3");
   std::string out;
   char buf[256];
   while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
   const int st = pclose(p);
   while (!out.empty() && out.back() == '\n') out.pop_back();
-  message = out;
-  if (st != 0) {
-    if (message.empty()) message = "tools/python/plot_sil.py failed";
-    return false;
-  }
-  return true;
+  if (st != 0) return host::error(out.empty() ? script + " failed" : out);
+  return out;
 }
 
 }  // namespace lqdg::sil

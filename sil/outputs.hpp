@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "lqdg/host/result.hpp"
 #include "sil/metrics.hpp"
 #include "sil/scenario.hpp"
 #include "sil/simulation.hpp"
@@ -15,7 +16,7 @@ namespace lqdg::sil {
 /// The CSV columns, in order (docs/sil.md explains each).
 std::vector<std::string> csv_columns();
 
-bool write_csv(const std::string& path, const RunResult& r, std::string& error);
+host::Result<void> write_csv(const std::string& path, const RunResult& r);
 
 /// The metrics of one axis of one run (definitions in metrics.hpp / docs/sil.md).
 AxisMetrics axis_metrics(const Scenario& sc, const RunResult& r, int axis);
@@ -33,7 +34,8 @@ nlohmann::ordered_json run_json(const Scenario& sc, const std::vector<RunResult>
 std::string comparison_table(const Scenario& sc, const std::vector<RunResult>& runs,
                              const nlohmann::ordered_json& metrics);
 
-/// Runs tools/python/plot_sil.py (matplotlib) on `dir`. False with the reason when it cannot.
-bool make_plots(const std::string& dir, const Scenario& sc, std::string& message);
+/// Runs plot_sil.py (tools/python/, installed in share/lqdg/; matplotlib) on `dir`: what it
+/// printed, or why it could not.
+host::Result<std::string> make_plots(const std::string& dir, const Scenario& sc);
 
 }  // namespace lqdg::sil

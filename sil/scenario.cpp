@@ -1,106 +1,25 @@
-#include "scenario.hpp"
-
-#include <toml++/toml.h>
+// SIL scenarios from TOML files and the command line (scenario.hpp; docs/sil.md).
+//
+// Files go through the project's one strict TOML reader (lqdg/host/toml_reader.hpp): unknown
+// keys and tables refused, types checked, every error `file:line:col: key: reason`; a value
+// that validate_scenario() refuses is reported at its line too.
+#include "sil/scenario.hpp"
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <initializer_list>
-#include <sstream>
+
+#include "lqdg/host/text_file.hpp"
+#include "lqdg/host/toml_reader.hpp"
 
 namespace lqdg::sil {
 
+using host::Need;
+using host::TomlTable;
+
 namespace {
 
-std::string where(const toml::node& n) {
-  const auto& s = n.source();
-  return s.begin ? std::to_string(s.begin.line) + ": " : std::string();
-}
-
-/// Reads one TOML table into fields, refusing unknown keys and wrong types.
-class Table {
- public:
-  Table(const toml::table& t, std::string prefix, std::string& error)
-      : t_(t), prefix_(std::move(prefix)), error_(error) {}
-
-  bool only(std::initializer_list<std::string_view> keys) {
-    for (const auto& [k, v] : t_) {
-      bool known = false;
-      for (const std::string_view s : keys) known = known || k.str() == s;
-      if (!known) return fail(v, std::string(k.str()), "unknown key");
-    }
-    return true;
-  }
-  bool number(std::string_view key, double& out) {
-    const toml::node* n = t_.get(key);
-    if (n == nullptr) return true;
-    if (const auto* f = n->as_floating_point()) {
-      out = f->get();
-    } else if (const auto* i = n->as_integer()) {
-      out = static_cast<double>(i->get());
-    } else {
-      return fail(*n, key, "expected a number");
-    }
-    return true;
-  }
-  bool integer(std::string_view key, std::int64_t& out) {
-    const toml::node* n = t_.get(key);
-    if (n == nullptr) return true;
-    const auto* i = n->as_integer();
-    if (i == nullptr) return fail(*n, key, "expected an integer");
-    out = i->get();
-    return true;
-  }
-  bool string(std::string_view key, std::string& out) {
-    const toml::node* n = t_.get(key);
-    if (n == nullptr) return true;
-    const auto* s = n->as_string();
-    if (s == nullptr) return fail(*n, key, "expected a string");
-    out = s->get();
-    return true;
-  }
-  bool numbers3(std::string_view key, std::array<double, 3>& out) {
-    const toml::node* n = t_.get(key);
-    if (n == nullptr) return true;
-    const auto* a = n->as_array();
-    if (a == nullptr || a->size() != 3) {
-      return fail(*n, key, "expected an array of 3 numbers [roll, pitch, yaw]");
-    }
-    for (std::size_t i = 0; i < 3; ++i) {
-      const toml::node& e = *a->get(i);
-      if (const auto* f = e.as_floating_point()) {
-        out[i] = f->get();
-      } else if (const auto* k = e.as_integer()) {
-        out[i] = static_cast<double>(k->get());
-      } else {
-        return fail(e, key, "expected numbers");
-      }
-    }
-    return true;
-  }
-  bool axis(std::string_view key, int& out, bool required) {
-    const toml::node* n = t_.get(key);
-    if (n == nullptr) {
-      if (!required) return true;
-      error_ = prefix_ + "." + std::string(key) + ": missing (roll, pitch or yaw)";
-      return false;
-    }
-    const auto* s = n->as_string();
-    const std::optional<int> a = s != nullptr ? parse_axis(s->get()) : std::nullopt;
-    if (!a) return fail(*n, key, "expected \"roll\", \"pitch\" or \"yaw\"");
-    out = *a;
-    return true;
-  }
-  bool fail(const toml::node& n, std::string_view key, std::string_view why) {
-    error_ = where(n) + prefix_ + "." + std::string(key) + ": " + std::string(why);
-    return false;
-  }
-
- private:
-  const toml::table& t_;
-  std::string prefix_;
-  std::string& error_;
-};
+constexpr Need kOpt = Need::optional;
+constexpr std::array<const char*, 3> kAxisNames3{"roll", "pitch", "yaw"};
 
 bool parse_number(std::string_view s, double& out) {
   if (s.empty()) return false;
@@ -109,72 +28,46 @@ bool parse_number(std::string_view s, double& out) {
   return r.ec == std::errc() && r.ptr == end && std::isfinite(out);
 }
 
-/// Every table of the array of tables `[[name]]` of `root`, in order, through `f` (false stops).
-template <typename F>
-bool each_table(const toml::table& root, std::string_view name, std::string& error, F&& f) {
-  const toml::node* n = root.get(name);
-  if (n == nullptr) return true;
-  const std::string expected = std::string(name) + ": expected [[" + std::string(name) + "]] tables";
-  const auto* arr = n->as_array();
-  if (arr == nullptr) {
-    error = where(*n) + expected;
-    return false;
-  }
-  for (const toml::node& e : *arr) {
-    const auto* t = e.as_table();
-    if (t == nullptr) {
-      error = where(e) + expected;
-      return false;
-    }
-    if (!f(*t)) return false;
-  }
+/// The required "axis" of a [[setpoint]] or [[disturbance]] table.
+bool read_axis(TomlTable& t, int& axis) {
+  std::size_t i = 0;
+  if (!t.choice("axis", kAxisNames3, i, Need::required, "axis")) return false;
+  axis = static_cast<int>(i);
   return true;
 }
 
-bool load(const toml::table& root, Scenario& sc, std::string& error) {
-  for (const auto& [k, v] : root) {
-    const std::string_view key = k.str();
-    if (key != "scenario" && key != "initial" && key != "setpoint" && key != "disturbance" &&
-        key != "sensor" && key != "plant") {
-      error = where(v) + std::string(key) +
-              ": unknown table (scenario, initial, setpoint, disturbance, sensor, plant)";
+bool load(TomlTable root, Scenario& sc) {
+  if (!root.only({"scenario", "initial", "setpoint", "disturbance", "sensor", "plant"})) {
+    return false;
+  }
+  TomlTable s = root.table("scenario", kOpt);
+  if (!s.only({"name", "description", "duration_s", "controllers", "seed"}) ||
+      !s.string("name", sc.name, kOpt, "a name") ||
+      !s.string("description", sc.description, kOpt, "one line") ||
+      !s.number("duration_s", sc.duration_s, kOpt, "s") ||
+      !s.integer("seed", sc.seed, kOpt, "a random seed")) {
+    return false;
+  }
+  if (s.has("controllers")) {
+    std::vector<ControllerKind> list;
+    if (!s.choices("controllers", kControllerNames, 16,
+                   [&](std::size_t i) { list.push_back(static_cast<ControllerKind>(i)); }, kOpt,
+                   "controller")) {
       return false;
     }
+    sc.controllers = list;
   }
-  if (const toml::table* t = root["scenario"].as_table()) {
-    Table s(*t, "scenario", error);
-    std::int64_t seed = static_cast<std::int64_t>(sc.seed);
-    if (!s.only({"name", "description", "duration_s", "controllers", "seed"}) ||
-        !s.string("name", sc.name) || !s.string("description", sc.description) ||
-        !s.number("duration_s", sc.duration_s) || !s.integer("seed", seed)) {
-      return false;
-    }
-    if (seed < 0) return s.fail(*t->get("seed"), "seed", "must be >= 0");
-    sc.seed = static_cast<std::uint64_t>(seed);
-    if (const toml::node* n = t->get("controllers")) {
-      const auto* a = n->as_array();
-      if (a == nullptr) return s.fail(*n, "controllers", "expected an array of names");
-      sc.controllers.clear();
-      for (const toml::node& e : *a) {
-        const auto* str = e.as_string();
-        const auto c = str != nullptr ? controller_of(str->get()) : std::nullopt;
-        if (!c) return s.fail(e, "controllers", "expected \"lqdg\", \"lqir\", \"lqr\" or \"none\"");
-        sc.controllers.push_back(*c);
-      }
-    }
+  TomlTable init = root.table("initial", kOpt);
+  if (!init.only({"attitude_deg", "rate_dps"}) ||
+      !init.numbers("attitude_deg", sc.initial_deg, kOpt, "[roll, pitch, yaw]", "an angle in deg") ||
+      !init.numbers("rate_dps", sc.initial_rate_dps, kOpt, "[roll, pitch, yaw]",
+                    "a rate in deg/s")) {
+    return false;
   }
-  if (const toml::table* t = root["initial"].as_table()) {
-    Table s(*t, "initial", error);
-    if (!s.only({"attitude_deg", "rate_dps"}) || !s.numbers3("attitude_deg", sc.initial_deg) ||
-        !s.numbers3("rate_dps", sc.initial_rate_dps)) {
-      return false;
-    }
-  }
-  if (!each_table(root, "setpoint", error, [&](const toml::table& t) {
-        Table s(t, "setpoint", error);
+  if (!root.tables("setpoint", [&](TomlTable& t) {
         SetpointChange c;
-        if (!s.only({"axis", "deg", "t_s"}) || !s.axis("axis", c.axis, true) ||
-            !s.number("deg", c.deg) || !s.number("t_s", c.t_s)) {
+        if (!t.only({"axis", "deg", "t_s"}) || !read_axis(t, c.axis) ||
+            !t.number("deg", c.deg, kOpt, "deg") || !t.number("t_s", c.t_s, kOpt, "s")) {
           return false;
         }
         sc.setpoints.push_back(c);
@@ -182,55 +75,47 @@ bool load(const toml::table& root, Scenario& sc, std::string& error) {
       })) {
     return false;
   }
-  if (!each_table(root, "disturbance", error, [&](const toml::table& t) {
-        Table s(t, "disturbance", error);
+  if (!root.tables("disturbance", [&](TomlTable& t) {
         ScenarioDisturbance d;
-        std::string kind = "step";
-        if (!s.only({"axis", "kind", "value", "t_s", "duration_s", "width_s", "freq_hz",
+        std::size_t kind = 0;
+        if (!t.only({"axis", "kind", "value", "t_s", "duration_s", "width_s", "freq_hz",
                      "phase_deg", "cutoff_hz"}) ||
-            !s.axis("axis", d.axis, true) || !s.string("kind", kind) ||
-            !s.number("value", d.value) || !s.number("t_s", d.t_s) ||
-            !s.number("duration_s", d.duration_s) || !s.number("width_s", d.width_s) ||
-            !s.number("freq_hz", d.freq_hz) || !s.number("phase_deg", d.phase_deg) ||
-            !s.number("cutoff_hz", d.cutoff_hz)) {
+            !read_axis(t, d.axis) ||
+            !t.choice("kind", kDisturbanceKindNames, kind, kOpt, "disturbance kind") ||
+            !t.number("value", d.value, kOpt, "N m, or N m s for an impulse") ||
+            !t.number("t_s", d.t_s, kOpt, "s") ||
+            !t.number("duration_s", d.duration_s, kOpt, "s") ||
+            !t.number("width_s", d.width_s, kOpt, "s") ||
+            !t.number("freq_hz", d.freq_hz, kOpt, "Hz") ||
+            !t.number("phase_deg", d.phase_deg, kOpt, "deg") ||
+            !t.number("cutoff_hz", d.cutoff_hz, kOpt, "Hz")) {
           return false;
         }
-        const auto k = disturbance_kind(kind);
-        if (!k) return s.fail(*t.get("kind"), "kind", "expected step, impulse, sine or random");
-        d.kind = *k;
+        d.kind = static_cast<DisturbanceKind>(kind);
         sc.disturbances.push_back(d);
         return true;
       })) {
     return false;
   }
-  if (const toml::table* t = root["sensor"].as_table()) {
-    Table s(*t, "sensor", error);
-    std::int64_t node = 0;
-    if (!s.only({"angle_noise_deg", "rate_noise_dps", "gyro_bias_dps", "latency_s", "rate_hz",
-                 "node_id"}) ||
-        !s.integer("node_id", node) ||
-        !s.number("angle_noise_deg", sc.sensor.angle_noise_deg) ||
-        !s.number("rate_noise_dps", sc.sensor.rate_noise_dps) ||
-        !s.numbers3("gyro_bias_dps", sc.sensor.gyro_bias_dps) ||
-        !s.number("latency_s", sc.sensor.latency_s) || !s.number("rate_hz", sc.sensor.rate_hz)) {
-      return false;
-    }
-    if (node < 0 || node > 127) return s.fail(*t->get("node_id"), "node_id", "must be in [0, 127]");
-    sc.sensor.node_id = static_cast<int>(node);
+  TomlTable sensor = root.table("sensor", kOpt);
+  if (!sensor.only({"angle_noise_deg", "rate_noise_dps", "gyro_bias_dps", "latency_s", "rate_hz",
+                    "node_id"}) ||
+      !sensor.integer("node_id", sc.sensor.node_id, kOpt, "a node ID, 0..127") ||
+      !sensor.number("angle_noise_deg", sc.sensor.angle_noise_deg, kOpt, "deg") ||
+      !sensor.number("rate_noise_dps", sc.sensor.rate_noise_dps, kOpt, "deg/s") ||
+      !sensor.numbers("gyro_bias_dps", sc.sensor.gyro_bias_dps, kOpt, "[roll, pitch, yaw]",
+                      "a bias in deg/s") ||
+      !sensor.number("latency_s", sc.sensor.latency_s, kOpt, "s") ||
+      !sensor.number("rate_hz", sc.sensor.rate_hz, kOpt, "Hz")) {
+    return false;
   }
-  if (const toml::table* t = root["plant"].as_table()) {
-    Table s(*t, "plant", error);
-    std::int64_t sub = sc.plant.substeps;
-    if (!s.only({"rotor_tau_s", "substeps", "viscous_nm_s", "coulomb_nm"}) ||
-        !s.number("rotor_tau_s", sc.plant.rotor_tau_s) || !s.integer("substeps", sub) ||
-        !s.numbers3("viscous_nm_s", sc.plant.viscous_nm_s) ||
-        !s.numbers3("coulomb_nm", sc.plant.coulomb_nm)) {
-      return false;
-    }
-    if (sub < 1 || sub > 1000) return s.fail(*t->get("substeps"), "substeps", "must be in [1, 1000]");
-    sc.plant.substeps = static_cast<int>(sub);
-  }
-  return validate_scenario(sc, error);
+  TomlTable plant = root.table("plant", kOpt);
+  return plant.only({"rotor_tau_s", "substeps", "viscous_nm_s", "coulomb_nm"}) &&
+         plant.number("rotor_tau_s", sc.plant.rotor_tau_s, kOpt, "s") &&
+         plant.integer("substeps", sc.plant.substeps, kOpt, "RK4 steps per period, 1..1000") &&
+         plant.numbers("viscous_nm_s", sc.plant.viscous_nm_s, kOpt, "[roll, pitch, yaw]",
+                       "N m s/rad") &&
+         plant.numbers("coulomb_nm", sc.plant.coulomb_nm, kOpt, "[roll, pitch, yaw]", "N m");
 }
 
 }  // namespace
@@ -248,6 +133,12 @@ std::optional<DisturbanceKind> disturbance_kind(std::string_view s) {
   return std::nullopt;
 }
 
+std::string quoted_prefix(std::string_view s) {
+  constexpr std::size_t kMax = 80;  // a 1 MB argument is not echoed whole
+  if (s.size() <= kMax) return std::string(s);
+  return std::string(s.substr(0, kMax)) + "... (" + std::to_string(s.size()) + " characters)";
+}
+
 std::optional<int> parse_axis(std::string_view s) {
   if (s == "roll") return 0;
   if (s == "pitch") return 1;
@@ -255,47 +146,37 @@ std::optional<int> parse_axis(std::string_view s) {
   return std::nullopt;
 }
 
-std::optional<Scenario> load_scenario_string(std::string_view text, std::string_view name,
-                                             std::string& error) {
+host::Result<Scenario> load_scenario_string(std::string_view text, std::string_view name) {
+  host::Result<host::TomlDocument> doc = host::TomlDocument::parse(text, name);
+  if (!doc) return doc.error();
   Scenario sc;
-  try {
-    const toml::table root = toml::parse(text, name);
-    if (!load(root, sc, error)) {
-      error = std::string(name) + ":" + error;
-      return std::nullopt;
-    }
-  } catch (const toml::parse_error& e) {
-    error = std::string(name) + ":" + std::to_string(e.source().begin.line) + ": " +
-            std::string(e.description());
-    return std::nullopt;
+  if (!load(doc->root(), sc)) return doc->error();
+  const ScenarioCheck check = check_scenario(sc);
+  if (!check.ok()) {
+    doc->fail_at(check.key, check.reason);
+    return doc->error();
   }
   return sc;
 }
 
-std::optional<Scenario> load_scenario_file(const std::string& path, std::string& error) {
-  std::ifstream in(path);
-  if (!in) {
-    error = path + ": cannot open the scenario file";
-    return std::nullopt;
-  }
-  std::ostringstream s;
-  s << in.rdbuf();
-  return load_scenario_string(s.str(), path, error);
+host::Result<Scenario> load_scenario_file(const std::string& path) {
+  host::Result<std::string> text = host::read_text_file(path, "scenario file", kMaxScenarioBytes);
+  if (!text) return text.error();
+  return load_scenario_string(*text, path);
 }
 
-bool parse_initial(std::string_view s, Scenario& sc, std::string& error) {
+host::Result<void> parse_initial(std::string_view s, Scenario& sc) {
   const std::size_t colon = s.find(':');
   const auto axis = parse_axis(s.substr(0, colon));
   double v = 0.0;
   if (colon == std::string_view::npos || !axis || !parse_number(s.substr(colon + 1), v)) {
-    error = "--initial " + std::string(s) + ": expected AXIS:DEGREES, e.g. roll:10";
-    return false;
+    return host::error("--initial " + quoted_prefix(s) + ": expected AXIS:DEGREES, e.g. roll:10");
   }
   sc.initial_deg[static_cast<std::size_t>(*axis)] = v;
-  return true;
+  return host::ok();
 }
 
-bool parse_setpoint(std::string_view s, SetpointChange& out, std::string& error) {
+host::Result<SetpointChange> parse_setpoint(std::string_view s) {
   const std::size_t colon = s.find(':');
   const std::size_t at = s.find('@');
   const auto axis = parse_axis(s.substr(0, colon));
@@ -307,20 +188,18 @@ bool parse_setpoint(std::string_view s, SetpointChange& out, std::string& error)
                                deg) &&
                   (at == std::string_view::npos || parse_number(s.substr(at + 1), t));
   if (!ok) {
-    error = "--setpoint " + std::string(s) + ": expected AXIS:DEGREES[@SECONDS], e.g. pitch:5@3";
-    return false;
+    return host::error("--setpoint " + quoted_prefix(s) +
+                       ": expected AXIS:DEGREES[@SECONDS], e.g. pitch:5@3");
   }
-  out = SetpointChange{*axis, deg, t};
-  return true;
+  return SetpointChange{*axis, deg, t};
 }
 
-bool parse_disturbance(std::string_view s, ScenarioDisturbance& out, std::string& error) {
+host::Result<ScenarioDisturbance> parse_disturbance(std::string_view s) {
   // axis:kind:value@t[:duration]
-  const auto fail = [&] {
-    error = "--disturbance " + std::string(s) +
-            ": expected AXIS:KIND:VALUE@SECONDS[:DURATION] with KIND step, impulse, sine or "
-            "random, e.g. pitch:step:0.05@2:3";
-    return false;
+  const auto fail = [&]() -> host::Result<ScenarioDisturbance> {
+    return host::error("--disturbance " + quoted_prefix(s) +
+                       ": expected AXIS:KIND:VALUE@SECONDS[:DURATION] with KIND step, impulse, "
+                       "sine or random, e.g. pitch:step:0.05@2:3");
   };
   const std::size_t c1 = s.find(':');
   if (c1 == std::string_view::npos) return fail();
@@ -347,14 +226,18 @@ bool parse_disturbance(std::string_view s, ScenarioDisturbance& out, std::string
     }
   }
   d.axis = *axis;
-  out = d;
-  return true;
+  return d;
 }
 
-bool validate_scenario(const Scenario& sc, std::string& error) {
-  auto bad = [&](const std::string& key, const char* why) {
-    error = key + ": " + why;
-    return false;
+ScenarioCheck check_scenario(const Scenario& sc) {
+  ScenarioCheck c;
+  const auto bad = [&](std::string key, const char* why) {
+    c.key = std::move(key);
+    c.reason = why;
+    return c;
+  };
+  const auto at = [](const char* table, std::size_t i, const char* key) {
+    return std::string(table) + "[" + std::to_string(i) + "]." + key;
   };
   if (!std::isfinite(sc.duration_s) || !(sc.duration_s > 0.0) || !(sc.duration_s <= 86400.0)) {
     return bad("scenario.duration_s", "must be in (0, 86400] s");
@@ -368,33 +251,36 @@ bool validate_scenario(const Scenario& sc, std::string& error) {
       return bad("initial.rate_dps", "must be finite and |rate| <= 1000 deg/s");
     }
   }
-  for (const SetpointChange& c : sc.setpoints) {
-    if (!std::isfinite(c.deg) || !std::isfinite(c.t_s) || c.t_s < 0.0) {
-      return bad("setpoint", "deg and t_s must be finite, t_s >= 0");
-    }
+  for (std::size_t i = 0; i < sc.setpoints.size(); ++i) {
+    const SetpointChange& p = sc.setpoints[i];
+    if (!std::isfinite(p.deg)) return bad(at("setpoint", i, "deg"), "must be finite");
+    if (!std::isfinite(p.t_s) || p.t_s < 0.0) return bad(at("setpoint", i, "t_s"), "must be finite and >= 0");
   }
-  for (const ScenarioDisturbance& d : sc.disturbances) {
+  for (std::size_t i = 0; i < sc.disturbances.size(); ++i) {
+    const ScenarioDisturbance& d = sc.disturbances[i];
     if (!std::isfinite(d.value) || std::abs(d.value) > 10.0) {
-      return bad("disturbance.value", "must be finite and within +-10 (N m or N m s)");
+      return bad(at("disturbance", i, "value"), "must be finite and within +-10 (N m or N m s)");
     }
-    if (!std::isfinite(d.t_s) || d.t_s < 0.0) return bad("disturbance.t_s", "must be >= 0");
+    if (!std::isfinite(d.t_s) || d.t_s < 0.0) return bad(at("disturbance", i, "t_s"), "must be >= 0");
     if (std::isnan(d.duration_s) || !(d.duration_s > 0.0)) {
-      return bad("disturbance.duration_s", "must be > 0");
+      return bad(at("disturbance", i, "duration_s"), "must be > 0");
     }
     if (d.kind == DisturbanceKind::impulse && (!std::isfinite(d.width_s) || !(d.width_s > 0.0))) {
-      return bad("disturbance.width_s", "must be > 0");
+      return bad(at("disturbance", i, "width_s"), "must be > 0");
     }
     if (d.kind == DisturbanceKind::sine && (!std::isfinite(d.freq_hz) || !(d.freq_hz > 0.0))) {
-      return bad("disturbance.freq_hz", "must be > 0");
+      return bad(at("disturbance", i, "freq_hz"), "must be > 0");
     }
     if (d.kind == DisturbanceKind::random && (!std::isfinite(d.cutoff_hz) || !(d.cutoff_hz > 0.0))) {
-      return bad("disturbance.cutoff_hz", "must be > 0");
+      return bad(at("disturbance", i, "cutoff_hz"), "must be > 0");
     }
   }
   const SensorSpec& s = sc.sensor;
-  if (!std::isfinite(s.angle_noise_deg) || s.angle_noise_deg < 0.0 ||
-      !std::isfinite(s.rate_noise_dps) || s.rate_noise_dps < 0.0) {
-    return bad("sensor", "noise must be finite and >= 0");
+  if (!std::isfinite(s.angle_noise_deg) || s.angle_noise_deg < 0.0) {
+    return bad("sensor.angle_noise_deg", "must be finite and >= 0");
+  }
+  if (!std::isfinite(s.rate_noise_dps) || s.rate_noise_dps < 0.0) {
+    return bad("sensor.rate_noise_dps", "must be finite and >= 0");
   }
   for (const double b : s.gyro_bias_dps) {
     if (!std::isfinite(b) || std::abs(b) > 100.0) return bad("sensor.gyro_bias_dps", "must be within +-100");
@@ -410,13 +296,24 @@ bool validate_scenario(const Scenario& sc, std::string& error) {
       sc.plant.rotor_tau_s > 1.0) {
     return bad("plant.rotor_tau_s", "must be in [0, 1] s");
   }
+  if (sc.plant.substeps < 1 || sc.plant.substeps > 1000) {
+    return bad("plant.substeps", "must be in [1, 1000]");
+  }
   for (std::size_t a = 0; a < 3; ++a) {
-    if (!std::isfinite(sc.plant.viscous_nm_s[a]) || sc.plant.viscous_nm_s[a] < 0.0 ||
-        !std::isfinite(sc.plant.coulomb_nm[a]) || sc.plant.coulomb_nm[a] < 0.0) {
-      return bad("plant", "friction coefficients must be finite and >= 0");
+    if (!std::isfinite(sc.plant.viscous_nm_s[a]) || sc.plant.viscous_nm_s[a] < 0.0) {
+      return bad("plant.viscous_nm_s", "friction coefficients must be finite and >= 0");
+    }
+    if (!std::isfinite(sc.plant.coulomb_nm[a]) || sc.plant.coulomb_nm[a] < 0.0) {
+      return bad("plant.coulomb_nm", "friction torques must be finite and >= 0");
     }
   }
-  return true;
+  return c;
+}
+
+host::Result<void> validate_scenario(const Scenario& sc) {
+  const ScenarioCheck c = check_scenario(sc);
+  if (c.ok()) return host::ok();
+  return host::error(c.key + ": " + c.reason);
 }
 
 double setpoint_at(const Scenario& sc, int axis, double t_s) {

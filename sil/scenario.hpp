@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "lqdg/config/rig_config.hpp"
+#include "lqdg/host/result.hpp"
 
 namespace lqdg::sil {
 
@@ -77,10 +79,13 @@ std::optional<ControllerKind> controller_of(std::string_view s);
 /// "step" / "impulse" / "sine" / "random" -> the kind.
 std::optional<DisturbanceKind> disturbance_kind(std::string_view s);
 
-/// Loads a scenario file. On error returns nothing and sets `error` ("file:line: key: why").
-std::optional<Scenario> load_scenario_file(const std::string& path, std::string& error);
-std::optional<Scenario> load_scenario_string(std::string_view text, std::string_view name,
-                                             std::string& error);
+/// A scenario file larger than this is refused before it is read.
+inline constexpr std::size_t kMaxScenarioBytes = 1024 * 1024;
+
+/// Loads a scenario file (through the strict TOML reader: errors are
+/// "file:line:col: key: reason").
+host::Result<Scenario> load_scenario_file(const std::string& path);
+host::Result<Scenario> load_scenario_string(std::string_view text, std::string_view name);
 
 /// Command-line forms (degrees and seconds; N m):
 ///   "roll:10"                       initial attitude
@@ -88,12 +93,22 @@ std::optional<Scenario> load_scenario_string(std::string_view text, std::string_
 ///   "pitch:step:0.05@2[:DURATION]"  disturbance of a kind (step|impulse|sine|random) and value
 ///                                   from t = 2 s; DURATION is the impulse's width, otherwise
 ///                                   how long it lasts
-bool parse_initial(std::string_view s, Scenario& sc, std::string& error);
-bool parse_setpoint(std::string_view s, SetpointChange& out, std::string& error);
-bool parse_disturbance(std::string_view s, ScenarioDisturbance& out, std::string& error);
+/// A refusal quotes at most the first 80 characters of the argument.
+host::Result<void> parse_initial(std::string_view s, Scenario& sc);
+host::Result<SetpointChange> parse_setpoint(std::string_view s);
+host::Result<ScenarioDisturbance> parse_disturbance(std::string_view s);
 
-/// Checks the values (finite, in range); the reason names the key.
-bool validate_scenario(const Scenario& sc, std::string& error);
+/// The first value of `sc` out of range: its dotted key ("disturbance[1].t_s") and why.
+struct ScenarioCheck {
+  std::string key, reason;
+  [[nodiscard]] bool ok() const { return key.empty(); }
+};
+ScenarioCheck check_scenario(const Scenario& sc);
+/// check_scenario as a Result: "key: reason".
+host::Result<void> validate_scenario(const Scenario& sc);
+
+/// The argument as a message quotes it: whole up to 80 characters, else its start and length.
+std::string quoted_prefix(std::string_view s);
 
 /// The setpoint of `axis` at time t (deg).
 double setpoint_at(const Scenario& sc, int axis, double t_s);

@@ -6,12 +6,22 @@
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
+include(GNUInstallDirs)
+
+# Input files of every program: whole-file reads with their checks, the one strict TOML
+# reader (rig config, SIL scenarios), and the install-relative lookup of shipped files (the
+# installed defaults are compiled in; no path of this build machine is).
+add_library(lqdg_host_io STATIC text_file.cpp text_format.cpp toml_reader.cpp install_paths.cpp)
+target_include_directories(lqdg_host_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_host_io PUBLIC tomlplusplus::tomlplusplus PRIVATE lqdg_warnings)
+set_source_files_properties(install_paths.cpp PROPERTIES COMPILE_DEFINITIONS
+  "LQDG_INSTALL_SYSCONFDIR=\"${CMAKE_INSTALL_FULL_SYSCONFDIR}\";LQDG_INSTALL_DATADIR=\"${CMAKE_INSTALL_FULL_DATADIR}\"")
+
 # TOML rig configuration loader: config/rig.toml -> lqdg::RigConfig (validated).
 add_library(lqdg_config STATIC config_toml.cpp)
 add_library(lqdg::config ALIAS lqdg_config)
 target_include_directories(lqdg_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(lqdg_config PUBLIC lqdg::core PRIVATE tomlplusplus::tomlplusplus lqdg_warnings)
-target_compile_definitions(lqdg_config PUBLIC LQDG_DEFAULT_CONFIG="${LQDG_DEFAULT_CONFIG}")
+target_link_libraries(lqdg_config PUBLIC lqdg::core lqdg_host_io PRIVATE lqdg_warnings)
 
 # Explicit instantiations of the header-only design functions, compiled once per build for the
 # tests and tools (include/lqdg/design_instances.hpp explains why).
@@ -41,18 +51,22 @@ target_link_libraries(lqdg_socketcan PUBLIC lqdg::core PRIVATE lqdg_warnings)
 # set-up (SCHED_FIFO, mlockall, absolute-deadline periodic timer).
 add_library(lqdg_command_lcm STATIC command_lcm.cpp)
 target_include_directories(lqdg_command_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(lqdg_command_lcm PUBLIC lqdg::core lqdg::lcm_types Threads::Threads
+target_link_libraries(lqdg_command_lcm PUBLIC lqdg::core lqdg::lcm_types lqdg_telemetry_lcm Threads::Threads
                       PRIVATE lqdg_warnings)
 add_library(lqdg_rt STATIC rt.cpp)
 target_include_directories(lqdg_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lqdg_rt PUBLIC lqdg_socketcan Threads::Threads PRIVATE lqdg_warnings)
 
-# JSON <-> design problem/solution, the rig report and the gains header (lqdg-design; tests and
-# the fuzzers link it too).
+# JSON <-> design problem/solution (lqdg-design solve/gamma; tests and the fuzzers link it too).
 add_library(lqdg_design_json STATIC design_json.cpp)
 target_include_directories(lqdg_design_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(lqdg_design_json PUBLIC lqdg::core lqdg::design_instances
+target_link_libraries(lqdg_design_json PUBLIC lqdg::core lqdg::design_instances lqdg_host_io
                       nlohmann_json::nlohmann_json PRIVATE lqdg_warnings)
+
+# The rig report (table and JSON) and the generated gains header (lqdg-design rig).
+add_library(lqdg_design_report STATIC design_report.cpp gains_header.cpp)
+target_include_directories(lqdg_design_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_design_report PUBLIC lqdg_design_json PRIVATE lqdg_warnings)
 
 # candump logs -> DroneCAN transfers as JSON (lqdg-candump, its tests, the fuzzer, the VM test).
 add_library(lqdg_candump_decode STATIC candump_decode.cpp)

@@ -1,5 +1,6 @@
 // Operator commands over LCM (command_lcm.hpp).
 #include "lqdg/host/command_lcm.hpp"
+#include "lqdg/host/telemetry_lcm.hpp"  // check_url
 
 #include <atomic>
 #include <cmath>
@@ -66,15 +67,13 @@ bool command_from_fields(std::int8_t request, std::int8_t controller, bool set_s
 
 LcmCommands::LcmCommands() : impl_(std::make_unique<Impl>()) {}
 
-std::unique_ptr<LcmCommands> LcmCommands::open(const std::string& url, const std::string& prefix,
-                                               std::string& error) {
+Result<std::unique_ptr<LcmCommands>> LcmCommands::open(const std::string& url,
+                                                       const std::string& prefix) {
+  if (const Result<void> u = LcmTelemetry::check_url(url); !u) return u.error();
   std::unique_ptr<LcmCommands> c(new LcmCommands());
   c->channel_ = prefix + "COMMAND";
   c->impl_->lcm = std::make_unique<lcm::LCM>(url);
-  if (!c->impl_->lcm->good()) {
-    error = "LCM cannot open '" + url + "' for commands";
-    return nullptr;
-  }
+  if (!c->impl_->lcm->good()) return error("LCM cannot open '" + url + "' for commands");
   Impl* impl = c->impl_.get();
   c->impl_->lcm->subscribeFunction(
       c->channel_,

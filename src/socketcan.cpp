@@ -126,7 +126,10 @@ SocketCan::SocketCan(SocketCanOptions options, const dc::IdFilters& filters)
 
 SocketCan::~SocketCan() { close_socket(); }
 
-bool SocketCan::open() { return open_socket(); }
+Result<void> SocketCan::open() {
+  if (open_socket()) return ok();
+  return lqdg::host::error(SocketCan::error());
+}
 
 std::string SocketCan::error() const {
   return error_step_ == nullptr ? std::string()

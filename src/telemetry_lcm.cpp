@@ -224,14 +224,17 @@ struct LcmTelemetry::Impl {
   }
 };
 
-bool LcmTelemetry::check_url(const std::string& url_in, std::string& error) {
+namespace {
+
+/// Why `url_in` would not work as an LCM URL (false, `error` set), or true.
+bool url_ok(const std::string& url_in, std::string& error) {
   std::string url = url_in;
   if (url.empty()) {
     const char* env = std::getenv("LCM_DEFAULT_URL");
-    url = env != nullptr && *env != '\0' ? env : kDefaultUrl;
+    url = env != nullptr && *env != '\0' ? env : LcmTelemetry::kDefaultUrl;
   }
   const std::string example = std::string(" (expected provider://network?options, e.g. ") +
-                              kDefaultUrl + ")";
+                              LcmTelemetry::kDefaultUrl + ")";
   const std::size_t sep = url.find("://");
   if (sep == std::string::npos || sep == 0) {
     error = "LCM URL \"" + url + "\" has no provider" + example;
@@ -313,15 +316,25 @@ bool LcmTelemetry::check_url(const std::string& url_in, std::string& error) {
   return true;
 }
 
-std::unique_ptr<LcmTelemetry> LcmTelemetry::open(const std::string& url,
-                                                 const std::string& prefix,
-                                                 std::string& error) {
-  auto t = std::make_unique<LcmTelemetry>(url, prefix);
-  if (!t->ok()) {
-    error = t->error();
-    return nullptr;
-  }
-  error.clear();
+}  // namespace
+
+Result<void> LcmTelemetry::check_url(const std::string& url) {
+  std::string why;
+  if (!url_ok(url, why)) return error(std::move(why));
+  return ok();
+}
+
+Result<std::unique_ptr<LcmTelemetry>> LcmTelemetry::open(const std::string& url,
+                                                         const std::string& prefix) {
+  std::unique_ptr<LcmTelemetry> t(new LcmTelemetry(url, prefix));
+  if (!t->error_.empty()) return error(t->error_);
+  return t;
+}
+
+Result<std::unique_ptr<LcmTelemetry>> LcmTelemetry::attach(lcm::LCM& lcm,
+                                                           const std::string& prefix) {
+  std::unique_ptr<LcmTelemetry> t(new LcmTelemetry(lcm, prefix));
+  if (!t->error_.empty()) return error(t->error_);
   return t;
 }
 
@@ -331,7 +344,7 @@ LcmTelemetry::LcmTelemetry(const std::string& url, const std::string& prefix)
     error_ = "empty LCM channel prefix";
     return;
   }
-  if (!check_url(url_, error_)) return;
+  if (!url_ok(url_, error_)) return;
   impl_->owned = std::make_unique<lcm::LCM>(url_);
   if (!impl_->owned->good()) {
     error_ = "liblcm could not open \"" + url_ +

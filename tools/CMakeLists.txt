@@ -5,7 +5,7 @@ find_package(CLI11 REQUIRED)
 
 # lqdg-design: solve / gamma / rig (see tools/lqdg_design.cpp --help).
 add_executable(lqdg-design lqdg_design.cpp)
-target_link_libraries(lqdg-design PRIVATE lqdg_design_json CLI11::CLI11 lqdg::config lqdg_warnings)
+target_link_libraries(lqdg-design PRIVATE lqdg_design_report CLI11::CLI11 lqdg::config lqdg_warnings)
 target_compile_definitions(lqdg-design PRIVATE LQDG_VERSION="${PROJECT_VERSION}")
 set_target_properties(lqdg-design PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 

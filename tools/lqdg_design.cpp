@@ -17,8 +17,10 @@
 #include <iostream>
 #include <string>
 
-#include "lqdg/host/design_json.hpp"
 #include "lqdg/host/config_toml.hpp"
+#include "lqdg/host/design_json.hpp"
+#include "lqdg/host/design_report.hpp"
+#include "lqdg/host/gains_header.hpp"
 
 #ifndef LQDG_VERSION
 #define LQDG_VERSION "unknown"
@@ -107,11 +109,14 @@ int run_solve_or_gamma(const std::string& input_path, bool gamma, double rel_tol
   std::string text, error;
   if (!read_input(input_path, text, error))
     return print_json(dj::error_to_json(Status::invalid_input, error), Status::invalid_input);
-  const dj::ParseResult parsed = dj::parse_design_input(text);
-  if (!parsed.ok()) return print_json(dj::error_to_json(parsed.status, parsed.message), parsed.status);
+  const lqdg::host::Result<dj::DesignInput> parsed = dj::parse_design_input(text);
+  if (!parsed) {
+    return print_json(dj::error_to_json(Status::invalid_input, parsed.message()),
+                      Status::invalid_input);
+  }
   Status status = Status::ok;
-  const dj::Json out = gamma ? dj::gamma_to_json(parsed.input, rel_tol, status)
-                             : dj::solve_to_json(parsed.input, status);
+  const dj::Json out =
+      gamma ? dj::gamma_to_json(*parsed, rel_tol, status) : dj::solve_to_json(*parsed, status);
   return print_json(out, status);
 }
 
@@ -123,27 +128,28 @@ struct RigOptions {
 };
 
 int run_rig(const RigOptions& o) {
-  const std::string path = o.config.empty() ? std::string(lqdg::host::default_config_path()) : o.config;
-  const lqdg::host::ConfigResult cfg = lqdg::host::load_config_file(path);
-  if (!cfg.ok) {
-    std::cerr << "lqdg-design rig: " << cfg.error << '\n';
+  const lqdg::host::Result<lqdg::host::ConfigFile> cfg = lqdg::host::load_config(o.config);
+  if (!cfg) {
+    std::cerr << "lqdg-design rig: " << cfg.message() << '\n';
     return kExitFailure;
   }
-  const lqdg::RigDesign<double> design = dj::design_rig_double(cfg.config, !o.no_gamma);
+  const std::string& path = cfg->path;
+  const lqdg::RigDesign<double> design = lqdg::host::design_rig_double(cfg->config, !o.no_gamma);
   if (o.json)
-    std::cout << dj::to_text(dj::rig_to_json(design, cfg.config, path)) << '\n';
+    std::cout << dj::to_text(lqdg::host::rig_to_json(design, cfg->config, path)) << '\n';
   else
-    std::cout << dj::rig_table(design, cfg.config, path);
+    std::cout << lqdg::host::rig_table(design, cfg->config, path);
   std::cout << std::flush;
   int rc = design.ok() ? 0 : kExitFailure;
   if (!o.header.empty()) {
-    std::string text, message;
-    if (!dj::rig_header(design, cfg.config, path, text, message)) {
-      std::cerr << "lqdg-design rig: --emit-header " << o.header << ": " << message << '\n';
+    const lqdg::host::Result<std::string> text =
+        lqdg::host::rig_gains_header(design, cfg->config, path);
+    if (!text) {
+      std::cerr << "lqdg-design rig: --emit-header " << o.header << ": " << text.message() << '\n';
       return kExitFailure;
     }
     std::ofstream out(o.header, std::ios::out | std::ios::binary | std::ios::trunc);
-    if (out) out << text;
+    if (out) out << *text;
     if (out) out.close();
     if (!out) {
       std::cerr << "lqdg-design rig: cannot write the header '" << o.header

@@ -64,7 +64,7 @@ check "bad --initial: says why" grep -qF 'expected AXIS:DEGREES' "$WORK/err"
 check "bad --disturbance: exit 2" test "$rc" -eq 2
 "$BIN" "${nolcm[@]}" --scenario "$WORK/none.toml" --out "$WORK/x" >/dev/null 2>"$WORK/err"; rc=$?
 check "missing scenario: exit 2" test "$rc" -eq 2
-check "missing scenario: named" grep -qF 'cannot open' "$WORK/err"
+check "missing scenario: named" grep -qF 'none.toml: cannot read scenario file: no such file' "$WORK/err"
 printf '[rig]\nixx = 1\n' >"$WORK/bad.toml"
 "$BIN" "${nolcm[@]}" --config "$WORK/bad.toml" --out "$WORK/x" >/dev/null 2>"$WORK/err"; rc=$?
 check "bad config: exit 2" test "$rc" -eq 2

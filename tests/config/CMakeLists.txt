@@ -1,2 +1,2 @@
-# config/: the schema's validate() and the TOML loader of src/.
-lqdg_add_test(test_config SOURCES test_config.cpp LIBS lqdg::config)
+# config/: the schema's validate() (core only). The TOML loader is tested in host/.
+lqdg_add_test(test_validate SOURCES test_validate.cpp)

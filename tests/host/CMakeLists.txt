@@ -1,9 +1,12 @@
 # host/: the libraries of src/ (the JSON design layer, the candump decoder, LCM telemetry and
 # commands).
-lqdg_add_test(test_design_json SOURCES test_design_json.cpp LIBS lqdg_design_json)
+lqdg_add_test(test_design_json SOURCES test_design_json.cpp LIBS lqdg_design_report)
 lqdg_add_test(test_candump SOURCES test_candump.cpp
               LIBS lqdg_candump_decode nlohmann_json::nlohmann_json LABELS can)
 lqdg_add_test(test_telemetry_lcm SOURCES test_telemetry_lcm.cpp LIBS lqdg::telemetry_lcm
               LABELS lcm)
 lqdg_add_test(test_command_lcm SOURCES test_command_lcm.cpp LIBS lqdg_command_lcm
               LABELS firmware)
+lqdg_add_test(test_config_toml SOURCES test_config_toml.cpp LIBS lqdg::config)
+lqdg_add_test(test_text_file SOURCES test_text_file.cpp LIBS lqdg_host_io)
+lqdg_add_test(test_toml_reader SOURCES test_toml_reader.cpp LIBS lqdg_host_io)

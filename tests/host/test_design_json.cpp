@@ -15,6 +15,8 @@
 
 #include "lqdg/config/defaults.hpp"
 #include "lqdg/host/design_json.hpp"
+#include "lqdg/host/design_report.hpp"
+#include "lqdg/host/gains_header.hpp"
 
 namespace {
 
@@ -53,7 +55,7 @@ Json input_part(const Json& c) {
   return j;
 }
 
-dj::ParseResult parse(const Json& j) { return dj::parse_design_input(dj::to_text(j)); }
+lqdg::host::Result<dj::DesignInput> parse(const Json& j) { return dj::parse_design_input(dj::to_text(j)); }
 
 double max_abs(const Json& m) {
   double r = 0.0;
@@ -100,8 +102,8 @@ TEST(design_json_reference, AllParseWithTheirShapes) {
   for (const auto& c : cases) {
     SCOPED_TRACE(c.at("name").get<std::string>());
     const auto r = parse(input_part(c));
-    ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
-    const dj::DesignInput& in = r.input;
+    ASSERT_TRUE(r.ok()) << r.message();
+    const dj::DesignInput& in = r.value();
     EXPECT_EQ(in.game, c.at("kind") == "game");
     EXPECT_EQ(in.time, c.at("time") == "discrete" ? TimeDomain::discrete : TimeDomain::continuous);
     EXPECT_EQ(in.dt.has_value(), c.contains("dt"));
@@ -151,12 +153,12 @@ TEST(design_json_reference, RoundTripThroughTextIsExact) {
   for (const auto& c : all_cases()) {
     SCOPED_TRACE(c.at("name").get<std::string>());
     const auto first = parse(input_part(c));
-    ASSERT_TRUE(first.ok()) << first.message;
-    const std::string text = dj::to_text(dj::input_to_json(first.input));
+    ASSERT_TRUE(first.ok()) << first.message();
+    const std::string text = dj::to_text(dj::input_to_json(first.value()));
     const auto second = dj::parse_design_input(text);
-    ASSERT_TRUE(second.ok()) << second.message << "\n" << text;
-    const auto& a = first.input;
-    const auto& b = second.input;
+    ASSERT_TRUE(second.ok()) << second.message() << "\n" << text;
+    const auto& a = first.value();
+    const auto& b = second.value();
     EXPECT_EQ(a.game, b.game);
     EXPECT_EQ(a.time, b.time);
     EXPECT_TRUE(a.dt == b.dt);
@@ -171,8 +173,8 @@ TEST(design_json_reference, RoundTripThroughTextIsExact) {
 
 TEST(design_json_reference, BookkeepingKeysAreUnknownKeysToTheCli) {
   const auto r = parse(find_case("dlqr_n1_m1_01"));
-  EXPECT_EQ(r.status, Status::invalid_input);
-  EXPECT_NE(r.message.find("unknown key \"name\""), std::string::npos) << r.message;
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("unknown key \"name\""), std::string::npos) << r.message();
 }
 
 // ---- solves through the JSON layer ---------------------------------------------------------
@@ -182,9 +184,9 @@ class design_json_solve : public ::testing::TestWithParam<const char*> {};
 TEST_P(design_json_solve, MatchesReference) {
   const Json& c = find_case(GetParam());
   const auto r = parse(input_part(c));
-  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_TRUE(r.ok()) << r.message();
   Status status = Status::invalid_input;
-  const Json solved = dj::solve_to_json(r.input, status);
+  const Json solved = dj::solve_to_json(r.value(), status);
   ASSERT_EQ(status, Status::ok) << dj::to_text(solved);
   // Through the printed text, as a user of the CLI sees it.
   const Json out = Json::parse(dj::to_text(solved));
@@ -231,9 +233,9 @@ INSTANTIATE_TEST_SUITE_P(Reference, design_json_solve,
 TEST(design_json_gamma, RigRollAt2msMatchesScipy) {
   const Json& c = find_case("gamma_rig_roll_game_dt0.002");
   const auto r = parse(input_part(c));
-  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_TRUE(r.ok()) << r.message();
   Status status = Status::invalid_input;
-  const Json out = Json::parse(dj::to_text(dj::gamma_to_json(r.input, 1e-4, status)));
+  const Json out = Json::parse(dj::to_text(dj::gamma_to_json(r.value(), 1e-4, status)));
   ASSERT_EQ(status, Status::ok) << out.dump();
   const double ref = c.at("s_min").get<double>();
   EXPECT_NEAR(out.at("s_min").get<double>(), ref, 2e-4 * ref);
@@ -245,7 +247,7 @@ TEST(design_json_gamma, RefusesLqrAndBadTolerance) {
   const auto lqr = parse(input_part(find_case("clqr_zoh_dt0.05_n3_m1_48")));
   ASSERT_TRUE(lqr.ok());
   Status status = Status::ok;
-  Json out = dj::gamma_to_json(lqr.input, 1e-4, status);
+  Json out = dj::gamma_to_json(lqr.value(), 1e-4, status);
   EXPECT_EQ(status, Status::invalid_input);
   EXPECT_EQ(out.at("error"), "invalid_input");
   EXPECT_NE(out.at("message").get<std::string>().find("needs a game"), std::string::npos);
@@ -253,7 +255,7 @@ TEST(design_json_gamma, RefusesLqrAndBadTolerance) {
   const auto game = parse(input_part(find_case("gamma_rig_roll_game_dt0.002")));
   ASSERT_TRUE(game.ok());
   for (const double tol : {0.0, -1.0, 0.9, 1e-300, std::nan("")}) {
-    out = dj::gamma_to_json(game.input, tol, status);
+    out = dj::gamma_to_json(game.value(), tol, status);
     EXPECT_EQ(status, Status::invalid_input) << tol;
     EXPECT_NE(out.at("message").get<std::string>().find("relative tolerance"), std::string::npos);
   }
@@ -276,9 +278,9 @@ TEST(design_json_design_failure, PaperFourStateAugmentationIsNotStabilizable) {
     Json j = in;
     if (!with_dt) j.erase("dt");
     const auto r = parse(j);
-    ASSERT_TRUE(r.ok()) << r.message;
+    ASSERT_TRUE(r.ok()) << r.message();
     Status status = Status::ok;
-    const Json out = dj::solve_to_json(r.input, status);
+    const Json out = dj::solve_to_json(r.value(), status);
     EXPECT_EQ(status, Status::not_stabilizable) << with_dt;
     EXPECT_EQ(out.at("error"), "not_stabilizable");
     EXPECT_NE(out.at("message").get<std::string>().find("not stabilizable"), std::string::npos);
@@ -290,9 +292,9 @@ TEST(design_json_design_failure, RollGameBelowTheSaddlePointBound) {
   Json j = roll_game_input();
   j["Rd"] = {{1.05}};
   const auto r = parse(j);
-  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_TRUE(r.ok()) << r.message();
   Status status = Status::ok;
-  const Json out = dj::solve_to_json(r.input, status);
+  const Json out = dj::solve_to_json(r.value(), status);
   EXPECT_EQ(status, Status::no_saddle_point);
   EXPECT_EQ(out.at("error"), "no_saddle_point");
   EXPECT_NE(out.at("message").get<std::string>().find("gamma"), std::string::npos);
@@ -303,9 +305,9 @@ TEST(design_json_design_failure, DiscretizationOverflowIsInvalidInput) {
   j["A"] = {{1e6, 0, 0}, {1, 0, 0}, {0, -1, 0}};
   j["dt"] = 50.0;
   const auto r = parse(j);
-  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_TRUE(r.ok()) << r.message();
   Status status = Status::ok;
-  const Json out = dj::solve_to_json(r.input, status);
+  const Json out = dj::solve_to_json(r.value(), status);
   EXPECT_EQ(status, Status::invalid_input);
   EXPECT_NE(out.at("message").get<std::string>().find("overflows"), std::string::npos)
       << out.dump();
@@ -351,7 +353,7 @@ TEST(design_json_output, LqrSolutionHasNoKdAndNullSaddleMargin) {
   const auto r = parse(input_part(find_case("clqr_n1_m1_13")));
   ASSERT_TRUE(r.ok());
   Status status = Status::invalid_input;
-  const Json out = dj::solve_to_json(r.input, status);
+  const Json out = dj::solve_to_json(r.value(), status);
   ASSERT_EQ(status, Status::ok);
   std::vector<std::string> keys;
   for (auto it = out.begin(); it != out.end(); ++it) keys.push_back(it.key());
@@ -519,9 +521,9 @@ TEST_P(design_json_refusal, IsInvalidInputWithAPreciseMessage) {
   const Refusal& c = GetParam();
   const std::string input = c.input();
   const auto r = dj::parse_design_input(input);
-  EXPECT_EQ(r.status, Status::invalid_input) << input;
-  EXPECT_NE(r.message.find(c.expected), std::string::npos)
-      << "message: " << r.message << "\nexpected to contain: " << c.expected << "\ninput:\n"
+  EXPECT_FALSE(r.ok()) << input;
+  EXPECT_NE(r.message().find(c.expected), std::string::npos)
+      << "message: " << r.message() << "\nexpected to contain: " << c.expected << "\ninput:\n"
       << input;
 }
 
@@ -531,23 +533,23 @@ INSTANTIATE_TEST_SUITE_P(Inputs, design_json_refusal, ::testing::ValuesIn(kRefus
 TEST(design_json_robustness, BaseInputsAreValid) {
   for (const Json& j : {base_game(), base_lqr()}) {
     const auto r = parse(j);
-    EXPECT_TRUE(r.ok()) << r.message;
+    EXPECT_TRUE(r.ok()) << r.message();
     Status status = Status::invalid_input;
-    const Json out = dj::solve_to_json(r.input, status);
+    const Json out = dj::solve_to_json(r.value(), status);
     EXPECT_EQ(status, Status::ok) << out.dump();
   }
   // An already parsed value goes through the same checks.
   Json j = base_game();
   j["Rd"] = {{0}};
   const auto r = dj::design_input_from_json(j);
-  EXPECT_EQ(r.status, Status::invalid_input);
-  EXPECT_NE(r.message.find("Rd must be positive definite"), std::string::npos);
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("Rd must be positive definite"), std::string::npos);
   // Infinity cannot be written in JSON text, but a parsed value can hold it.
   j = base_game();
   j["A"][0][0] = HUGE_VAL;
   const auto inf = dj::design_input_from_json(j);
-  EXPECT_EQ(inf.status, Status::invalid_input);
-  EXPECT_NE(inf.message.find("NaN or infinite"), std::string::npos) << inf.message;
+  EXPECT_FALSE(inf.ok());
+  EXPECT_NE(inf.message().find("NaN or infinite"), std::string::npos) << inf.message();
 }
 
 /// No input makes the layer crash or throw: every prefix of a valid input, and random byte
@@ -556,8 +558,8 @@ TEST(design_json_robustness, TruncatedAndMutatedInputsNeverCrash) {
   const std::string valid = dj::to_text(base_game());
   for (std::size_t len = 0; len < valid.size(); ++len) {
     const auto r = dj::parse_design_input(std::string_view(valid).substr(0, len));
-    EXPECT_EQ(r.status, Status::invalid_input) << len;
-    EXPECT_NE(r.message.find("malformed JSON"), std::string::npos) << len << ": " << r.message;
+    EXPECT_FALSE(r.ok()) << len;
+    EXPECT_NE(r.message().find("malformed JSON"), std::string::npos) << len << ": " << r.message();
   }
   std::mt19937 rng(20261212);
   const std::string alphabet = "0123456789-+.eE[]{},:\" \nabtrufnl\\\x01\xff";
@@ -575,12 +577,12 @@ TEST(design_json_robustness, TruncatedAndMutatedInputsNeverCrash) {
       }
     }
     const auto r = dj::parse_design_input(s);
-    EXPECT_FALSE(r.ok() && !r.message.empty());
-    EXPECT_TRUE(r.ok() || !r.message.empty()) << s;
+    EXPECT_FALSE(r.ok() && !r.message().empty());
+    EXPECT_TRUE(r.ok() || !r.message().empty()) << s;
     if (!r.ok()) continue;
     ++parsed_ok;
     Status status = Status::invalid_input;
-    const Json out = dj::solve_to_json(r.input, status);
+    const Json out = dj::solve_to_json(r.value(), status);
     EXPECT_EQ(out.contains("error"), status != Status::ok) << s;
     EXPECT_NO_THROW((void)dj::to_text(out));
   }
@@ -600,9 +602,9 @@ lqdg::RigConfig paper_4state_config() {
 
 TEST(design_json_rig, JsonTableAndHeaderOfTheDefaultRig) {
   const lqdg::RigConfig cfg = lqdg::default_rig_config();
-  const auto design = dj::design_rig_double(cfg, true);
+  const auto design = lqdg::host::design_rig_double(cfg, true);
   ASSERT_TRUE(design.ok());
-  const Json j = Json::parse(dj::to_text(dj::rig_to_json(design, cfg, "rig.toml")));
+  const Json j = Json::parse(dj::to_text(lqdg::host::rig_to_json(design, cfg, "rig.toml")));
   EXPECT_EQ(j.at("dt").get<double>(), 0.002);
   EXPECT_EQ(j.at("ok"), true);
   EXPECT_EQ(j.at("config"), "rig.toml");
@@ -629,9 +631,9 @@ TEST(design_json_rig, JsonTableAndHeaderOfTheDefaultRig) {
   for (std::size_t a = 0; a < 3; ++a) {
     paper.design.lqr[a] = {{paper.design.game[a].q[0], paper.design.game[a].q[1]}, 1.0};
   }
-  const auto paper_design = dj::design_rig_double(paper, true);
+  const auto paper_design = lqdg::host::design_rig_double(paper, true);
   ASSERT_TRUE(paper_design.ok());
-  const Json pj = Json::parse(dj::to_text(dj::rig_to_json(paper_design, paper, "paper.toml")));
+  const Json pj = Json::parse(dj::to_text(lqdg::host::rig_to_json(paper_design, paper, "paper.toml")));
   const double roll_s_min = find_case("gamma_rig_roll_game_dt0.002").at("s_min").get<double>();
   EXPECT_NEAR(pj.at("axes").at("roll").at("rd_min").get<double>(), roll_s_min * 1.2577,
               2e-4 * roll_s_min * 1.2577);
@@ -642,13 +644,15 @@ TEST(design_json_rig, JsonTableAndHeaderOfTheDefaultRig) {
   EXPECT_GT(j.at("axes").at("roll").at("rd_min").get<double>(), 4.0);
   EXPECT_LT(j.at("axes").at("roll").at("rd_min").get<double>(), 4.3);
 
-  const std::string table = dj::rig_table(design, cfg, "rig.toml");
+  const std::string table = lqdg::host::rig_table(design, cfg, "rig.toml");
   for (const char* s : {"roll axis", "pitch axis", "yaw axis", "lqdg  ok", "lqir  ok", "lqr   ok",
                         "Kd = [", "smallest admissible R_d", "all 9 designs ok"})
     EXPECT_NE(table.find(s), std::string::npos) << s << "\n" << table;
 
-  std::string header, message;
-  ASSERT_TRUE(dj::rig_header(design, cfg, "dir/rig.toml\nnext\\", header, message)) << message;
+  const lqdg::host::Result<std::string> made =
+      lqdg::host::rig_gains_header(design, cfg, "dir/rig.toml\nnext\\");
+  ASSERT_TRUE(made.ok()) << made.message();
+  const std::string& header = *made;
   for (const char* s : {"namespace lqdg::generated", "kLoopPeriodS = 0.002", "namespace roll",
                         "kLqdgKd{{", "kLqrKByAxis", "Generated by lqdg-design", "dir/rig.toml?next\\'"})
     EXPECT_NE(header.find(s), std::string::npos) << s << "\n" << header;
@@ -656,21 +660,21 @@ TEST(design_json_rig, JsonTableAndHeaderOfTheDefaultRig) {
 
 TEST(design_json_rig, FailedDesignsArePrintedAndNoHeaderIsWritten) {
   const lqdg::RigConfig cfg = paper_4state_config();
-  const auto design = dj::design_rig_double(cfg, true);
+  const auto design = lqdg::host::design_rig_double(cfg, true);
   ASSERT_FALSE(design.ok());
-  const std::string table = dj::rig_table(design, cfg, "paper.toml");
+  const std::string table = lqdg::host::rig_table(design, cfg, "paper.toml");
   EXPECT_NE(table.find("lqdg  FAILED  not_stabilizable"), std::string::npos) << table;
   EXPECT_NE(table.find("lqr   ok"), std::string::npos) << table;
   EXPECT_NE(table.find("6 of 9 designs FAILED"), std::string::npos) << table;
-  const Json j = dj::rig_to_json(design, cfg, "paper.toml");
+  const Json j = lqdg::host::rig_to_json(design, cfg, "paper.toml");
   EXPECT_EQ(j.at("ok"), false);
   EXPECT_EQ(j.at("axes").at("roll").at("lqdg").at("error"), "not_stabilizable");
   EXPECT_TRUE(j.at("axes").at("roll").at("rd_min").is_null());
   EXPECT_TRUE(j.at("axes").at("roll").at("lqr").contains("K"));
-  std::string header = "stale", message;
-  EXPECT_FALSE(dj::rig_header(design, cfg, "paper.toml", header, message));
-  EXPECT_TRUE(header.empty());
-  EXPECT_NE(message.find("6 of 9 designs failed"), std::string::npos) << message;
+  const lqdg::host::Result<std::string> header =
+      lqdg::host::rig_gains_header(design, cfg, "paper.toml");
+  EXPECT_FALSE(header.ok());
+  EXPECT_NE(header.message().find("6 of 9 designs failed"), std::string::npos) << header.message();
 }
 
 }  // namespace

@@ -95,8 +95,9 @@ TEST(TelemetryLcm, MemqDeliversEveryRecordFieldForField) {
   ASSERT_TRUE(lcm.good());
   Collector c;
   c.subscribe(lcm);
-  LcmTelemetry pub(lcm);
-  ASSERT_TRUE(pub.ok()) << pub.error();
+  auto attached = LcmTelemetry::attach(lcm);
+  ASSERT_TRUE(attached.ok()) << attached.message();
+  LcmTelemetry& pub = **attached;
   for (std::uint32_t i = 0; i < kRecords; ++i) {
     pub.publish(make_telemetry(i));
     EXPECT_TRUE(pub.publish_truth(make_truth(i)));
@@ -151,7 +152,9 @@ TEST(TelemetryLcm, ChannelPrefixIsApplied) {
   Collector mine, theirs;
   mine.subscribe(lcm, "RIG2_");
   theirs.subscribe(lcm, "LQDG_");
-  LcmTelemetry pub(lcm, "RIG2_");
+  auto pub_owner = LcmTelemetry::attach(lcm, "RIG2_");
+  ASSERT_TRUE(pub_owner.ok()) << pub_owner.message();
+  LcmTelemetry& pub = **pub_owner;
   EXPECT_EQ(pub.channel_telemetry(), "RIG2_TELEMETRY");
   EXPECT_EQ(pub.channel_event(), "RIG2_EVENT");
   EXPECT_EQ(pub.channel_truth(), "RIG2_SIL_TRUTH");
@@ -176,7 +179,9 @@ TEST(TelemetryLcm, OverflowDropsAreCountedAndAccountedFor) {
   lcm::LCM lcm("memq://");
   Collector c;
   c.subscribe(lcm);
-  LcmTelemetry pub(lcm);
+  auto pub_owner = LcmTelemetry::attach(lcm);
+  ASSERT_TRUE(pub_owner.ok()) << pub_owner.message();
+  LcmTelemetry& pub = **pub_owner;
   for (std::uint32_t i = 0; i < kOffered; ++i) pub.publish(make_telemetry(i));
   pub.stop();
   c.pump(lcm);
@@ -216,7 +221,9 @@ TEST(TelemetryLcm, StatsArriveOnceASecondWhileRunning) {
   lcm::LCM lcm("memq://");
   Collector c;
   c.subscribe(lcm);
-  LcmTelemetry pub(lcm);
+  auto pub_owner = LcmTelemetry::attach(lcm);
+  ASSERT_TRUE(pub_owner.ok()) << pub_owner.message();
+  LcmTelemetry& pub = **pub_owner;
   pub.publish(make_telemetry(0));
   const auto t0 = std::chrono::steady_clock::now();
   while (c.stats.empty() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(3)) {
@@ -241,7 +248,9 @@ TEST(TelemetryLcm, RecordsAfterStopAreDroppedNotSent) {
   lcm::LCM lcm("memq://");
   Collector c;
   c.subscribe(lcm);
-  LcmTelemetry pub(lcm);
+  auto pub_owner = LcmTelemetry::attach(lcm);
+  ASSERT_TRUE(pub_owner.ok()) << pub_owner.message();
+  LcmTelemetry& pub = **pub_owner;
   pub.publish(make_telemetry(1));
   pub.stop();
   pub.stop();  // idempotent
@@ -257,7 +266,9 @@ TEST(TelemetryLcm, RecordsAfterStopAreDroppedNotSent) {
 
 TEST(TelemetryLcm, PublishAllocatesNothingOnTheCallingThread) {
   lcm::LCM lcm("memq://");
-  LcmTelemetry pub(lcm);
+  auto pub_owner = LcmTelemetry::attach(lcm);
+  ASSERT_TRUE(pub_owner.ok()) << pub_owner.message();
+  LcmTelemetry& pub = **pub_owner;
   const lqdg::Telemetry<double> t = make_telemetry(5);
   const lqdg::host::SimTruth s = make_truth(5);
   const long before = lqdg_test::thread_allocations();
@@ -291,39 +302,33 @@ TEST(TelemetryLcm, InvalidUrlsGiveTheReasonNotACrash) {
       {"file:///nonexistent-dir/none.lcmlog?mode=r", "liblcm could not open"},
   };
   for (const Case& k : cases) {
-    std::string error;
-    std::unique_ptr<LcmTelemetry> t = LcmTelemetry::open(k.url, "LQDG_", error);
-    EXPECT_EQ(t, nullptr) << k.url;
-    EXPECT_NE(error.find(k.says), std::string::npos) << k.url << " gave: " << error;
+    const auto t = LcmTelemetry::open(k.url, "LQDG_");
+    EXPECT_FALSE(t.ok()) << k.url;
+    EXPECT_NE(t.message().find(k.says), std::string::npos) << k.url << " gave: " << t.message();
+    // check_url gives the same reason without opening anything (liblcm's own refusals aside).
+    if (std::string(k.says) != "liblcm could not open") {
+      EXPECT_EQ(LcmTelemetry::check_url(k.url).message(), t.message()) << k.url;
+    }
   }
-  // The constructor never throws: not ok, the same reason, records dropped, no thread.
-  LcmTelemetry bad("bogus://x");
-  EXPECT_FALSE(bad.ok());
-  EXPECT_NE(bad.error().find("unknown provider"), std::string::npos);
-  bad.publish(make_telemetry(0));
-  EXPECT_FALSE(bad.publish_truth(make_truth(0)));
-  EXPECT_EQ(bad.dropped(), 2U);
-  EXPECT_EQ(bad.pushed(), 0U);
-  bad.stop();
-
-  std::string error;
-  EXPECT_EQ(LcmTelemetry::open("memq://", "", error), nullptr);
-  EXPECT_NE(error.find("prefix"), std::string::npos) << error;
+  const auto no_prefix = LcmTelemetry::open("memq://", "");
+  EXPECT_FALSE(no_prefix.ok());
+  EXPECT_NE(no_prefix.message().find("prefix"), std::string::npos) << no_prefix.message();
+  lcm::LCM closed("bogus://x");
+  const auto not_open = LcmTelemetry::attach(closed);
+  EXPECT_FALSE(not_open.ok());
+  EXPECT_NE(not_open.message().find("not open"), std::string::npos) << not_open.message();
 }
 
 TEST(TelemetryLcm, ValidUrlsOpen) {
   for (const char* url : {"memq://", "udpm://239.255.76.67:7667?ttl=0",
                           "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152"}) {
-    std::string error;
-    EXPECT_TRUE(LcmTelemetry::check_url(url, error)) << url << ": " << error;
+    const auto checked = LcmTelemetry::check_url(url);
+    EXPECT_TRUE(checked.ok()) << url << ": " << checked.message();
   }
-  std::string error;
-  std::unique_ptr<LcmTelemetry> t = LcmTelemetry::open("memq://", "LQDG_", error);
-  ASSERT_NE(t, nullptr) << error;
-  EXPECT_TRUE(error.empty());
-  EXPECT_TRUE(t->ok());
-  EXPECT_EQ(t->url(), "memq://");
-  EXPECT_EQ(t->prefix(), "LQDG_");
+  const auto t = LcmTelemetry::open("memq://", "LQDG_");
+  ASSERT_TRUE(t.ok()) << t.message();
+  EXPECT_EQ((*t)->url(), "memq://");
+  EXPECT_EQ((*t)->prefix(), "LQDG_");
   EXPECT_STREQ(LcmTelemetry::kDefaultUrl, "udpm://239.255.76.67:7667?ttl=0");
 }
 

@@ -79,12 +79,12 @@ bool parse(int argc, char** argv, Args& a) {
 }
 
 int publish(const Args& a) {
-  std::string error;
-  std::unique_ptr<LcmTelemetry> pub = LcmTelemetry::open(a.url, a.prefix, error);
-  if (pub == nullptr) {
-    std::cerr << "lqdg-lcm-peer publish: " << error << "\n";
+  auto opened = LcmTelemetry::open(a.url, a.prefix);
+  if (!opened) {
+    std::cerr << "lqdg-lcm-peer publish: " << opened.message() << "\n";
     return 1;
   }
+  std::unique_ptr<LcmTelemetry> pub = std::move(*opened);
   auto next = std::chrono::steady_clock::now();
   for (std::uint32_t i = 0; i < a.count; ++i) {
     pub->publish(lqdg_test::make_telemetry(i));
@@ -164,9 +164,8 @@ struct Checker {
 };
 
 int subscribe(const Args& a) {
-  std::string error;
-  if (!LcmTelemetry::check_url(a.url, error)) {
-    std::cerr << "lqdg-lcm-peer subscribe: " << error << "\n";
+  if (const auto checked = LcmTelemetry::check_url(a.url); !checked) {
+    std::cerr << "lqdg-lcm-peer subscribe: " << checked.message() << "\n";
     return 1;
   }
   lcm::LCM lcm(a.url);
@@ -335,7 +334,8 @@ int sample(const Args& a) {
   const lqdg::Telemetry<double> t = lqdg_test::make_telemetry(13);  // with a transition
   const lqdg::host::SimTruth s = lqdg_test::make_truth(13);
   {
-    LcmTelemetry pub(lcm);
+    auto pub_owner = LcmTelemetry::attach(lcm);
+    LcmTelemetry& pub = *pub_owner.value();
     pub.publish(t);
     (void)pub.publish_truth(s);
     pub.stop();

@@ -23,9 +23,9 @@ using namespace lqdg::host;
 
 const RigConfig& config() {
   static const RigConfig c = [] {
-    const ConfigResult r = load_config_file(default_config_path());
-    EXPECT_TRUE(r.ok) << r.error;
-    return r.config;
+    const Result<RigConfig> r = load_config_file(std::string(LQDG_SOURCE_DIR) + "/config/rig.toml");
+    EXPECT_TRUE(r.ok()) << r.message();
+    return r.ok() ? r.value() : RigConfig{};
   }();
   return c;
 }
@@ -34,10 +34,9 @@ const LoopSetup<double>& setup() {
   return s;
 }
 Scenario scenario_file(const std::string& name) {
-  std::string error;
-  auto sc = load_scenario_file(std::string(LQDG_SOURCE_DIR) + "/sil/scenarios/" + name, error);
-  EXPECT_TRUE(sc.has_value()) << error;
-  return sc.value_or(Scenario{});
+  auto sc = load_scenario_file(std::string(LQDG_SOURCE_DIR) + "/sil/scenarios/" + name);
+  EXPECT_TRUE(sc.ok()) << sc.message();
+  return sc.ok() ? sc.value() : Scenario{};
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -62,72 +61,96 @@ TEST(SilScenario, ShippedFilesLoad) {
 }
 
 TEST(SilScenario, CommandLineForms) {
-  std::string err;
   Scenario sc;
-  ASSERT_TRUE(parse_initial("roll:10", sc, err)) << err;
+  ASSERT_TRUE(parse_initial("roll:10", sc).ok());
   EXPECT_EQ(sc.initial_deg[0], 10.0);
-  ASSERT_TRUE(parse_initial("yaw:-45.5", sc, err)) << err;
+  ASSERT_TRUE(parse_initial("yaw:-45.5", sc).ok());
   EXPECT_EQ(sc.initial_deg[2], -45.5);
   SetpointChange c;
-  ASSERT_TRUE(parse_setpoint("pitch:5@3", c, err)) << err;
+  c = parse_setpoint("pitch:5@3").value();
   EXPECT_EQ(c.axis, 1);
   EXPECT_EQ(c.deg, 5.0);
   EXPECT_EQ(c.t_s, 3.0);
-  ASSERT_TRUE(parse_setpoint("roll:-2", c, err)) << err;
+  c = parse_setpoint("roll:-2").value();
   EXPECT_EQ(c.t_s, 0.0);
   ScenarioDisturbance d;
-  ASSERT_TRUE(parse_disturbance("pitch:step:0.05@2", d, err)) << err;
+  d = parse_disturbance("pitch:step:0.05@2").value();
   EXPECT_EQ(d.kind, DisturbanceKind::step);
   EXPECT_EQ(d.value, 0.05);
   EXPECT_EQ(d.t_s, 2.0);
   EXPECT_TRUE(std::isinf(d.duration_s));
-  ASSERT_TRUE(parse_disturbance("pitch:step:0.05@2:1.5", d, err)) << err;
+  d = parse_disturbance("pitch:step:0.05@2:1.5").value();
   EXPECT_EQ(d.duration_s, 1.5);
-  ASSERT_TRUE(parse_disturbance("roll:impulse:0.02@6:0.03", d, err)) << err;
+  d = parse_disturbance("roll:impulse:0.02@6:0.03").value();
   EXPECT_EQ(d.kind, DisturbanceKind::impulse);
   EXPECT_EQ(d.width_s, 0.03);  // an impulse's DURATION is its width
   EXPECT_TRUE(std::isinf(d.duration_s));
-  ASSERT_TRUE(parse_disturbance("yaw:sine:0.01@1:4", d, err)) << err;
+  d = parse_disturbance("yaw:sine:0.01@1:4").value();
   EXPECT_EQ(d.kind, DisturbanceKind::sine);
   EXPECT_EQ(d.axis, 2);
   EXPECT_EQ(d.duration_s, 4.0);
   for (const char* bad : {"roll", "rol:10", "roll:x", "roll:10:", ""}) {
-    EXPECT_FALSE(parse_initial(bad, sc, err)) << bad;
-    EXPECT_NE(err.find("--initial"), std::string::npos);
+    const auto r = parse_initial(bad, sc);
+    EXPECT_FALSE(r.ok()) << bad;
+    EXPECT_NE(r.message().find("--initial"), std::string::npos);
   }
   for (const char* bad : {"pitch:5@", "pitch@3", "pitch:five@3", "x:1@1"}) {
-    EXPECT_FALSE(parse_setpoint(bad, c, err)) << bad;
+    EXPECT_FALSE(parse_setpoint(bad).ok()) << bad;
   }
   for (const char* bad : {"pitch:step:0.05", "pitch:kick:0.05@2", "pitch:step:a@2",
                           "pitch:step:0.05@2:b", "step:0.05@2"}) {
-    EXPECT_FALSE(parse_disturbance(bad, d, err)) << bad;
-    EXPECT_NE(err.find("AXIS:KIND:VALUE@SECONDS"), std::string::npos);
+    const auto r = parse_disturbance(bad);
+    EXPECT_FALSE(r.ok()) << bad;
+    EXPECT_NE(r.message().find("AXIS:KIND:VALUE@SECONDS"), std::string::npos);
   }
+  // A long bad argument is quoted by its start only.
+  const auto long_bad = parse_setpoint(std::string(100000, 'x'));
+  EXPECT_FALSE(long_bad.ok());
+  EXPECT_LT(long_bad.message().size(), 300U) << long_bad.message().substr(0, 300);
+  EXPECT_NE(long_bad.message().find("(100000 characters)"), std::string::npos);
 }
 
-TEST(SilScenario, BadFilesAreRefusedWithTheKey) {
-  std::string err;
-  EXPECT_FALSE(load_scenario_string("[scenario]\nduraton_s = 3\n", "x.toml", err));
-  EXPECT_NE(err.find("scenario.duraton_s: unknown key"), std::string::npos) << err;
-  EXPECT_FALSE(load_scenario_string("[[disturbance]]\naxis = \"tilt\"\n", "x.toml", err));
-  EXPECT_NE(err.find("disturbance.axis"), std::string::npos) << err;
-  EXPECT_FALSE(load_scenario_string("[[disturbance]]\naxis = \"roll\"\nkind = \"kick\"\n",
-                                    "x.toml", err));
-  EXPECT_NE(err.find("disturbance.kind"), std::string::npos) << err;
-  EXPECT_FALSE(load_scenario_string("[scenario]\nduration_s = -1\n", "x.toml", err));
-  EXPECT_NE(err.find("scenario.duration_s"), std::string::npos) << err;
-  EXPECT_FALSE(load_scenario_string("[initial]\nattitude_deg = [1, 2]\n", "x.toml", err));
-  EXPECT_NE(err.find("initial.attitude_deg"), std::string::npos) << err;
-  EXPECT_FALSE(load_scenario_string("[scenario]\ncontrollers = [\"pid\"]\n", "x.toml", err));
-  EXPECT_NE(err.find("scenario.controllers"), std::string::npos) << err;
-  EXPECT_FALSE(load_scenario_string("[sensor]\nlatency_s = 1.0\n", "x.toml", err));
-  EXPECT_NE(err.find("sensor.latency_s"), std::string::npos) << err;
-  EXPECT_FALSE(load_scenario_string("[plant\n", "x.toml", err));
-  EXPECT_NE(err.find("x.toml:1"), std::string::npos) << err;
-  EXPECT_FALSE(load_scenario_string("[wind]\n", "x.toml", err));
-  EXPECT_NE(err.find("unknown table"), std::string::npos) << err;
-  EXPECT_FALSE(load_scenario_file("/nonexistent/s.toml", err));
-  EXPECT_NE(err.find("cannot open"), std::string::npos) << err;
+/// The error of loading `text` as x.toml ("" if it loads).
+std::string scenario_error(const char* text) {
+  const auto r = load_scenario_string(text, "x.toml");
+  return r.ok() ? std::string() : r.message();
+}
+
+TEST(SilScenario, BadFilesAreRefusedWithTheKeyAndItsPosition) {
+  // One format for every TOML input: file:line:col: key: reason.
+  EXPECT_EQ(scenario_error("[scenario]\nduraton_s = 3\n"),
+            "x.toml:2:1: scenario.duraton_s: unknown key (valid in [scenario]: name, description, "
+            "duration_s, controllers, seed)");
+  EXPECT_EQ(scenario_error("[[disturbance]]\naxis = \"tilt\"\n"),
+            "x.toml:2:8: disturbance[0].axis: unknown axis 'tilt'; valid values are \"roll\", "
+            "\"pitch\", \"yaw\"");
+  EXPECT_NE(scenario_error("[[disturbance]]\naxis = \"roll\"\nkind = \"kick\"\n")
+                .find("x.toml:3:8: disturbance[0].kind: unknown disturbance kind 'kick'"),
+            std::string::npos);
+  // A value refused after reading is reported at its line too.
+  EXPECT_EQ(scenario_error("[scenario]\nduration_s = -1\n"),
+            "x.toml:2:14: scenario.duration_s: must be in (0, 86400] s");
+  EXPECT_EQ(scenario_error("[[setpoint]]\naxis = \"roll\"\n[[disturbance]]\naxis = \"roll\"\n"
+                           "[[disturbance]]\naxis = \"yaw\"\nt_s = -2\n"),
+            "x.toml:7:7: disturbance[1].t_s: must be >= 0");
+  EXPECT_NE(scenario_error("[initial]\nattitude_deg = [1, 2]\n").find("initial.attitude_deg"),
+            std::string::npos);
+  EXPECT_NE(scenario_error("[scenario]\ncontrollers = [\"pid\"]\n")
+                .find("x.toml:2:16: scenario.controllers[0]: expected one of"),
+            std::string::npos);
+  EXPECT_NE(scenario_error("[sensor]\nlatency_s = 1.0\n").find("x.toml:2:13: sensor.latency_s"),
+            std::string::npos);
+  EXPECT_NE(scenario_error("[plant\n").find("x.toml:1:"), std::string::npos);
+  EXPECT_NE(scenario_error("[plant\n").find("TOML syntax error"), std::string::npos);
+  EXPECT_NE(scenario_error("[wind]\n").find("x.toml:1:2: wind: unknown table"), std::string::npos)
+      << scenario_error("[wind]\n");
+  EXPECT_NE(scenario_error("[plant]\nsubsteps = 0\n").find("x.toml:2:12: plant.substeps"),
+            std::string::npos);
+  EXPECT_NE(scenario_error("[scenario]\nseed = -1\n").find("scenario.seed: must be >= 0"),
+            std::string::npos);
+  const auto missing = load_scenario_file("/nonexistent/s.toml");
+  EXPECT_FALSE(missing.ok());
+  EXPECT_EQ(missing.message(), "/nonexistent/s.toml: cannot read scenario file: no such file");
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -300,8 +323,8 @@ TEST(SilFlight, CsvAndMetricsJsonHaveTheDocumentedShape) {
   EXPECT_TRUE(j["lqdg"]["yaw"]["settling_time_s"].is_null());  // yaw starts level: no step
   EXPECT_TRUE(j["lqdg"]["pitch"]["peak_deviation_rad"].is_number());
   const std::string path = ::testing::TempDir() + "lqdg_sil_test.csv";
-  std::string err;
-  ASSERT_TRUE(write_csv(path, runs[0], err)) << err;
+  const auto written = write_csv(path, runs[0]);
+  ASSERT_TRUE(written.ok()) << written.message();
   std::ifstream f(path);
   std::string header, first;
   std::getline(f, header);

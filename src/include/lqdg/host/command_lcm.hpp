@@ -11,6 +11,7 @@
 #include <string>
 
 #include "lqdg/control/loop.hpp"
+#include "lqdg/host/result.hpp"
 
 namespace lcm {
 class LCM;
@@ -37,11 +38,10 @@ struct LcmCommandCounters {
 class LcmCommands {
  public:
   static constexpr const char* kDefaultPrefix = "LQDG_";
-  /// Subscribes to <prefix>COMMAND on `url` and starts the receiving thread; null with the
-  /// reason in `error` if LCM cannot open the URL.
-  [[nodiscard]] static std::unique_ptr<LcmCommands> open(const std::string& url,
-                                                         const std::string& prefix,
-                                                         std::string& error);
+  /// Subscribes to <prefix>COMMAND on `url` and starts the receiving thread; the reason
+  /// instead if LCM cannot open the URL.
+  [[nodiscard]] static Result<std::unique_ptr<LcmCommands>> open(const std::string& url,
+                                                                 const std::string& prefix);
   ~LcmCommands();
   LcmCommands(const LcmCommands&) = delete;
   LcmCommands& operator=(const LcmCommands&) = delete;

@@ -1,4 +1,6 @@
-// The JSON face of the design core, shared by lqdg-design and its tests.
+// The JSON face of the design core: design problems in, solutions out (lqdg-design solve and
+// gamma, their tests, the fuzzer). The rig report is design_report.hpp, the generated gains
+// header gains_header.hpp.
 //
 // Input (one problem, `lqdg-design solve` / `gamma`):
 //   {"kind": "lqr"|"game", "time": "discrete"|"continuous",
@@ -29,6 +31,7 @@
 #include "lqdg/design/instances.hpp"  // solvers instantiated once, in lqdg::design_instances
 #include "lqdg/config/rig_config.hpp"
 #include "lqdg/design/riccati.hpp"
+#include "lqdg/host/result.hpp"
 
 namespace lqdg::host::design_json {
 
@@ -48,25 +51,18 @@ struct DesignInput {
   [[nodiscard]] TimeDomain solved_time() const { return dt ? TimeDomain::discrete : time; }
 };
 
-struct ParseResult {
-  Status status = Status::ok;
-  std::string message;  ///< empty when ok
-  DesignInput input;    ///< meaningful only when ok
-
-  [[nodiscard]] bool ok() const { return status == Status::ok; }
-};
-
 /// Parses and validates JSON text (malformed JSON is reported with nlohmann's byte position).
-[[nodiscard]] ParseResult parse_design_input(std::string_view text);
+/// Every refusal is Status::invalid_input in lqdg-design's output.
+[[nodiscard]] Result<DesignInput> parse_design_input(std::string_view text);
 /// Validates an already parsed JSON value.
-[[nodiscard]] ParseResult design_input_from_json(const Json& j);
+[[nodiscard]] Result<DesignInput> design_input_from_json(const Json& j);
 
 /// The input as JSON again (the inverse of parse_design_input, exact with to_text).
 [[nodiscard]] Json input_to_json(const DesignInput& in);
 
-/// The problem that is solved: `in.problem`, ZOH-discretized over dt when one is given.
-/// False with a message when the discretization is not finite (e.g. ||A|| dt far too large).
-[[nodiscard]] bool problem_to_solve(const DesignInput& in, DynProblem& out, std::string& message);
+/// The problem that is solved: `in.problem`, ZOH-discretized over dt when one is given; the
+/// reason instead when the discretization is not finite (e.g. ||A|| dt far too large).
+[[nodiscard]] Result<DynProblem> problem_to_solve(const DesignInput& in);
 
 /// `lqdg-design solve`: the solution object or the error object. `status` gets the outcome.
 [[nodiscard]] Json solve_to_json(const DesignInput& in, Status& status);
@@ -124,28 +120,5 @@ Json solution_to_json(const RiccatiSolution<double, N, M, D>& sol, bool game,
   j["time"] = solved_time == TimeDomain::discrete ? "discrete" : "continuous";
   return j;
 }
-
-// ---- the rig design (`lqdg-design rig`) --------------------------------------------------
-
-/// lqdg::design_rig<double>(cfg, with_scale_min). The solvers are heavy templates: they are
-/// instantiated once, in design_json.cpp, so that lqdg-design's main() and the tests that
-/// call this do not compile them again (an ASan build of each such file needs gigabytes).
-[[nodiscard]] RigDesign<double> design_rig_double(const RigConfig& cfg, bool with_scale_min);
-
-/// {"config", "dt", "axes": {"roll": {"lqdg": .., "lqir": .., "lqr": .., "rd", "rd_min",
-///  "rd_margin"}, ..}}; rd_min = rd_scale_min * rd (null when not computed), rd_margin =
-/// rd / rd_min - 1.
-[[nodiscard]] Json rig_to_json(const RigDesign<double>& d, const RigConfig& cfg,
-                               std::string_view config_path);
-
-/// The human-readable table of `lqdg-design rig`.
-[[nodiscard]] std::string rig_table(const RigDesign<double>& d, const RigConfig& cfg,
-                                    std::string_view config_path);
-
-/// A C++ header of constexpr gains (namespace lqdg::generated). False with a message, and no
-/// text, when any design failed.
-[[nodiscard]] bool rig_header(const RigDesign<double>& d, const RigConfig& cfg,
-                              std::string_view config_path, std::string& text,
-                              std::string& message);
 
 }  // namespace lqdg::host::design_json

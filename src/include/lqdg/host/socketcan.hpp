@@ -23,6 +23,7 @@
 #include "lqdg/dronecan/node.hpp"
 #include "lqdg/dronecan/tx_guard.hpp"
 #include "lqdg/flight/stack.hpp"
+#include "lqdg/host/result.hpp"
 
 namespace lqdg::host {
 
@@ -110,9 +111,9 @@ class SocketCan final : public lqdg::CanBus {
   SocketCan(const SocketCan&) = delete;
   SocketCan& operator=(const SocketCan&) = delete;
 
-  /// Opens and configures the socket. False with error() saying why: no CAN in this kernel,
-  /// no such interface, not a CAN interface, interface down, permission denied.
-  bool open();
+  /// Opens and configures the socket; the reason instead: no CAN in this kernel, no such
+  /// interface, not a CAN interface, interface down, permission denied.
+  Result<void> open();
   /// Why the last open (or, during an outage, the last attempt to re-open) failed; empty if it
   /// did not.
   [[nodiscard]] std::string error() const;

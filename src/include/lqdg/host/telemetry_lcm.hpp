@@ -20,6 +20,7 @@
 #include <string>
 
 #include "lqdg/flight/stack.hpp"
+#include "lqdg/host/result.hpp"
 #include "lqdg/control/loop.hpp"
 
 namespace lcm {
@@ -56,28 +57,20 @@ class LcmTelemetry final : public lqdg::TelemetrySink<double> {
   static constexpr const char* kDefaultPrefix = "LQDG_";
   static constexpr std::size_t kQueueCapacity = 1024;  ///< records (2 s at 500 Hz)
 
-  /// Opens LCM at `url` and starts the drain thread; null, with the reason in `error`, if the
-  /// URL is malformed or LCM cannot open it.
-  [[nodiscard]] static std::unique_ptr<LcmTelemetry> open(const std::string& url,
-                                                          const std::string& prefix,
-                                                          std::string& error);
-  [[nodiscard]] static std::unique_ptr<LcmTelemetry> open(std::string& error) {
-    return open(kDefaultUrl, kDefaultPrefix, error);
-  }
+  /// Opens LCM at `url` and starts the drain thread; the reason instead if the URL is
+  /// malformed, the prefix empty, or LCM cannot open it.
+  [[nodiscard]] static Result<std::unique_ptr<LcmTelemetry>> open(
+      const std::string& url = kDefaultUrl, const std::string& prefix = kDefaultPrefix);
+  /// Publishes through an LCM instance the caller owns and keeps alive until stop() or
+  /// destruction (for memq:// in tests, where only the same instance receives).
+  [[nodiscard]] static Result<std::unique_ptr<LcmTelemetry>> attach(
+      lcm::LCM& lcm, const std::string& prefix = kDefaultPrefix);
 
   /// Checks an LCM URL without opening it: provider://network?options, a provider liblcm
   /// knows, and for udpm a multicast IPv4 address, a port and known numeric options. An empty
   /// URL is LCM's default ($LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0). False, with
-  /// the reason in `error`, when it would not work.
-  [[nodiscard]] static bool check_url(const std::string& url, std::string& error);
-
-  /// Opens LCM at `url`. Never throws for a bad URL: ok() is then false, error() says why, no
-  /// thread runs and every record counts as dropped (open() is the checked way to make one).
-  explicit LcmTelemetry(const std::string& url = kDefaultUrl,
-                        const std::string& prefix = kDefaultPrefix);
-  /// Publishes through an LCM instance the caller owns and keeps alive until stop() or
-  /// destruction (for memq:// in tests, where only the same instance receives).
-  explicit LcmTelemetry(lcm::LCM& lcm, const std::string& prefix = kDefaultPrefix);
+  /// the reason, when it would not work.
+  [[nodiscard]] static Result<void> check_url(const std::string& url);
 
   /// stop().
   ~LcmTelemetry();
@@ -95,8 +88,6 @@ class LcmTelemetry final : public lqdg::TelemetrySink<double> {
   /// Idempotent; records offered afterwards count as dropped. Not real-time safe.
   void stop();
 
-  [[nodiscard]] bool ok() const { return error_.empty(); }
-  [[nodiscard]] const std::string& error() const { return error_; }
   [[nodiscard]] const std::string& url() const { return url_; }
   [[nodiscard]] const std::string& prefix() const { return prefix_; }
   [[nodiscard]] std::string channel_telemetry() const { return prefix_ + "TELEMETRY"; }
@@ -111,6 +102,9 @@ class LcmTelemetry final : public lqdg::TelemetrySink<double> {
 
  private:
   struct Impl;
+  // Through open() / attach(), which refuse what these record in error_.
+  LcmTelemetry(const std::string& url, const std::string& prefix);
+  LcmTelemetry(lcm::LCM& lcm, const std::string& prefix);
   void start();
 
   std::string url_;

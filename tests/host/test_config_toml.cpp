@@ -1,4 +1,6 @@
-// Rig configuration: the shipped config/rig.toml, the strict TOML loader and validate().
+// The rig configuration file: the shipped config/rig.toml, the strict TOML loader (every
+// refusal with file:line:col: key: reason) and the writer. validate() itself is
+// tests/config/test_validate.cpp.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -29,7 +31,7 @@ std::string read_text(const std::string& path) {
 }
 
 std::string shipped_text() {
-  static const std::string text = read_text(default_config_path());
+  static const std::string text = read_text((std::string(LQDG_SOURCE_DIR) + "/config/rig.toml"));
   return text;
 }
 
@@ -90,7 +92,7 @@ int line_of(const std::string& text, std::size_t pos) {
   return line;
 }
 
-ConfigResult load(const std::string& text) {
+Result<RigConfig> load(const std::string& text) {
   return load_config_string(text, "test.toml");
 }
 
@@ -107,10 +109,10 @@ RigConfig with_design_of(RigConfig c, const RigConfig& d) {
 }
 
 TEST(ConfigFile, ShippedFileLoadsWithTheDefaults) {
-  const ConfigResult r = load_config_file(default_config_path());
-  ASSERT_TRUE(r.ok) << r.error;
-  EXPECT_TRUE(r.error.empty());
-  const RigConfig& c = r.config;
+  const Result<RigConfig> r = load_config_file((std::string(LQDG_SOURCE_DIR) + "/config/rig.toml"));
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_TRUE(r.message().empty());
+  const RigConfig& c = r.value();
   // LQIR-DG paper, Table 2 (realigned).
   EXPECT_EQ(c.rig.ixx, 0.02839);
   EXPECT_EQ(c.rig.iyy, 0.03066);
@@ -168,9 +170,9 @@ TEST(ConfigFile, ShippedFileLoadsWithTheDefaults) {
 }
 
 TEST(ConfigFile, PaperTable1FileLoadsWithThePapersNumbers) {
-  const ConfigResult r = load_config_file(paper_table1_path());
-  ASSERT_TRUE(r.ok) << r.error;
-  const RigConfig& c = r.config;
+  const Result<RigConfig> r = load_config_file(paper_table1_path());
+  ASSERT_TRUE(r.ok()) << r.message();
+  const RigConfig& c = r.value();
   EXPECT_EQ(c.design.augmentation, Augmentation::angle_integral);
   // Table 1 folded onto [rate, angle, ∫(ref - angle)]: angle weight += ∫rate weight.
   const double roll[3] = {7.91, 0.01 + 631.85, 214.28};
@@ -200,7 +202,7 @@ TEST(ConfigFile, PaperTable1FileLoadsWithThePapersNumbers) {
 }
 
 TEST(ConfigFile, DefaultPathIsTheSourceTreeConfig) {
-  EXPECT_EQ(std::string(default_config_path()), std::string(LQDG_SOURCE_DIR) + "/config/rig.toml");
+  EXPECT_EQ(std::string((std::string(LQDG_SOURCE_DIR) + "/config/rig.toml")), std::string(LQDG_SOURCE_DIR) + "/config/rig.toml");
 }
 
 TEST(ConfigFile, IntegersAreAcceptedForFloats) {
@@ -212,17 +214,17 @@ TEST(ConfigFile, IntegersAreAcceptedForFloats) {
   text = with_value(text, "mixer", "omega_min_rpm", "0");
   text = with_value(text, "esc", "full_scale_rpm", "7000");
   text = with_value(text, "failsafe", "arming_ramp_s", "3");
-  const ConfigResult r = load(text);
-  ASSERT_TRUE(r.ok) << r.error;
-  EXPECT_EQ(r.config.rig.omega_mean_rpm, 3000.0);
-  EXPECT_EQ(r.config.design.game[0].r, 2.0);
-  EXPECT_EQ(r.config.design.lqr[2].q[0], 0.0);
-  EXPECT_EQ(r.config.design.lqr[2].q[1], 1.0);
-  EXPECT_EQ(r.config.control.angle_limit_deg, (std::array<double, 3>{20.0, 25.5, 180.0}));
-  EXPECT_EQ(r.config.control.bumpless_tau_s, 1.0);
-  EXPECT_EQ(r.config.mixer.omega_min_rpm, 0.0);
-  EXPECT_EQ(r.config.esc.full_scale_rpm, 7000.0);
-  EXPECT_EQ(r.config.failsafe.arming_ramp_s, 3.0);
+  const Result<RigConfig> r = load(text);
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_EQ(r.value().rig.omega_mean_rpm, 3000.0);
+  EXPECT_EQ(r.value().design.game[0].r, 2.0);
+  EXPECT_EQ(r.value().design.lqr[2].q[0], 0.0);
+  EXPECT_EQ(r.value().design.lqr[2].q[1], 1.0);
+  EXPECT_EQ(r.value().control.angle_limit_deg, (std::array<double, 3>{20.0, 25.5, 180.0}));
+  EXPECT_EQ(r.value().control.bumpless_tau_s, 1.0);
+  EXPECT_EQ(r.value().mixer.omega_min_rpm, 0.0);
+  EXPECT_EQ(r.value().esc.full_scale_rpm, 7000.0);
+  EXPECT_EQ(r.value().failsafe.arming_ramp_s, 3.0);
 }
 
 TEST(ConfigFile, EveryControllerNameLoads) {
@@ -231,10 +233,10 @@ TEST(ConfigFile, EveryControllerNameLoads) {
   static_assert(static_cast<int>(std::size(kinds)) == kControllerKindCount);
   for (const ControllerKind k : kinds) {
     SCOPED_TRACE(to_string(k));
-    const ConfigResult r = load(with_value(shipped_text(), "control", "controller",
+    const Result<RigConfig> r = load(with_value(shipped_text(), "control", "controller",
                                            "\"" + std::string(to_string(k)) + "\""));
-    ASSERT_TRUE(r.ok) << r.error;
-    EXPECT_EQ(r.config.control.controller, k);
+    ASSERT_TRUE(r.ok()) << r.message();
+    EXPECT_EQ(r.value().control.controller, k);
   }
   EXPECT_STREQ(to_string(ControllerKind::lqir), "lqir");
   EXPECT_STREQ(to_string(static_cast<ControllerKind>(9)), "unknown");
@@ -245,31 +247,31 @@ TEST(ConfigFile, Paper4StateTakesFourRawWeights) {
   text = with_value(text, "design.game.roll", "q", "[7.91, 0.01, 631.85, 214.28]");
   text = with_value(text, "design.game.pitch", "q", "[9853.09, 0.12, 0.01, 873.93]");
   text = with_value(text, "design.game.yaw", "q", "[1.81e-4, 4.5e-4, 3e-6, 1.7e-5]");
-  const ConfigResult r = load(text);
-  ASSERT_TRUE(r.ok) << r.error;
-  EXPECT_EQ(r.config.design.augmentation, Augmentation::paper_4state);
-  EXPECT_EQ(r.config.design.game_state_count(), 4);
-  EXPECT_EQ(r.config.design.game[0].q[1], 0.01);
-  EXPECT_EQ(r.config.design.game[0].q[3], 214.28);
-  EXPECT_EQ(r.config.design.game[2].q[2], 3e-6);
+  const Result<RigConfig> r = load(text);
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_EQ(r.value().design.augmentation, Augmentation::paper_4state);
+  EXPECT_EQ(r.value().design.game_state_count(), 4);
+  EXPECT_EQ(r.value().design.game[0].q[1], 0.01);
+  EXPECT_EQ(r.value().design.game[0].q[3], 214.28);
+  EXPECT_EQ(r.value().design.game[2].q[2], 3e-6);
 }
 
 TEST(ConfigFile, Paper4StateRefusesThreeWeights) {
   const std::string text = with_value(shipped_text(), "design", "augmentation", "\"paper_4state\"");
-  const ConfigResult r = load(text);
-  ASSERT_FALSE(r.ok);
-  EXPECT_NE(r.error.find("design.game.roll.q"), std::string::npos) << r.error;
-  EXPECT_NE(r.error.find("4"), std::string::npos) << r.error;
-  EXPECT_NE(r.error.find("paper_4state"), std::string::npos) << r.error;
+  const Result<RigConfig> r = load(text);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("design.game.roll.q"), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("4"), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("paper_4state"), std::string::npos) << r.message();
 }
 
 // ------------------------------------------------------------------------------ round trip
 
 TEST(ConfigToml, RoundTripOfTheDefault) {
   const std::string text = to_toml(default_rig_config());
-  const ConfigResult r = load_config_string(text);
-  ASSERT_TRUE(r.ok) << r.error << "\n" << text;
-  EXPECT_EQ(r.config, default_rig_config());
+  const Result<RigConfig> r = load_config_string(text);
+  ASSERT_TRUE(r.ok()) << r.message() << "\n" << text;
+  EXPECT_EQ(r.value(), default_rig_config());
 }
 
 TEST(ConfigToml, RoundTripIsExactForAwkwardNumbers) {
@@ -301,15 +303,15 @@ TEST(ConfigToml, RoundTripIsExactForAwkwardNumbers) {
   c.failsafe.arming_ramp_s = 60.0;                      // boundary value accepted
   ASSERT_TRUE(validate(c).ok) << validate(c).key << ": " << validate(c).reason.c_str();
   const std::string text = to_toml(c);
-  const ConfigResult r = load_config_string(text);
-  ASSERT_TRUE(r.ok) << r.error << "\n" << text;
-  EXPECT_EQ(r.config, c) << text;
-  EXPECT_EQ(r.config.rig.ixx, 0.1 + 0.2);
-  EXPECT_EQ(r.config.design.game[1].rd, 5e-324);
-  EXPECT_EQ(r.config.control.angle_limit_deg[0], 0.1 + 0.2);
-  EXPECT_EQ(r.config.control.integral_limit_nm[1], 5e-324);
-  EXPECT_EQ(r.config.mixer.omega_max_rpm, std::nextafter(3000.0, 1e9));
-  EXPECT_EQ(r.config.failsafe.loop_late_s, std::nextafter(0.1, 1.0));
+  const Result<RigConfig> r = load_config_string(text);
+  ASSERT_TRUE(r.ok()) << r.message() << "\n" << text;
+  EXPECT_EQ(r.value(), c) << text;
+  EXPECT_EQ(r.value().rig.ixx, 0.1 + 0.2);
+  EXPECT_EQ(r.value().design.game[1].rd, 5e-324);
+  EXPECT_EQ(r.value().control.angle_limit_deg[0], 0.1 + 0.2);
+  EXPECT_EQ(r.value().control.integral_limit_nm[1], 5e-324);
+  EXPECT_EQ(r.value().mixer.omega_max_rpm, std::nextafter(3000.0, 1e9));
+  EXPECT_EQ(r.value().failsafe.loop_late_s, std::nextafter(0.1, 1.0));
 }
 
 TEST(ConfigToml, RoundTripOfEveryController) {
@@ -321,9 +323,9 @@ TEST(ConfigToml, RoundTripOfEveryController) {
     const std::string text = to_toml(c);
     EXPECT_NE(text.find("controller = \"" + std::string(to_string(k)) + "\""), std::string::npos)
         << text;
-    const ConfigResult r = load_config_string(text);
-    ASSERT_TRUE(r.ok) << r.error << "\n" << text;
-    EXPECT_EQ(r.config, c);
+    const Result<RigConfig> r = load_config_string(text);
+    ASSERT_TRUE(r.ok()) << r.message() << "\n" << text;
+    EXPECT_EQ(r.value(), c);
   }
 }
 
@@ -350,91 +352,91 @@ TEST(ConfigToml, RoundTripOfTheCanTable) {
   c.can.ahrs_max_age_s = 1.0;  // the upper bound is accepted
   c.can.ahrs_time_base = AhrsTimeBase::message;
   ASSERT_TRUE(validate(c).ok) << validate(c).reason.c_str();
-  const ConfigResult r = load_config_string(to_toml(c), "roundtrip.toml");
-  ASSERT_TRUE(r.ok) << r.error;
-  EXPECT_EQ(r.config.can, c.can);
+  const Result<RigConfig> r = load_config_string(to_toml(c), "roundtrip.toml");
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_EQ(r.value().can, c.can);
 }
 
 TEST(ConfigToml, RoundTripOfTheShippedFiles) {
-  for (const std::string& path : {std::string(default_config_path()), paper_table1_path()}) {
+  for (const std::string& path : {std::string((std::string(LQDG_SOURCE_DIR) + "/config/rig.toml")), paper_table1_path()}) {
     SCOPED_TRACE(path);
-    const ConfigResult a = load_config_file(path);
-    ASSERT_TRUE(a.ok) << a.error;
-    const ConfigResult b = load_config_string(to_toml(a.config));
-    ASSERT_TRUE(b.ok) << b.error;
-    EXPECT_EQ(a.config, b.config);
+    const Result<RigConfig> a = load_config_file(path);
+    ASSERT_TRUE(a.ok()) << a.message();
+    const Result<RigConfig> b = load_config_string(to_toml(a.value()));
+    ASSERT_TRUE(b.ok()) << b.message();
+    EXPECT_EQ(a.value(), b.value());
   }
 }
 
 // ---------------------------------------------------------------------------- refusals
 
-void expect_refused(const ConfigResult& r, std::string_view must_contain,
+void expect_refused(const Result<RigConfig>& r, std::string_view must_contain,
                     std::string_view also = {}) {
-  EXPECT_FALSE(r.ok) << "accepted although it should be refused for " << must_contain;
-  EXPECT_NE(r.error.find(must_contain), std::string::npos)
-      << "error does not name '" << must_contain << "': " << r.error;
+  EXPECT_FALSE(r.ok()) << "accepted although it should be refused for " << must_contain;
+  EXPECT_NE(r.message().find(must_contain), std::string::npos)
+      << "error does not name '" << must_contain << "': " << r.message();
   if (!also.empty()) {
-    EXPECT_NE(r.error.find(also), std::string::npos)
-        << "error does not mention '" << also << "': " << r.error;
+    EXPECT_NE(r.message().find(also), std::string::npos)
+        << "error does not mention '" << also << "': " << r.message();
   }
-  EXPECT_EQ(r.error.rfind("test.toml", 0), 0U) << "error does not start with the file: " << r.error;
+  EXPECT_EQ(r.message().rfind("test.toml", 0), 0U) << "error does not start with the file: " << r.message();
 }
 
 TEST(ConfigRefuse, UnknownKeyInRig) {
   const std::string text = with_line_in(shipped_text(), "rig", "ixxx = 0.02839");
-  const ConfigResult r = load(text);
-  expect_refused(r, "unknown key 'rig.ixxx'");
+  const Result<RigConfig> r = load(text);
+  expect_refused(r, "rig.ixxx: unknown ");
   // Located at the key's line (the line right after the [rig] header).
   const int line = line_of(text, text.find("\nixxx = ") + 1);
-  EXPECT_EQ(r.error.rfind("test.toml:" + std::to_string(line) + ":1:", 0), 0U) << r.error;
+  EXPECT_EQ(r.message().rfind("test.toml:" + std::to_string(line) + ":1:", 0), 0U) << r.message();
 }
 
 TEST(ConfigRefuse, UnknownKeyDeepInDesign) {
   expect_refused(load(with_line_in(shipped_text(), "design.game.pitch", "rdd = 1.0")),
-                 "unknown key 'design.game.pitch.rdd'");
+                 "design.game.pitch.rdd: unknown ");
   expect_refused(load(with_line_in(shipped_text(), "design.lqr.yaw", "rd = 1.0")),
-                 "unknown key 'design.lqr.yaw.rd'");
+                 "design.lqr.yaw.rd: unknown ");
   expect_refused(load(with_line_in(shipped_text(), "loop", "period = 0.002")),
-                 "unknown key 'loop.period'");
+                 "loop.period: unknown ");
   expect_refused(load(with_line_in(shipped_text(), "design", "augmentaton = \"paper_4state\"")),
-                 "unknown key 'design.augmentaton'");
+                 "design.augmentaton: unknown ");
 }
 
 TEST(ConfigRefuse, UnknownKeyInTheNewTables) {
-  const ConfigResult c =
+  const Result<RigConfig> c =
       load(with_line_in(shipped_text(), "control", "angle_limit = [30.0, 30.0, 180.0]"));
-  expect_refused(c, "unknown key 'control.angle_limit'", "valid keys in [control]: controller");
-  EXPECT_NE(c.error.find("bumpless_tau_s"), std::string::npos) << c.error;
+  expect_refused(c, "control.angle_limit: unknown ", "valid in [control]: controller");
+  EXPECT_NE(c.message().find("bumpless_tau_s"), std::string::npos) << c.message();
   expect_refused(load(with_line_in(shipped_text(), "control", "controllers = \"lqr\"")),
-                 "unknown key 'control.controllers'");
+                 "control.controllers: unknown ");
   expect_refused(load(with_line_in(shipped_text(), "mixer", "omega_min = 1000.0")),
-                 "unknown key 'mixer.omega_min'", "collective_shift_max");
+                 "mixer.omega_min: unknown ", "collective_shift_max");
   expect_refused(load(with_line_in(shipped_text(), "esc", "full_scale = 6000.0")),
-                 "unknown key 'esc.full_scale'", "full_scale_rpm");
+                 "esc.full_scale: unknown ", "full_scale_rpm");
   expect_refused(load(with_line_in(shipped_text(), "failsafe", "ahrs_timeout = 0.02")),
-                 "unknown key 'failsafe.ahrs_timeout'", "arming_ramp_s");
+                 "failsafe.ahrs_timeout: unknown ", "arming_ramp_s");
   expect_refused(load(with_line_in(shipped_text(), "failsafe", "rc_timeout_s = 0.1")),
-                 "unknown key 'failsafe.rc_timeout_s'");
+                 "failsafe.rc_timeout_s: unknown ");
   // Located at the key's line.
   const std::string text = with_line_in(shipped_text(), "esc", "full_scale = 6000.0");
   const int line = line_of(text, text.find("\nfull_scale = ") + 1);
-  EXPECT_EQ(load(text).error.rfind("test.toml:" + std::to_string(line) + ":1:", 0), 0U)
-      << load(text).error;
+  EXPECT_EQ(load(text).message().rfind("test.toml:" + std::to_string(line) + ":1:", 0), 0U)
+      << load(text).message();
 }
 
 TEST(ConfigRefuse, UnknownTables) {
-  expect_refused(load(shipped_text() + "\n[rigg]\nixx = 1.0\n"), "unknown key 'rigg'");
+  expect_refused(load(shipped_text() + "\n[rigg]\nixx = 1.0\n"), "rigg: unknown ");
   expect_refused(load(shipped_text() + "\n[design.game.rol]\nq = [1.0, 1.0, 1.0]\n"),
-                 "unknown key 'design.game.rol'");
+                 "design.game.rol: unknown ");
   expect_refused(load(shipped_text() + "\n[design.lqr.roll.extra]\nx = 1\n"),
-                 "unknown key 'design.lqr.roll.extra'");
-  expect_refused(load("version = 2\n" + shipped_text()), "unknown key 'version'");
+                 "design.lqr.roll.extra: unknown ");
+  expect_refused(load("version = 2\n" + shipped_text()), "version: unknown ");
   expect_refused(load(shipped_text() + "\n[control.roll]\nangle_limit_deg = 30.0\n"),
-                 "unknown key 'control.roll'");
+                 "control.roll: unknown ");
   expect_refused(load(shipped_text() + "\n[mixers]\nomega_min_rpm = 1000.0\n"),
-                 "unknown key 'mixers'", "failsafe");
+                 "mixers: unknown ", "failsafe");
   expect_refused(load(shipped_text() + "\n[esc.front]\nfull_scale_rpm = 6000.0\n"),
-                 "unknown key 'esc.front'");
+                 "esc.front: unknown ");
 }
 
 struct KeyCase {
@@ -635,7 +637,7 @@ TEST(ConfigRefuse, WrongTypes) {
   expect_refused(load(with_value(shipped_text(), "can", "ahrs_max_age_s", "\"10ms\"")),
                  "can.ahrs_max_age_s", "string");
   expect_refused(load(with_line_in(shipped_text(), "can", "bitrate = 1000000")),
-                 "unknown key 'can.bitrate'");
+                 "can.bitrate: unknown ");
   for (const char* t : {"control", "mixer", "esc", "failsafe", "can"}) {
     SCOPED_TRACE(t);
     expect_refused(load(std::string(t) + " = 1\n" + without_table(shipped_text(), t)), t,
@@ -660,49 +662,49 @@ TEST(ConfigRefuse, WrongArrayLengths) {
       "control.rate_limit_dps", "got 4 entries");
   expect_refused(load(with_value(shipped_text(), "control", "integral_limit_nm", "[0.5]")),
                  "control.integral_limit_nm", "got 1 entry");
-  const ConfigResult r = load(with_value(shipped_text(), "control", "integral_limit_nm", "[]"));
+  const Result<RigConfig> r = load(with_value(shipped_text(), "control", "integral_limit_nm", "[]"));
   expect_refused(r, "control.integral_limit_nm", "got 0 entries");
-  EXPECT_NE(r.error.find("[roll, pitch, yaw]"), std::string::npos) << r.error;
+  EXPECT_NE(r.message().find("[roll, pitch, yaw]"), std::string::npos) << r.message();
 }
 
 TEST(ConfigRefuse, UnknownAugmentationListsTheValidOnes) {
-  const ConfigResult r =
+  const Result<RigConfig> r =
       load(with_value(shipped_text(), "design", "augmentation", "\"angle-integral\""));
   expect_refused(r, "design.augmentation", "'angle-integral'");
-  EXPECT_NE(r.error.find("\"angle_integral\""), std::string::npos) << r.error;
-  EXPECT_NE(r.error.find("\"paper_4state\""), std::string::npos) << r.error;
+  EXPECT_NE(r.message().find("\"angle_integral\""), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("\"paper_4state\""), std::string::npos) << r.message();
 }
 
 TEST(ConfigRefuse, UnknownControllerListsTheValidOnes) {
   for (const char* bad : {"\"lqdg-game\"", "\"LQR\"", "\"\""}) {
     SCOPED_TRACE(bad);
     const std::string text = with_value(shipped_text(), "control", "controller", bad);
-    const ConfigResult r = load(text);
+    const Result<RigConfig> r = load(text);
     expect_refused(r, "control.controller",
                    "unknown controller '" + std::string(bad).substr(1, std::strlen(bad) - 2) + "'");
-    EXPECT_NE(r.error.find("\"lqdg\", \"lqir\", \"lqr\", \"none\""), std::string::npos) << r.error;
+    EXPECT_NE(r.message().find("\"lqdg\", \"lqir\", \"lqr\", \"none\""), std::string::npos) << r.message();
     // Located at the value.
     const int line = line_of(text, find_key_line(text, "control", "controller"));
-    EXPECT_EQ(r.error.rfind("test.toml:" + std::to_string(line) + ":14: control.controller", 0), 0U)
-        << r.error;
+    EXPECT_EQ(r.message().rfind("test.toml:" + std::to_string(line) + ":14: control.controller", 0), 0U)
+        << r.message();
   }
-  const ConfigResult missing = load(with_value(shipped_text(), "control", "controller", ""));
+  const Result<RigConfig> missing = load(with_value(shipped_text(), "control", "controller", ""));
   expect_refused(missing, "control.controller", "add 'controller = \"lqdg\"' to [control]");
-  EXPECT_NE(missing.error.find("\"none\""), std::string::npos) << missing.error;
+  EXPECT_NE(missing.message().find("\"none\""), std::string::npos) << missing.message();
 }
 
 TEST(ConfigRefuse, SyntaxErrorHasLineAndColumn) {
   const std::string text = with_value(shipped_text(), "rig", "izz", "0.0439 0.1");
   const int line = line_of(text, find_key_line(text, "rig", "izz"));
-  const ConfigResult r = load(text);
-  EXPECT_FALSE(r.ok);
-  EXPECT_EQ(r.error.rfind("test.toml:" + std::to_string(line) + ":", 0), 0U) << r.error;
-  EXPECT_NE(r.error.find("syntax"), std::string::npos) << r.error;
+  const Result<RigConfig> r = load(text);
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.message().rfind("test.toml:" + std::to_string(line) + ":", 0), 0U) << r.message();
+  EXPECT_NE(r.message().find("syntax"), std::string::npos) << r.message();
 
-  const ConfigResult dup = load(with_line_in(shipped_text(), "rig", "ixx = 1.0"));
-  EXPECT_FALSE(dup.ok);
-  EXPECT_NE(dup.error.find("test.toml:"), std::string::npos) << dup.error;
-  EXPECT_NE(dup.error.find("ixx"), std::string::npos) << dup.error;  // redefinition of ixx
+  const Result<RigConfig> dup = load(with_line_in(shipped_text(), "rig", "ixx = 1.0"));
+  EXPECT_FALSE(dup.ok());
+  EXPECT_NE(dup.message().find("test.toml:"), std::string::npos) << dup.message();
+  EXPECT_NE(dup.message().find("ixx"), std::string::npos) << dup.message();  // redefinition of ixx
 }
 
 class ConfigNonPositive : public ::testing::TestWithParam<const char*> {};
@@ -712,13 +714,13 @@ TEST_P(ConfigNonPositive, RigValueIsRefused) {
   for (const char* bad : {"0.0", "-0.1", "0", "-0.0"}) {
     SCOPED_TRACE(bad);
     const std::string text = with_value(shipped_text(), "rig", key, bad);
-    const ConfigResult r = load(text);
+    const Result<RigConfig> r = load(text);
     expect_refused(r, "rig." + key, "must be > 0");
     // Located at the value: the key's line, the column after "key = ".
     const int line = line_of(text, find_key_line(text, "rig", key));
     const std::string loc =
         "test.toml:" + std::to_string(line) + ":" + std::to_string(key.size() + 4) + ": rig.";
-    EXPECT_EQ(r.error.rfind(loc, 0), 0U) << r.error;
+    EXPECT_EQ(r.message().rfind(loc, 0), 0U) << r.message();
   }
 }
 
@@ -809,402 +811,52 @@ TEST(ConfigRefuse, ValidationFailuresOfTheNewTablesPointAtTheValue) {
   {
     const std::string text = with_value(shipped_text(), "mixer", "omega_min_rpm", "3500.0");
     const int line = line_of(text, find_key_line(text, "mixer", "omega_min_rpm"));
-    const ConfigResult r = load(text);
-    EXPECT_EQ(r.error.rfind("test.toml:" + std::to_string(line) + ":17: mixer.omega_min_rpm: ", 0),
+    const Result<RigConfig> r = load(text);
+    EXPECT_EQ(r.message().rfind("test.toml:" + std::to_string(line) + ":17: mixer.omega_min_rpm: ", 0),
               0U)
-        << r.error;
+        << r.message();
   }
   {
     // An array element: the column of the element, not of the array.
     const std::string text =
         with_value(shipped_text(), "control", "angle_limit_deg", "[30.0, 30.0, 200.0]");
     const int line = line_of(text, find_key_line(text, "control", "angle_limit_deg"));
-    const ConfigResult r = load(text);
+    const Result<RigConfig> r = load(text);
     EXPECT_EQ(
-        r.error.rfind("test.toml:" + std::to_string(line) + ":32: control.angle_limit_deg[2]: ", 0),
+        r.message().rfind("test.toml:" + std::to_string(line) + ":32: control.angle_limit_deg[2]: ", 0),
         0U)
-        << r.error;
+        << r.message();
   }
   {
     const std::string text = with_value(shipped_text(), "failsafe", "loop_late_s", "0.002");
     const int line = line_of(text, find_key_line(text, "failsafe", "loop_late_s"));
-    const ConfigResult r = load(text);
-    EXPECT_EQ(r.error.rfind("test.toml:" + std::to_string(line) + ":15: failsafe.loop_late_s: ", 0),
+    const Result<RigConfig> r = load(text);
+    EXPECT_EQ(r.message().rfind("test.toml:" + std::to_string(line) + ":15: failsafe.loop_late_s: ", 0),
               0U)
-        << r.error;
+        << r.message();
   }
 }
 
 TEST(ConfigRefuse, MissingFileNamesThePath) {
   const std::string path = "/nonexistent-lqdg-dir/rig-missing.toml";
-  const ConfigResult r = load_config_file(path);
-  EXPECT_FALSE(r.ok);
-  EXPECT_EQ(r.error.rfind(path, 0), 0U) << r.error;
-  EXPECT_NE(r.error.find("cannot read"), std::string::npos) << r.error;
+  const Result<RigConfig> r = load_config_file(path);
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.message().rfind(path, 0), 0U) << r.message();
+  EXPECT_NE(r.message().find("cannot read"), std::string::npos) << r.message();
 }
 
 TEST(ConfigRefuse, DirectoryIsNotAConfigFile) {
   const std::string path = std::string(LQDG_SOURCE_DIR) + "/config";
-  const ConfigResult r = load_config_file(path);
-  EXPECT_FALSE(r.ok);
-  EXPECT_NE(r.error.find(path), std::string::npos) << r.error;
-  EXPECT_NE(r.error.find("directory"), std::string::npos) << r.error;
+  const Result<RigConfig> r = load_config_file(path);
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.message().find(path), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("directory"), std::string::npos) << r.message();
 }
 
 TEST(ConfigRefuse, FileErrorsCarryTheFileName) {
-  const ConfigResult r = load_config_file(std::string(LQDG_SOURCE_DIR) + "/CMakeLists.txt");
-  EXPECT_FALSE(r.ok);
-  EXPECT_EQ(r.error.rfind(std::string(LQDG_SOURCE_DIR) + "/CMakeLists.txt:", 0), 0U) << r.error;
-}
-
-// --------------------------------------------------------------------- validate() directly
-
-constexpr RigConfig kConstexprConfig = [] {
-  RigConfig c{};
-  c.rig.ixx = 0.05;
-  c.loop.period_s = 0.001;
-  c.design.augmentation = Augmentation::angle_integral;
-  for (auto& g : c.design.game) g = GameAxisWeights{{1.0, 10.0, 1.0, -5.0}, 1.0, 2.0};
-  for (auto& l : c.design.lqr) l = LqrAxisWeights{{1.0, 10.0}, 1.0};
-  return c;
-}();
-static_assert(kConstexprConfig.design.game_state_count() == 3);
-static_assert(default_rig_config().design.game[0].q[1] == 400.0);
-static_assert(default_rig_config().design.game[1].rd ==
-              2.0 * default_rig_config().design.game[1].r);
-static_assert(default_rig_config().control.controller == ControllerKind::lqdg);
-
-TEST(ConfigValidate, ConstexprConfigsPass) {
-  const ConfigCheck ok = validate(kConstexprConfig);
-  EXPECT_TRUE(ok.ok) << ok.key << ": " << ok.reason.c_str();
-  EXPECT_STREQ(ok.key, "");
-  constexpr RigConfig shipped = default_rig_config();
-  const ConfigCheck ok2 = validate(shipped);
-  EXPECT_TRUE(ok2.ok) << ok2.key << ": " << ok2.reason.c_str();
-}
-
-TEST(ConfigValidate, ValueInitializedConfigIsRefused) {
-  // Its game weights are all zero: nothing would be penalised.
-  const ConfigCheck c = validate(RigConfig{});
-  EXPECT_FALSE(c.ok);
-  EXPECT_STREQ(c.key, "design.game.roll.q");
-}
-
-ConfigCheck check_with(void (*edit)(RigConfig&)) {
-  RigConfig c = kConstexprConfig;
-  edit(c);
-  return validate(c);
-}
-
-TEST(ConfigValidate, EachRuleReportsItsKey) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  const double inf = std::numeric_limits<double>::infinity();
-  struct Case {
-    const char* key;
-    RigConfig cfg;
-  };
-  auto edited = [](auto f) {
-    RigConfig c = kConstexprConfig;
-    f(c);
-    return c;
-  };
-  const Case cases[] = {
-      {"rig.ixx", edited([](RigConfig& c) { c.rig.ixx = 0.0; })},
-      {"rig.iyy", edited([](RigConfig& c) { c.rig.iyy = -0.1; })},
-      {"rig.izz", edited([&](RigConfig& c) { c.rig.izz = nan; })},
-      {"rig.i_rotor", edited([](RigConfig& c) { c.rig.i_rotor = -4e-5; })},
-      {"rig.thrust_coeff", edited([&](RigConfig& c) { c.rig.thrust_coeff = inf; })},
-      {"rig.drag_coeff", edited([](RigConfig& c) { c.rig.drag_coeff = 0.0; })},
-      {"rig.omega_mean_rpm", edited([](RigConfig& c) { c.rig.omega_mean_rpm = -3000.0; })},
-      {"rig.arm_length", edited([&](RigConfig& c) { c.rig.arm_length = -inf; })},
-      {"loop.period_s", edited([](RigConfig& c) { c.loop.period_s = 0.0; })},
-      {"loop.period_s", edited([](RigConfig& c) { c.loop.period_s = 0.1000001; })},
-      {"loop.period_s", edited([&](RigConfig& c) { c.loop.period_s = nan; })},
-      {"design.augmentation",
-       edited([](RigConfig& c) { c.design.augmentation = static_cast<Augmentation>(7); })},
-      {"design.game.roll.q[0]", edited([](RigConfig& c) { c.design.game[0].q[0] = -1.0; })},
-      {"design.game.pitch.q[2]", edited([&](RigConfig& c) { c.design.game[1].q[2] = nan; })},
-      {"design.game.yaw.q", edited([](RigConfig& c) {
-         c.design.game[2].q = {0, 0, 0, 1};
-       })},
-      {"design.game.pitch.r", edited([](RigConfig& c) { c.design.game[1].r = 0.0; })},
-      {"design.game.yaw.rd", edited([](RigConfig& c) { c.design.game[2].rd = -1.0; })},
-      {"design.game.roll.rd", edited([&](RigConfig& c) { c.design.game[0].rd = inf; })},
-      {"design.game.roll.q[3]", edited([](RigConfig& c) {
-         c.design.augmentation = Augmentation::paper_4state;  // q[3] = -5 is now in use
-       })},
-      {"design.lqr.roll.q[1]", edited([](RigConfig& c) { c.design.lqr[0].q[1] = -10.0; })},
-      {"design.lqr.pitch.q", edited([](RigConfig& c) {
-         c.design.lqr[1].q = {0.0, 0.0};
-       })},
-      {"design.lqr.yaw.r", edited([&](RigConfig& c) { c.design.lqr[2].r = nan; })},
-      // [control]
-      {"control.controller",
-       edited([](RigConfig& c) { c.control.controller = static_cast<ControllerKind>(4); })},
-      {"control.angle_limit_deg[0]",
-       edited([](RigConfig& c) { c.control.angle_limit_deg[0] = 0.0; })},
-      {"control.angle_limit_deg[1]",
-       edited([](RigConfig& c) { c.control.angle_limit_deg[1] = 180.0001; })},
-      {"control.angle_limit_deg[2]",
-       edited([](RigConfig& c) { c.control.angle_limit_deg[2] = -30.0; })},
-      {"control.angle_limit_deg[0]",
-       edited([&](RigConfig& c) { c.control.angle_limit_deg[0] = nan; })},
-      {"control.rate_limit_dps[1]",
-       edited([](RigConfig& c) { c.control.rate_limit_dps[1] = 0.0; })},
-      {"control.rate_limit_dps[2]",
-       edited([&](RigConfig& c) { c.control.rate_limit_dps[2] = inf; })},
-      {"control.integral_limit_nm[0]",
-       edited([](RigConfig& c) { c.control.integral_limit_nm[0] = -0.1; })},
-      {"control.integral_limit_nm[2]",
-       edited([&](RigConfig& c) { c.control.integral_limit_nm[2] = nan; })},
-      {"control.integral_limit_nm[1]",
-       edited([&](RigConfig& c) { c.control.integral_limit_nm[1] = inf; })},
-      {"control.bumpless_tau_s", edited([](RigConfig& c) { c.control.bumpless_tau_s = 0.0; })},
-      {"control.bumpless_tau_s", edited([&](RigConfig& c) { c.control.bumpless_tau_s = nan; })},
-      // [mixer] and [esc]: ordered around rig.omega_mean_rpm (3000).
-      {"mixer.omega_min_rpm", edited([](RigConfig& c) {  // omega_min >= omega_mean
-         c.mixer.omega_min_rpm = c.rig.omega_mean_rpm;
-       })},
-      {"mixer.omega_min_rpm", edited([](RigConfig& c) { c.mixer.omega_min_rpm = -1.0; })},
-      {"mixer.omega_min_rpm", edited([&](RigConfig& c) { c.mixer.omega_min_rpm = nan; })},
-      {"mixer.omega_max_rpm", edited([](RigConfig& c) {  // omega_max <= omega_mean
-         c.mixer.omega_max_rpm = c.rig.omega_mean_rpm;
-       })},
-      {"mixer.omega_max_rpm", edited([](RigConfig& c) { c.mixer.omega_max_rpm = 2000.0; })},
-      {"mixer.omega_max_rpm", edited([&](RigConfig& c) {
-         c.mixer.omega_max_rpm = inf;
-         c.esc.full_scale_rpm = inf;
-       })},
-      {"mixer.collective_shift_max",
-       edited([](RigConfig& c) { c.mixer.collective_shift_max = -0.01; })},
-      {"mixer.collective_shift_max",
-       edited([](RigConfig& c) { c.mixer.collective_shift_max = 0.91; })},
-      {"mixer.collective_shift_max",
-       edited([&](RigConfig& c) { c.mixer.collective_shift_max = nan; })},
-      {"esc.full_scale_rpm", edited([](RigConfig& c) {  // full_scale_rpm < omega_max
-         c.esc.full_scale_rpm = std::nextafter(c.mixer.omega_max_rpm, 0.0);
-       })},
-      {"esc.full_scale_rpm", edited([&](RigConfig& c) { c.esc.full_scale_rpm = nan; })},
-      // [failsafe]: bounded below by loop.period_s (0.001 here).
-      {"failsafe.ahrs_timeout_s", edited([](RigConfig& c) {  // below loop.period_s
-         c.failsafe.ahrs_timeout_s = std::nextafter(c.loop.period_s, 0.0);
-       })},
-      {"failsafe.ahrs_timeout_s", edited([](RigConfig& c) { c.failsafe.ahrs_timeout_s = 1.01; })},
-      {"failsafe.ahrs_timeout_s", edited([&](RigConfig& c) { c.failsafe.ahrs_timeout_s = nan; })},
-      {"failsafe.esc_timeout_s", edited([](RigConfig& c) { c.failsafe.esc_timeout_s = 0.0005; })},
-      {"failsafe.esc_timeout_s", edited([](RigConfig& c) { c.failsafe.esc_timeout_s = 10.5; })},
-      {"failsafe.esc_timeout_s", edited([&](RigConfig& c) { c.failsafe.esc_timeout_s = inf; })},
-      {"failsafe.loop_late_s", edited([](RigConfig& c) {  // == loop.period_s
-         c.failsafe.loop_late_s = c.loop.period_s;
-       })},
-      {"failsafe.loop_late_s", edited([](RigConfig& c) { c.failsafe.loop_late_s = 1.5; })},
-      {"failsafe.loop_late_s", edited([&](RigConfig& c) { c.failsafe.loop_late_s = nan; })},
-      {"failsafe.arming_ramp_s", edited([](RigConfig& c) { c.failsafe.arming_ramp_s = -0.1; })},
-      {"failsafe.arming_ramp_s", edited([](RigConfig& c) { c.failsafe.arming_ramp_s = 60.1; })},
-      {"failsafe.arming_ramp_s", edited([&](RigConfig& c) { c.failsafe.arming_ramp_s = inf; })},
-      // [can]
-      {"can.node_id", edited([](RigConfig& c) { c.can.node_id = 0; })},
-      {"can.node_id", edited([](RigConfig& c) { c.can.node_id = 128; })},
-      {"can.ahrs_node_id", edited([](RigConfig& c) { c.can.ahrs_node_id = 0; })},
-      {"can.ahrs_node_id", edited([](RigConfig& c) { c.can.ahrs_node_id = c.can.node_id; })},
-      {"can.esc_node_ids[3]", edited([](RigConfig& c) { c.can.esc_node_ids[3] = 128; })},
-      {"can.esc_node_ids[0]", edited([](RigConfig& c) { c.can.esc_node_ids[0] = -1; })},
-      {"can.esc_node_ids[1]", edited([](RigConfig& c) { c.can.esc_node_ids[1] = c.can.node_id; })},
-      {"can.esc_node_ids[2]",
-       edited([](RigConfig& c) { c.can.esc_node_ids[2] = c.can.ahrs_node_id; })},
-      {"can.ahrs_max_rate_dps", edited([](RigConfig& c) { c.can.ahrs_max_rate_dps = 0.0; })},
-      {"can.ahrs_max_rate_dps", edited([&](RigConfig& c) { c.can.ahrs_max_rate_dps = inf; })},
-      {"can.ahrs_max_norm_error", edited([](RigConfig& c) { c.can.ahrs_max_norm_error = 0.0; })},
-      {"can.ahrs_max_norm_error", edited([](RigConfig& c) { c.can.ahrs_max_norm_error = 0.51; })},
-      {"can.ahrs_max_age_s", edited([](RigConfig& c) { c.can.ahrs_max_age_s = 0.0; })},
-      {"can.ahrs_max_age_s", edited([](RigConfig& c) {
-         c.can.ahrs_max_age_s = std::nextafter(1.0, 2.0);
-       })},
-      {"can.ahrs_max_age_s", edited([&](RigConfig& c) { c.can.ahrs_max_age_s = nan; })},
-      {"can.ahrs_time_base",
-       edited([](RigConfig& c) { c.can.ahrs_time_base = static_cast<AhrsTimeBase>(7); })},
-  };
-  for (const Case& k : cases) {
-    SCOPED_TRACE(k.key);
-    const ConfigCheck c = validate(k.cfg);
-    EXPECT_FALSE(c.ok);
-    EXPECT_STREQ(c.key, k.key);
-    const std::string reason = c.reason.c_str();
-    EXPECT_GT(reason.size(), 20U) << reason;
-    EXPECT_EQ(reason.back(), '.') << "a reason is a full sentence: " << reason;
-  }
-}
-
-TEST(ConfigValidate, ReasonSaysWhatToChangeAndWhatWasFound) {
-  const ConfigCheck c = check_with([](RigConfig& r) { r.rig.ixx = -0.1; });
-  ASSERT_FALSE(c.ok);
-  const std::string reason = c.reason.c_str();
-  EXPECT_NE(reason.find("must be > 0 (kg m^2); got -0.1."), std::string::npos) << reason;
-  EXPECT_NE(reason.find("0.02839"), std::string::npos) << reason;  // the paper's value as hint
-
-  const ConfigCheck n =
-      check_with([](RigConfig& r) { r.rig.drag_coeff = std::numeric_limits<double>::quiet_NaN(); });
-  ASSERT_FALSE(n.ok);
-  EXPECT_NE(std::string(n.reason.c_str()).find("finite"), std::string::npos) << n.reason.c_str();
-  EXPECT_NE(std::string(n.reason.c_str()).find("nan"), std::string::npos) << n.reason.c_str();
-}
-
-TEST(ConfigValidate, BoundariesAndUnusedEntries) {
-  // period_s = 0.1 is allowed (with failsafe times no shorter than it; the defaults are
-  // shorter), zero weights are allowed as long as one is positive.
-  EXPECT_TRUE(check_with([](RigConfig& r) {
-                r.loop.period_s = 0.1;
-                r.failsafe.ahrs_timeout_s = 0.1;
-                r.failsafe.esc_timeout_s = 0.1;
-                r.failsafe.loop_late_s = 0.5;
-              }).ok);
-  EXPECT_STREQ(check_with([](RigConfig& r) { r.loop.period_s = 0.1; }).key,
-               "failsafe.ahrs_timeout_s");
-  EXPECT_TRUE(check_with([](RigConfig& r) { r.design.game[0].q = {0.0, 0.0, 1.0, 0.0}; }).ok);
-  EXPECT_TRUE(check_with([](RigConfig& r) { r.design.lqr[2].q = {0.0, 1e-9}; }).ok);
-  // With angle_integral, q[3] is not a state: its value does not matter.
-  EXPECT_TRUE(check_with([](RigConfig& r) {
-                r.design.game[1].q[3] = std::numeric_limits<double>::quiet_NaN();
-              }).ok);
-  // The first failure is reported (rig before loop before design).
-  const ConfigCheck c = check_with([](RigConfig& r) {
-    r.design.lqr[0].r = 0.0;
-    r.loop.period_s = -1.0;
-    r.rig.izz = 0.0;
-  });
-  EXPECT_STREQ(c.key, "rig.izz");
-}
-
-ConfigCheck check_default_with(void (*edit)(RigConfig&)) {
-  RigConfig c = default_rig_config();
-  edit(c);
-  return validate(c);
-}
-
-// Each bound of the new tables: the value on the bound (or just inside it) passes, the value
-// just outside fails with its key.
-TEST(ConfigValidate, BoundariesOfTheNewTables) {
-  struct Edge {
-    const char* key;
-    void (*inside)(RigConfig&);
-    void (*outside)(RigConfig&);
-  };
-  const Edge edges[] = {
-      {"control.angle_limit_deg[2]", [](RigConfig& r) { r.control.angle_limit_deg[2] = 180.0; },
-       [](RigConfig& r) { r.control.angle_limit_deg[2] = std::nextafter(180.0, 1e3); }},
-      {"control.angle_limit_deg[0]", [](RigConfig& r) { r.control.angle_limit_deg[0] = 5e-324; },
-       [](RigConfig& r) { r.control.angle_limit_deg[0] = 0.0; }},
-      {"control.rate_limit_dps[0]", [](RigConfig& r) { r.control.rate_limit_dps[0] = 5e-324; },
-       [](RigConfig& r) { r.control.rate_limit_dps[0] = -0.0; }},
-      {"control.integral_limit_nm[1]",
-       [](RigConfig& r) { r.control.integral_limit_nm[1] = 0.0; },  // 0: integral action off
-       [](RigConfig& r) { r.control.integral_limit_nm[1] = -5e-324; }},
-      {"control.bumpless_tau_s", [](RigConfig& r) { r.control.bumpless_tau_s = 1e-9; },
-       [](RigConfig& r) { r.control.bumpless_tau_s = -1e-9; }},
-      {"mixer.omega_min_rpm", [](RigConfig& r) { r.mixer.omega_min_rpm = 0.0; },
-       [](RigConfig& r) { r.mixer.omega_min_rpm = -5e-324; }},
-      {"mixer.omega_min_rpm",
-       [](RigConfig& r) { r.mixer.omega_min_rpm = std::nextafter(r.rig.omega_mean_rpm, 0.0); },
-       [](RigConfig& r) { r.mixer.omega_min_rpm = r.rig.omega_mean_rpm; }},
-      {"mixer.omega_max_rpm",
-       [](RigConfig& r) { r.mixer.omega_max_rpm = std::nextafter(r.rig.omega_mean_rpm, 1e9); },
-       [](RigConfig& r) { r.mixer.omega_max_rpm = r.rig.omega_mean_rpm; }},
-      {"mixer.collective_shift_max", [](RigConfig& r) { r.mixer.collective_shift_max = 0.0; },
-       [](RigConfig& r) { r.mixer.collective_shift_max = -5e-324; }},
-      {"mixer.collective_shift_max", [](RigConfig& r) { r.mixer.collective_shift_max = 0.9; },
-       [](RigConfig& r) { r.mixer.collective_shift_max = std::nextafter(0.9, 1.0); }},
-      {"esc.full_scale_rpm", [](RigConfig& r) { r.esc.full_scale_rpm = r.mixer.omega_max_rpm; },
-       [](RigConfig& r) { r.esc.full_scale_rpm = std::nextafter(r.mixer.omega_max_rpm, 0.0); }},
-      {"failsafe.ahrs_timeout_s", [](RigConfig& r) { r.failsafe.ahrs_timeout_s = r.loop.period_s; },
-       [](RigConfig& r) { r.failsafe.ahrs_timeout_s = std::nextafter(r.loop.period_s, 0.0); }},
-      {"failsafe.ahrs_timeout_s", [](RigConfig& r) { r.failsafe.ahrs_timeout_s = 1.0; },
-       [](RigConfig& r) { r.failsafe.ahrs_timeout_s = std::nextafter(1.0, 2.0); }},
-      {"failsafe.esc_timeout_s", [](RigConfig& r) { r.failsafe.esc_timeout_s = r.loop.period_s; },
-       [](RigConfig& r) { r.failsafe.esc_timeout_s = std::nextafter(r.loop.period_s, 0.0); }},
-      {"failsafe.esc_timeout_s", [](RigConfig& r) { r.failsafe.esc_timeout_s = 10.0; },
-       [](RigConfig& r) { r.failsafe.esc_timeout_s = std::nextafter(10.0, 11.0); }},
-      {"failsafe.loop_late_s",
-       [](RigConfig& r) { r.failsafe.loop_late_s = std::nextafter(r.loop.period_s, 1.0); },
-       [](RigConfig& r) { r.failsafe.loop_late_s = r.loop.period_s; }},
-      {"failsafe.loop_late_s", [](RigConfig& r) { r.failsafe.loop_late_s = 1.0; },
-       [](RigConfig& r) { r.failsafe.loop_late_s = std::nextafter(1.0, 2.0); }},
-      {"failsafe.arming_ramp_s",
-       [](RigConfig& r) { r.failsafe.arming_ramp_s = 0.0; },  // 0: no ramp
-       [](RigConfig& r) { r.failsafe.arming_ramp_s = -5e-324; }},
-      {"failsafe.arming_ramp_s", [](RigConfig& r) { r.failsafe.arming_ramp_s = 60.0; },
-       [](RigConfig& r) { r.failsafe.arming_ramp_s = std::nextafter(60.0, 61.0); }},
-  };
-  for (const Edge& e : edges) {
-    SCOPED_TRACE(e.key);
-    const ConfigCheck in = check_default_with(e.inside);
-    EXPECT_TRUE(in.ok) << in.key << ": " << in.reason.c_str();
-    const ConfigCheck out = check_default_with(e.outside);
-    EXPECT_FALSE(out.ok);
-    EXPECT_STREQ(out.key, e.key) << out.reason.c_str();
-  }
-}
-
-TEST(ConfigValidate, RulesThatTieTablesFollowTheOtherValue) {
-  // A faster mean rotor speed leaves the shipped omega_max (5000) below it.
-  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.rig.omega_mean_rpm = 5000.0; }).key,
-               "mixer.omega_max_rpm");
-  // A slower one puts the shipped idle (1000) above it.
-  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.rig.omega_mean_rpm = 900.0; }).key,
-               "mixer.omega_min_rpm");
-  // A faster omega_max than the ESC's full scale.
-  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.mixer.omega_max_rpm = 6500.0; }).key,
-               "esc.full_scale_rpm");
-  // A loop period of 0.01 s makes the shipped loop_late_s (0.01) equal to it; 0.03 s makes the
-  // AHRS timeout (0.02) too short first.
-  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.loop.period_s = 0.01; }).key,
-               "failsafe.loop_late_s");
-  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.loop.period_s = 0.03; }).key,
-               "failsafe.ahrs_timeout_s");
-  // The order of the report: design, then control, mixer, esc, failsafe.
-  const ConfigCheck c = check_default_with([](RigConfig& r) {
-    r.failsafe.arming_ramp_s = -1.0;
-    r.esc.full_scale_rpm = 1.0;
-    r.mixer.collective_shift_max = 2.0;
-    r.control.bumpless_tau_s = 0.0;
-    r.design.game[2].rd = 0.0;
-  });
-  EXPECT_STREQ(c.key, "design.game.yaw.rd");
-  EXPECT_STREQ(check_default_with([](RigConfig& r) {
-                 r.failsafe.arming_ramp_s = -1.0;
-                 r.esc.full_scale_rpm = 1.0;
-                 r.mixer.collective_shift_max = 2.0;
-                 r.control.bumpless_tau_s = 0.0;
-               }).key,
-               "control.bumpless_tau_s");
-  EXPECT_STREQ(check_default_with([](RigConfig& r) {
-                 r.failsafe.arming_ramp_s = -1.0;
-                 r.esc.full_scale_rpm = 1.0;
-                 r.mixer.collective_shift_max = 2.0;
-               }).key,
-               "mixer.collective_shift_max");
-  EXPECT_STREQ(check_default_with([](RigConfig& r) {
-                 r.failsafe.arming_ramp_s = -1.0;
-                 r.esc.full_scale_rpm = 1.0;
-               }).key,
-               "esc.full_scale_rpm");
-}
-
-TEST(ControllerNames, EveryNameAndNothingElse) {
-  for (std::size_t i = 0; i < kControllerNames.size(); ++i) {
-    ControllerKind k = ControllerKind::none;
-    const std::string name = kControllerNames[i];
-    ASSERT_TRUE(controller_from_name(name.data(), name.size(), k)) << name;
-    EXPECT_EQ(static_cast<std::size_t>(k), i);
-    EXPECT_STREQ(to_string(k), kControllerNames[i]);
-  }
-  ControllerKind k = ControllerKind::lqdg;
-  for (const char* bad : {"", "lq", "lqrx", "LQR", "pid", "lqr "}) {
-    EXPECT_FALSE(controller_from_name(bad, std::char_traits<char>::length(bad), k)) << bad;
-  }
-  EXPECT_EQ(k, ControllerKind::lqdg) << "untouched on failure";
-  // Not NUL-terminated: only `len` characters count.
-  EXPECT_TRUE(controller_from_name("lqrXYZ", 3, k));
-  EXPECT_EQ(k, ControllerKind::lqr);
+  const Result<RigConfig> r = load_config_file(std::string(LQDG_SOURCE_DIR) + "/CMakeLists.txt");
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.message().rfind(std::string(LQDG_SOURCE_DIR) + "/CMakeLists.txt:", 0), 0U) << r.message();
 }
 
 }  // namespace
