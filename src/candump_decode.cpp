@@ -95,18 +95,18 @@ const char* parse_hex_bytes(std::string_view s, std::size_t max, LogFrame& f) {
   return nullptr;
 }
 
-ParseResult bad(const char* why) { return {ParseStatus::unparseable, why}; }
+Error bad(const char* why) { return Error{why}; }
 
 }  // namespace
 
-ParseResult parse_line(std::string_view line, LogFrame& out) {
+Result<LineKind> parse_line(std::string_view line, LogFrame& out) {
   while (!line.empty() && (line.back() == '\n' || line.back() == '\r' || is_space(line.back()))) {
     line.remove_suffix(1);
   }
   std::size_t lead = 0;
   while (lead < line.size() && is_space(line[lead])) ++lead;
   line.remove_prefix(lead);
-  if (line.empty() || line.front() == '#') return {ParseStatus::skip, ""};
+  if (line.empty() || line.front() == '#') return LineKind::skip;
 
   out = LogFrame{};
   if (line.front() == '(') {
@@ -148,7 +148,7 @@ ParseResult parse_line(std::string_view line, LogFrame& out) {
     const std::string_view extra = next_token(line);
     if (!extra.empty() && extra != "T" && extra != "R") return bad("text after the frame");
     if (!next_token(line).empty()) return bad("text after the frame");
-    return {ParseStatus::ok, ""};
+    return LineKind::frame;
   }
 
   // Default format: ID [len] bytes...  (or "remote request")
@@ -168,7 +168,7 @@ ParseResult parse_line(std::string_view line, LogFrame& out) {
   if (next_token(rest) == "remote") {
     out.remote = true;
     out.len = static_cast<std::uint8_t>(n);
-    return {ParseStatus::ok, ""};
+    return LineKind::frame;
   }
   for (unsigned i = 0; i < n; ++i) {
     const std::string_view b = next_token(line);
@@ -180,7 +180,7 @@ ParseResult parse_line(std::string_view line, LogFrame& out) {
   out.len = static_cast<std::uint8_t>(n);
   if (n > 8 && !out.fd) return bad("more than 8 data bytes");
   // Whatever follows (candump -a prints the bytes as ASCII in quotes) is not the frame's.
-  return {ParseStatus::ok, ""};
+  return LineKind::frame;
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -379,9 +379,9 @@ json Decoder::feed(std::string_view line) {
   json out = json::array();
   ++summary_.lines;
   LogFrame f;
-  const ParseResult pr = parse_line(line, f);
-  if (pr.status == ParseStatus::skip) return out;
-  if (pr.status == ParseStatus::unparseable) {
+  const Result<LineKind> pr = parse_line(line, f);
+  if (pr.ok() && *pr == LineKind::skip) return out;
+  if (!pr.ok()) {
     std::size_t a = 0;
     while (a < line.size() && is_space(line[a])) ++a;
     std::string_view text = line.substr(a, opt_.max_text);
@@ -390,7 +390,7 @@ json Decoder::feed(std::string_view line) {
           json{{"t", nullptr},
                {"line", summary_.lines},
                {"error", kUnparseable},
-               {"reason", pr.reason},
+               {"reason", pr.message()},
                {"text", std::string(text)}},
           kUnparseable);
     return out;

@@ -140,8 +140,7 @@ std::vector<ojson> feed_all(cd::Decoder& dec, const std::vector<std::string>& li
 
 TEST(CandumpParse, LogFormatExactTimestampAndBytes) {
   cd::LogFrame f;
-  ASSERT_EQ(cd::parse_line("(1797104428.403154) can0 1404060A#E80F407B82E80FC3", f).status,
-            cd::ParseStatus::ok);
+  ASSERT_EQ(cd::parse_line("(1797104428.403154) can0 1404060A#E80F407B82E80FC3", f).value(), cd::LineKind::frame);
   ASSERT_TRUE(f.timestamp_us.has_value());
   EXPECT_EQ(*f.timestamp_us, 1797104428403154ULL);
   EXPECT_EQ(f.iface, "can0");
@@ -155,31 +154,30 @@ TEST(CandumpParse, LogFormatExactTimestampAndBytes) {
 TEST(CandumpParse, OtherFormatsAndMarks) {
   cd::LogFrame f;
   // candump default output, with and without -ta timestamps, and a trailing -a ASCII column
-  ASSERT_EQ(cd::parse_line("  can0  1404060A   [3]  E8 0F 40", f).status, cd::ParseStatus::ok);
+  ASSERT_EQ(cd::parse_line("  can0  1404060A   [3]  E8 0F 40", f).value(), cd::LineKind::frame);
   EXPECT_FALSE(f.timestamp_us.has_value());
   EXPECT_EQ(f.len, 3);
   EXPECT_EQ(f.data[2], 0x40);
-  ASSERT_EQ(cd::parse_line(" (0000000001.000020)  vcan1  00000155   [1]  C0   '.'", f).status,
-            cd::ParseStatus::ok);
+  ASSERT_EQ(cd::parse_line(" (0000000001.000020)  vcan1  00000155   [1]  C0   '.'", f).value(), cd::LineKind::frame);
   EXPECT_EQ(*f.timestamp_us, 1000020U);
   EXPECT_EQ(f.iface, "vcan1");
   // a direction mark (candump -x) and CRLF
-  ASSERT_EQ(cd::parse_line("(3.5) can0 00000155#C0 R\r\n", f).status, cd::ParseStatus::ok);
+  ASSERT_EQ(cd::parse_line("(3.5) can0 00000155#C0 R\r\n", f).value(), cd::LineKind::frame);
   EXPECT_EQ(*f.timestamp_us, 3500000U);
   // separators, remote and FD frames, 11-bit IDs
-  ASSERT_EQ(cd::parse_line("(1.0) can0 00000155#11.22.33", f).status, cd::ParseStatus::ok);
+  ASSERT_EQ(cd::parse_line("(1.0) can0 00000155#11.22.33", f).value(), cd::LineKind::frame);
   EXPECT_EQ(f.len, 3);
-  ASSERT_EQ(cd::parse_line("(1.0) can0 00000155#R", f).status, cd::ParseStatus::ok);
+  ASSERT_EQ(cd::parse_line("(1.0) can0 00000155#R", f).value(), cd::LineKind::frame);
   EXPECT_TRUE(f.remote);
-  ASSERT_EQ(cd::parse_line("(1.0) can0 00000155##1112233", f).status, cd::ParseStatus::ok);
+  ASSERT_EQ(cd::parse_line("(1.0) can0 00000155##1112233", f).value(), cd::LineKind::frame);
   EXPECT_TRUE(f.fd);
   EXPECT_EQ(f.len, 3);
-  ASSERT_EQ(cd::parse_line("(1.0) can0 7FF#", f).status, cd::ParseStatus::ok);
+  ASSERT_EQ(cd::parse_line("(1.0) can0 7FF#", f).value(), cd::LineKind::frame);
   EXPECT_FALSE(f.extended);
   EXPECT_EQ(f.len, 0);
-  EXPECT_EQ(cd::parse_line("", f).status, cd::ParseStatus::skip);
-  EXPECT_EQ(cd::parse_line("   \r", f).status, cd::ParseStatus::skip);
-  EXPECT_EQ(cd::parse_line("# a comment", f).status, cd::ParseStatus::skip);
+  EXPECT_EQ(cd::parse_line("", f).value(), cd::LineKind::skip);
+  EXPECT_EQ(cd::parse_line("   \r", f).value(), cd::LineKind::skip);
+  EXPECT_EQ(cd::parse_line("# a comment", f).value(), cd::LineKind::skip);
 }
 
 TEST(CandumpParse, RejectsWhatIsNotAFrame) {
@@ -203,9 +201,9 @@ TEST(CandumpParse, RejectsWhatIsNotAFrame) {
   };
   for (const char* l : bad) {
     cd::LogFrame f;
-    const cd::ParseResult r = cd::parse_line(l, f);
-    EXPECT_EQ(r.status, cd::ParseStatus::unparseable) << l;
-    EXPECT_STRNE(r.reason, "") << l;
+    const lqdg::host::Result<cd::LineKind> r = cd::parse_line(l, f);
+    EXPECT_FALSE(r.ok()) << l;
+    EXPECT_NE(r.message(), "") << l;
   }
 }
 

@@ -116,7 +116,7 @@ std::vector<lqdg::host::candump::LogFrame> read_log(const std::string& path) {
   std::string line;
   while (std::getline(in, line)) {
     lqdg::host::candump::LogFrame f;
-    if (lqdg::host::candump::parse_line(line, f).status == lqdg::host::candump::ParseStatus::ok) {
+    if (const auto k = lqdg::host::candump::parse_line(line, f); k.ok() && *k == lqdg::host::candump::LineKind::frame) {
       out.push_back(f);
     }
   }

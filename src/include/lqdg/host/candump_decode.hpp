@@ -25,6 +25,7 @@
 
 #include "lqdg/dronecan/messages.hpp"
 #include "lqdg/dronecan/receiver.hpp"
+#include "lqdg/host/result.hpp"
 
 namespace lqdg::host::candump {
 
@@ -40,16 +41,12 @@ struct LogFrame {
   std::array<std::uint8_t, 64> data{};
 };
 
-/// Why a line is not a frame; `ok` if it is one, `skip` for blank lines and comments.
-enum class ParseStatus : std::uint8_t { ok, skip, unparseable };
+/// What a line is: a frame (in `out`), or nothing to decode (blank, a comment).
+enum class LineKind : std::uint8_t { frame, skip };
 
-struct ParseResult {
-  ParseStatus status = ParseStatus::unparseable;
-  const char* reason = "";  ///< for unparseable lines: what was wrong
-};
-
-/// Parses one line (without its newline) into `out`.
-ParseResult parse_line(std::string_view line, LogFrame& out);
+/// Parses one line (without its newline) into `out`; a line that is neither a frame nor blank
+/// is an Error saying what was wrong with it.
+Result<LineKind> parse_line(std::string_view line, LogFrame& out);
 
 /// Line-level errors, besides the receiver's RxError names and decode failures.
 inline constexpr const char* kUnparseable = "unparseable_line";
