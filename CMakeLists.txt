@@ -27,11 +27,21 @@ target_compile_options(lqdg_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
   -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough
-  $<$<BOOL:${LQDG_WERROR}>:-Werror>
-  # GCC 12's middle-end reports -Wmaybe-uninitialized and -Warray-bounds inside Eigen's
-  # decompositions and SSE packet code for small fixed-size matrices (false positives seen in
-  # SelfAdjointEigenSolver and 3x1 float products); they stay visible but do not fail CI.
-  $<$<CXX_COMPILER_ID:GNU>:-Wno-error=maybe-uninitialized -Wno-error=array-bounds>)
+  $<$<BOOL:${LQDG_WERROR}>:-Werror>)
+
+# GCC 12's middle end reports -Wmaybe-uninitialized and -Warray-bounds inside Eigen's own
+# code for the project's small bounded matrices: SelfAdjointEigenSolver's eigenvector storage
+# (12x12 work matrices) and the SSE packet loads of 2x1 and 3x1 float products. They are
+# false positives (the storage is written before it is read, and the packet loads are masked)
+# and they appear only where the solvers are instantiated, so they are silenced in exactly
+# those files: lqdg_eigen_instances(<files...>) in the directory that compiles them. Every
+# other file keeps both warnings, as errors in CI.
+function(lqdg_eigen_instances)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS
+                                "-Wno-maybe-uninitialized;-Wno-array-bounds")
+  endif()
+endfunction()
 
 if(LQDG_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
@@ -48,6 +58,17 @@ target_include_directories(lqdg_core INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(lqdg_core INTERFACE Eigen3::Eigen)
 target_compile_features(lqdg_core INTERFACE cxx_std_20)
+
+option(LQDG_CORE_ONLY "Build only the core and its cross-architecture digest (tests/cross)" OFF)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" LQDG_BUILD_TYPE_UPPER)
+
+# The aarch64-core preset (and its host twin) builds the core and the digest program only: no
+# library of src/ needs to exist for the target.
+if(LQDG_CORE_ONLY)
+  enable_testing()
+  add_subdirectory(tests/cross)
+  return()
+endif()
 
 # The fuzz preset builds the libFuzzer targets and nothing else (tests/fuzz/CMakeLists.txt).
 if(LQDG_BUILD_FUZZ)

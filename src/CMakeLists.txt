@@ -27,6 +27,7 @@ target_link_libraries(lqdg_config PUBLIC lqdg::core lqdg_host_io PRIVATE lqdg_wa
 # tests and tools (include/lqdg/design_instances.hpp explains why).
 add_library(lqdg_design_instances STATIC design_instances_double.cpp design_instances_float.cpp
             loop_instances.cpp)
+lqdg_eigen_instances(design_instances_double.cpp design_instances_float.cpp)
 add_library(lqdg::design_instances ALIAS lqdg_design_instances)
 target_link_libraries(lqdg_design_instances PUBLIC lqdg::core PRIVATE lqdg_warnings)
 

@@ -7,8 +7,8 @@
 # (e.g. --seed N, --count N). The C++ tests read the committed file; they need no Python.
 set -euo pipefail
 
-# The version the committed JSON was generated with (its header records it too).
-pins=(dronecan==1.0.27)
+# The pinned version (tools/python/requirements.txt) is the one the committed JSON was
+# generated with (its header records it too).
 # shellcheck source=tools/scripts/venv.sh
 source "$(dirname "${BASH_SOURCE[0]}")/venv.sh"
 out="$repo/tests/data/dronecan_vectors.json"

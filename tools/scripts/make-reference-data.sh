@@ -9,10 +9,8 @@
 # (e.g. --seed N).
 set -euo pipefail
 
-# Versions the committed JSON was generated with (its header records them too).
-pins=(numpy==2.4.6 scipy==1.17.1 control==0.10.2 slycot==0.7.1)
-# wheels only: slycot from source would need a Fortran toolchain
-pip_extra=(--only-binary=:all:)
+# The pinned versions (tools/python/requirements.txt) are those the committed JSON was
+# generated with (its header records them too).
 # shellcheck source=tools/scripts/venv.sh
 source "$(dirname "${BASH_SOURCE[0]}")/venv.sh"
 out="$repo/tests/data/riccati_reference.json"

@@ -33,7 +33,9 @@
       const ::lqdg::RiccatiProblem<S, N, M, D>&, S, const ::lqdg::SolveOptions<S>&);        \
   EXTERN template ::lqdg::ScaleResult<S> lqdg::min_disturbance_scale<S, N, M, D>(           \
       const ::lqdg::RiccatiProblem<S, N, M, D>&, ::lqdg::TimeDomain, S,                      \
-      const ::lqdg::SolveOptions<S>&);
+      const ::lqdg::SolveOptions<S>&);                                                       \
+  EXTERN template ::lqdg::Status lqdg::detail::validate_problem<S, N, M, D>(                 \
+      const ::lqdg::RiccatiProblem<S, N, M, D>&, ::lqdg::Message&);
 
 #define LQDG_DECLARE_DESIGN_INSTANCE(S, N, M, D) LQDG_DESIGN_INSTANCE(extern, S, N, M, D)
 
