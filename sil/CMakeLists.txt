@@ -1,22 +1,25 @@
 # sil: the software-in-the-loop simulator: the simulated rig and the lqdg-sil executable.
 
-# The simulated rig, header-only: plant dynamics (plant.hpp), disturbance torques
-# (disturbance.hpp) and the AHRS sensor model (ahrs_model.hpp); included as "sil/....hpp".
+# The models of the simulated rig, header-only: plant dynamics (plant.hpp), disturbance torques
+# (disturbance.hpp), the AHRS sensor model (ahrs_model.hpp), the ESCs (sim_escs.hpp) and the
+# bus (sim_bus.hpp); included as "sil/....hpp". Unit tests use them without the host library.
 add_library(lqdg_sil INTERFACE)
 add_library(lqdg::sil ALIAS lqdg_sil)
 target_include_directories(lqdg_sil INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(lqdg_sil INTERFACE lqdg::core)
 
-# lqdg-sil: the flight stack (include/lqdg/flight.hpp) against the simulated rig.
+# The SIL's compiled part: the assembled rig both programs fly (sim_rig.cpp: SimRig), one
+# scenario flight of the flight stack against it (simulation.cpp), scenario files and outputs.
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-add_library(lqdg_sil_host STATIC scenario.cpp outputs.cpp)
+add_library(lqdg_sil_host STATIC sim_rig.cpp simulation.cpp scenario.cpp outputs.cpp)
 target_link_libraries(lqdg_sil_host PUBLIC lqdg::sil nlohmann_json::nlohmann_json
                       PRIVATE tomlplusplus::tomlplusplus lqdg_warnings)
 target_compile_definitions(lqdg_sil_host PRIVATE LQDG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set(LQDG_SIL_SCENARIO_DIR "${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 
+# lqdg-sil: the flight stack (include/lqdg/flight/stack.hpp) against the simulated rig.
 add_executable(lqdg-sil lqdg_sil.cpp)
 target_link_libraries(lqdg-sil PRIVATE lqdg_sil_host lqdg::config lqdg::design_instances
                       CLI11::CLI11 lqdg_warnings)

@@ -50,6 +50,7 @@
 #include <cmath>
 #include <cstddef>
 
+#include "lqdg/base/units.hpp"
 #include "lqdg/config/rig_config.hpp"
 #include "lqdg/control/mixer.hpp"
 
