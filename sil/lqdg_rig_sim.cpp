@@ -6,15 +6,19 @@
 //   ip link add dev vcan0 type vcan && ip link set vcan0 up
 //   lqdg-rig-sim --can vcan0 --initial roll:10 &  lqdg-fw --can vcan0 --arm-after 1
 //
-// The rig is held at its initial attitude (the gimbal locked) until the ESCs have spun up,
-// then released, as in lqdg-sil. At the end it prints a JSON summary on stdout.
+// The rig (sil/sim_rig.hpp, the one lqdg-sil flies) is held at its initial attitude (the gimbal
+// locked) until the ESCs have spun up, then released, as in lqdg-sil. At the end it prints a JSON summary on stdout.
 #include <signal.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -24,11 +28,8 @@
 #include "lqdg/host/config_toml.hpp"
 #include "lqdg/host/rt.hpp"
 #include "lqdg/host/socketcan.hpp"
-#include "sil/ahrs_model.hpp"
-#include "sil/plant.hpp"
 #include "sil/scenario.hpp"
-#include "sil/sim_bus.hpp"
-#include "sil/sim_escs.hpp"
+#include "sil/sim_rig.hpp"
 
 namespace {
 
@@ -50,6 +51,24 @@ struct Options {
   double release_speed = 0.9;
   int rt_priority = 0;
 };
+
+using TxQueue = dc::TxQueue<256>;
+
+/// Moves the frames on the rig's bus into the SocketCAN queue a transfer at a time (up to its
+/// last frame, the tail byte's end bit): a transfer that does not fit is dropped whole.
+void queue_transfers(lqdg::sil::SimBus::StackPort& port, TxQueue& txq) {
+  std::array<dc::CanFrame, 13> transfer{};  // an AHRS Solution with every covariance
+  std::size_t n = 0;
+  dc::CanFrame f{};
+  std::uint64_t t_us = 0;
+  while (port.receive(f, t_us)) {
+    if (n < transfer.size()) transfer[n++] = f;
+    if (f.len > 0 && (f.data[f.len - 1U] & dc::tail::kEnd) != 0) {
+      (void)txq.push(std::span<const dc::CanFrame>(transfer.data(), n));
+      n = 0;
+    }
+  }
+}
 
 }  // namespace
 
@@ -88,26 +107,9 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  Vec3 init_euler{};
-  for (std::size_t i = 0; i < 3; ++i) init_euler[i] = initial.initial_deg[i] * lqdg::kRadPerDeg;
-
-  // The devices, on an in-memory bus whose "stack side" is bridged to SocketCAN.
-  lqdg::sil::PlantParams pp = lqdg::sil::PlantParams::from_config(cfg.config);
-  lqdg::sil::PlantState init{};
-  init.euler = init_euler;
-  lqdg::sil::Plant plant(pp, init);
-  lqdg::sil::AhrsModel ahrs(lqdg::sil::AhrsModelParams{});
-  lqdg::sil::EscParams ep{};
-  ep.full_scale_rad_s = cfg.config.esc.full_scale_rpm * lqdg::kRadPerSPerRpm;
-  for (std::size_t i = 0; i < 4; ++i) {
-    if (cfg.config.can.esc_node_ids[i] != 0) {
-      ep.node_id[i] = static_cast<std::uint8_t>(cfg.config.can.esc_node_ids[i]);
-    }
-  }
-  lqdg::sil::SimEscs escs(ep);
-  lqdg::sil::SimBus sim;
-  lqdg::sil::SimBus::StackPort port = sim.stack_port();
-  const auto ahrs_node = static_cast<std::uint8_t>(cfg.config.can.ahrs_node_id);
+  // The devices (SimRig), on an in-memory bus whose "stack side" is bridged to SocketCAN.
+  lqdg::sil::SimRigParams rig_params = lqdg::sil::SimRigParams::from_config(cfg.config);
+  rig_params.initial = lqdg::sil::state_from_deg(initial.initial_deg);
   const auto fw_node = static_cast<std::uint8_t>(cfg.config.can.node_id);
 
   // What the devices hear: RawCommand from the controller, and GetNodeInfo/NodeStatus are
@@ -136,65 +138,49 @@ int main(int argc, char** argv) {
     csv << "t_s,released,roll_deg,pitch_deg,yaw_deg,w1,w2,w3,w4\n";
   }
   const auto step_us = static_cast<std::uint64_t>(std::llround(o.step_s * 1e6));
-  const double omega_mean = pp.omega_mean();
-  dc::TxQueue<256> txq;
-  std::uint8_t ahrs_tid = 0;
+  TxQueue txq;
   lqdg::host::PeriodicTimer timer(step_us);
   const std::uint64_t t0 = lqdg::host::monotonic_us();
+  // (on the heap: the bus rings are large)
+  auto rig_ptr = std::make_unique<lqdg::sil::SimRig>(rig_params, t0);
+  lqdg::sil::SimRig& rig = *rig_ptr;
+  lqdg::sil::SimBus::StackPort& port = rig.stack_port();
   std::uint64_t prev = t0, next_row = t0;
-  std::uint64_t release_us = 0;
-  bool released = false;
   double max_abs_after_1s = 0.0;      // largest |roll|, |pitch| from 1 s after the release
   std::uint64_t zero_since_us = 0;    // first time all commands were zero after the AHRS stopped
   const double t_end = o.duration;
   while (!g_stop.load()) {
     const std::uint64_t now = timer.wait();
-    const double t = static_cast<double>(now - t0) * 1e-6;
+    const double t = rig.since_start_s(now);
     if (t >= t_end) break;
-    sim.set_time(now);
+    rig.set_time(now);
     dc::CanFrame f{};
     std::uint64_t rx_us = 0;
     while (can.receive(f, rx_us)) (void)port.send(f);
-    escs.receive(sim);
-    const Vec4 w_cmd = escs.omega_command(now);
+    const Vec4 w_cmd = rig.receive_escs();
 
     // The gimbal is released once every rotor is near hover speed (the arming ramp is done).
-    if (!released) {
-      bool spun_up = true;
-      for (double w : plant.state().omega) spun_up = spun_up && w >= o.release_speed * omega_mean;
-      if (spun_up) {
-        released = true;
-        release_us = now;
-        std::fprintf(stderr, "lqdg-rig-sim: %.3f s: rotors at hover speed, rig released\n", t);
-      }
+    if (rig.held() && rig.rotors_at(o.release_speed)) {
+      rig.release();
+      std::fprintf(stderr, "lqdg-rig-sim: %.3f s: rotors at hover speed, rig released\n", t);
     }
     const double dt = static_cast<double>(now - prev) * 1e-6;
     prev = now;
-    plant.step(std::min(dt, 0.02), w_cmd, Vec3{});
-    if (!released) {
-      lqdg::sil::PlantState s = plant.state();
-      s.euler = init.euler;
-      s.rate = Vec3{};
-      plant.set_state(s);
-    }
-    const double since_release = released ? static_cast<double>(now - release_us) * 1e-6 : -1.0;
+    rig.step_plant(std::min(dt, 0.02), w_cmd, Vec3{});
+    const double since_release = rig.held() ? -1.0 : rig.flight_time_s(now);
     const bool ahrs_on = !(o.ahrs_stop >= 0.0 && since_release >= o.ahrs_stop);
-    (void)ahrs.sample(t, plant.state());
-    dc::AhrsSolution m{};
-    while (ahrs.pop(t, m)) {
-      if (!ahrs_on) continue;
-      std::array<dc::CanFrame, 13> frames{};
-      const std::size_t n = lqdg::sil::solution_frames(m, ahrs_node, ahrs_tid, frames);
-      (void)txq.push(std::span<const dc::CanFrame>(frames.data(), n));
-    }
-    escs.publish(sim, now, plant.state().omega);
+    rig.set_ahrs_silent(!ahrs_on);
+    (void)rig.sample_ahrs();
+    rig.deliver_ahrs();
+    queue_transfers(port, txq);  // the AHRS's Solutions, each queued whole or not at all
+    rig.publish_escs();
     while (port.receive(f, rx_us)) (void)txq.push(std::span<const dc::CanFrame>(&f, 1));
     for (const dc::CanFrame* head = txq.front(); head != nullptr; head = txq.front()) {
       if (!can.send(*head)) break;
       txq.pop();
     }
 
-    const Vec3& e = plant.state().euler;
+    const Vec3& e = rig.state().euler;
     if (since_release >= 1.0 && (o.ahrs_stop < 0.0 || since_release < o.ahrs_stop)) {
       max_abs_after_1s = std::max({max_abs_after_1s, std::fabs(e[0]), std::fabs(e[1])});
     }
@@ -204,12 +190,15 @@ int main(int argc, char** argv) {
     }
     if (csv.is_open() && now >= next_row) {
       next_row = now + 10'000;
-      const Vec4& w = plant.state().omega;
-      csv << t << ',' << (released ? 1 : 0) << ',' << e[0] * lqdg::kDegPerRad << ',' << e[1] * lqdg::kDegPerRad << ','
-          << e[2] * lqdg::kDegPerRad << ',' << w[0] << ',' << w[1] << ',' << w[2] << ',' << w[3] << '\n';
+      const Vec4& w = rig.state().omega;
+      csv << t << ',' << (rig.held() ? 0 : 1) << ',' << e[0] * lqdg::kDegPerRad << ','
+          << e[1] * lqdg::kDegPerRad << ',' << e[2] * lqdg::kDegPerRad << ',' << w[0] << ','
+          << w[1] << ',' << w[2] << ',' << w[3] << '\n';
     }
   }
-  const Vec3& e = plant.state().euler;
+  const bool released = !rig.held();
+  const std::uint64_t release_us = rig.release_us();
+  const Vec3& e = rig.state().euler;
   const double stop_t = o.ahrs_stop >= 0.0 && released
                             ? static_cast<double>(release_us - t0) * 1e-6 + o.ahrs_stop
                             : -1.0;
@@ -219,7 +208,7 @@ int main(int argc, char** argv) {
       "\"zero_commands_after_stop_s\": %.4f, \"overruns\": %llu, \"can_aborted\": %llu}\n",
       released ? "true" : "false",
       released ? static_cast<double>(release_us - t0) * 1e-6 : -1.0, e[0] * lqdg::kDegPerRad, e[1] * lqdg::kDegPerRad,
-      e[2] * lqdg::kDegPerRad, max_abs_after_1s * lqdg::kDegPerRad, static_cast<unsigned long long>(escs.commands()),
+      e[2] * lqdg::kDegPerRad, max_abs_after_1s * lqdg::kDegPerRad, static_cast<unsigned long long>(rig.escs().commands()),
       stop_t,
       zero_since_us != 0 && stop_t >= 0.0
           ? static_cast<double>(zero_since_us - t0) * 1e-6 - stop_t
