@@ -265,7 +265,12 @@ int main(int argc, char** argv) {
                      "/default.toml; others in that directory");
   app.add_option("--controller", o.controller,
                  "lqdg|lqir|lqr|none|all or a comma list (default: the scenario's)");
-  app.add_option("--duration", o.duration, "seconds of flight after release")->check(CLI::PositiveNumber);
+  app.add_option("--duration", o.duration,
+                 "seconds of flight after the release, per controller (default: the "
+                 "scenario's); the pre-release hold comes on top (arming 0.3 s in, then "
+                 "failsafe.arming_ramp_s of spin-up: 2.3 s with the shipped config), so the "
+                 "default run of 3 x 10 s simulates 3 x 12.3 = 36.9 s")
+      ->check(CLI::PositiveNumber);
   app.add_option("--initial", o.initial, "initial attitude AXIS:DEG, e.g. roll:10 (repeatable)");
   app.add_option("--setpoint", o.setpoints, "setpoint AXIS:DEG@T, e.g. pitch:5@3 (repeatable)");
   app.add_option("--disturbance", o.disturbances,
