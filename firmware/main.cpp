@@ -1,0 +1,140 @@
+// lqdg-fw: the rig's flight controller on its embedded Linux board (see --help and
+// docs/firmware.md). The flight stack runs in a SCHED_FIFO thread (runner.hpp: Firmware) on
+// SocketCAN, with telemetry and operator commands over LCM; this main thread parses the flags,
+// loads the configuration and designs the gains, starts the loop thread and only prints
+// (console.hpp) until it ends on SIGINT, SIGTERM or --duration.
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+
+#include "firmware/console.hpp"
+#include "firmware/runner.hpp"
+#include "lqdg/control/loop_instances.hpp"
+#include "lqdg/host/config_toml.hpp"
+#include "lqdg/host/rt.hpp"
+#include "lqdg/host/telemetry_lcm.hpp"
+
+namespace {
+
+constexpr const char* kDescription =
+    "The rig's flight controller: the lqdg flight stack (DroneCAN node and LQIR-DG / LQIR / LQR\n"
+    "attitude loop) at the configured period on a SocketCAN interface, with telemetry on LCM\n"
+    "(lcm-spy, lcm-logger) and operator commands from LCM (lqdg-cmd arm|disarm|setpoint|\n"
+    "controller). It starts DISARMED; SIGINT or SIGTERM disarms, sends zero ESC commands and\n"
+    "exits with a JSON summary on stdout.";
+
+/// Set by SIGINT and SIGTERM; the loop thread disarms and stops.
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  lqdg::firmware::Options o;
+  CLI::App app{kDescription, "lqdg-fw"};
+  app.add_option("--config", o.config, "rig configuration (default: the shipped config/rig.toml)");
+  app.add_option("--can", o.can, "SocketCAN interface to the ESCs and the AHRS")
+      ->capture_default_str();
+  app.add_option("--lcm-url", o.lcm_url, "LCM URL for telemetry and commands")
+      ->capture_default_str();
+  app.add_flag("--no-lcm", o.no_lcm, "no telemetry, no commands (then only --arm-after arms)");
+  app.add_option("--controller", o.controller,
+                 "controller at start: lqdg, lqir, lqr or none (default: control.controller)");
+  app.add_option("--rt-priority", o.rt_priority, "SCHED_FIFO priority of the loop, 0 = none")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
+  app.add_option("--cpu", o.cpu, "pin the loop thread to this CPU (-1: any)")->capture_default_str();
+  app.add_flag("--no-mlock", o.no_mlock, "do not lock memory (mlockall)");
+  app.add_option("--duration", o.duration, "stop after this many seconds (0: run until SIGINT)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--arm-after", o.arm_after,
+                 "arm this many seconds after start, retrying until armed (bench tests; "
+                 "normally arm with `lqdg-cmd arm`)");
+  app.add_option("--status-period", o.status_period, "seconds between status lines (0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--telemetry-every", o.telemetry_every,
+                 "publish every N-th step's telemetry record (steps with a loop event always)")
+      ->check(CLI::Range(1U, 1000U))
+      ->capture_default_str();
+  app.add_option("--tx-retry-budget-us", o.tx_budget_us,
+                 "how long the bus may refuse frames before a transfer is aborted")
+      ->capture_default_str();
+  app.set_version_flag("--version", "lqdg-fw " LQDG_VERSION);
+  CLI11_PARSE(app, argc, argv);
+
+  const std::string cfg_path = o.config.empty() ? lqdg::host::default_config_path() : o.config;
+  const lqdg::host::ConfigResult cfg = lqdg::host::load_config_file(cfg_path);
+  if (!cfg.ok) {
+    std::cerr << "lqdg-fw: " << cfg.error << "\n";
+    return 2;
+  }
+  const lqdg::LoopSetup<double> setup = lqdg::make_loop_setup<double>(cfg.config);
+  if (!setup.gains_ok) {
+    std::cerr << "lqdg-fw: " << cfg_path << ": no valid gains: " << setup.reason.c_str() << "\n";
+    return 2;
+  }
+  lqdg::ControllerKind controller = cfg.config.control.controller;
+  if (!o.controller.empty()) {
+    if (!lqdg::controller_from_name(o.controller.data(), o.controller.size(), controller)) {
+      std::cerr << "lqdg-fw: --controller " << o.controller << ": expected lqdg, lqir, lqr or none\n";
+      return 2;
+    }
+  }
+
+  auto fw = std::make_unique<lqdg::firmware::Firmware>(o, cfg.config, setup, g_stop);
+  fw->set_controller(controller);
+  std::string error;
+  if (!fw->open(error)) {
+    std::cerr << "lqdg-fw: " << error << "\n";
+    return 3;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  std::fprintf(stderr, "lqdg-fw: %s, %s at %.0f Hz on %s, %s\n", cfg_path.c_str(),
+               lqdg::to_string(controller), 1.0 / cfg.config.loop.period_s, o.can.c_str(),
+               o.no_lcm ? "no LCM" : o.lcm_url.c_str());
+  const std::uint64_t t0 = lqdg::host::monotonic_us();
+  std::thread loop([&fw] { fw->run(); });
+  bool warned = false;
+  std::uint64_t next_status = t0;
+  while (!fw->done()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (!warned && fw->snapshot().steps > 0) {
+      for (const std::string& w : fw->rt_warnings()) {
+        std::fprintf(stderr, "lqdg-fw: warning: %s\n", w.c_str());
+      }
+      if (fw->discarded_at_start() > 0) {
+        std::fprintf(stderr, "lqdg-fw: dropped %zu frames queued during start-up (stale)\n",
+                     fw->discarded_at_start());
+      }
+      warned = true;
+    }
+    lqdg::firmware::LogEvent e;
+    while (fw->pop_event(e)) lqdg::firmware::print_event(e, t0);
+    const std::uint64_t now = lqdg::host::monotonic_us();
+    if (o.status_period > 0.0 && now >= next_status) {
+      lqdg::firmware::print_status(fw->snapshot());
+      next_status = now + static_cast<std::uint64_t>(o.status_period * 1e6);
+    }
+  }
+  loop.join();
+  lqdg::firmware::LogEvent e;
+  while (fw->pop_event(e)) lqdg::firmware::print_event(e, t0);
+  const lqdg::firmware::Snapshot s = fw->snapshot();
+  lqdg::firmware::print_status(s);
+  lqdg::firmware::print_summary(s, fw->command_counters(), fw->telemetry_dropped());
+  return 0;
+}

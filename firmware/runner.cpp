@@ -1,0 +1,141 @@
+// lqdg-fw's runner (runner.hpp).
+#include "firmware/runner.hpp"
+
+#include <cstdint>
+
+#include "lqdg/dronecan/settings.hpp"
+
+namespace lqdg::firmware {
+
+void DecimatingSink::publish(const Telemetry<double>& r) {
+  if (++count_ >= every_ || r.event.kind != LoopEvent::Kind::none) {
+    count_ = 0;
+    inner_.publish(r);
+  }
+}
+
+Firmware::Firmware(const Options& o, const RigConfig& cfg, const LoopSetup<double>& setup,
+                   const std::atomic<bool>& stop)
+    : o_(o),
+      stop_(stop),
+      period_us_(setup.period_us),
+      stack_(setup, dronecan::node_settings<double>(cfg), host::monotonic_us()),
+      bus_(make_can_options(o), stack_.node().receive_filters()) {}
+
+bool Firmware::open(std::string& error) {
+  if (!o_.no_lcm) {
+    tel_ = host::LcmTelemetry::open(o_.lcm_url, host::LcmTelemetry::kDefaultPrefix, error);
+    if (!tel_) return false;
+    sink_ = std::make_unique<DecimatingSink>(*tel_, o_.telemetry_every);
+    cmds_ = host::LcmCommands::open(o_.lcm_url, host::LcmCommands::kDefaultPrefix, error);
+    if (!cmds_) return false;
+  }
+  if (!bus_.open()) {
+    error = bus_.error();
+    return false;
+  }
+  return true;
+}
+
+void Firmware::run() {
+  host::RtOptions rt;
+  rt.priority = o_.rt_priority;
+  rt.cpu = o_.cpu;
+  rt.lock_memory = !o_.no_mlock;
+  rt_warnings_ = host::apply_realtime(rt);
+  discarded_at_start_ = bus_.discard_backlog();
+
+  host::PeriodicTimer timer(period_us_);
+  OperatorCommand<double> cmd{};
+  cmd.controller = controller_;
+  const std::uint64_t t0 = host::monotonic_us();
+  const auto at = [t0](double s) { return t0 + static_cast<std::uint64_t>(s * 1e6); };
+  std::uint64_t next_arm_try = o_.arm_after >= 0.0 ? at(o_.arm_after) : UINT64_MAX;
+  std::uint64_t stop_at = UINT64_MAX;
+  std::uint64_t next_snapshot = 0;
+  bool stopping = false;
+  for (;;) {
+    const std::uint64_t now = timer.wait();
+    if (cmds_) (void)cmds_->poll(cmd);
+    // --arm-after: ask once, and again every 0.5 s while the loop refuses (AHRS or ESCs not
+    // there yet), until it has armed once.
+    if (!armed_once_ && now >= next_arm_try && !stopping) {
+      cmd.request = Request::arm;
+      next_arm_try = now + 500'000;
+    }
+    if (!stopping && (stop_.load(std::memory_order_relaxed) ||
+                      (o_.duration > 0.0 && now >= at(o_.duration)))) {
+      // Disarm, then keep stepping 0.1 s so the ESCs get zero commands and the queue drains.
+      stopping = true;
+      stop_at = now + 100'000;
+    }
+    if (stopping) cmd.request = Request::disarm;
+    stack_.step(now, cmd, bus_, sink_.get());
+    stack_.flush(bus_);
+    cmd.request = Request::none;
+    if (stack_.loop().state() == LoopState::armed) armed_once_ = true;
+
+    const LoopEvent& ev = stack_.outputs().telemetry.event;
+    if (ev.kind != LoopEvent::Kind::none) {
+      LogEvent e{};
+      e.t_us = now;
+      e.loop = ev;
+      (void)events_.try_push(e);
+    }
+    host::CanEvent ce{};
+    while (bus_.pop_event(ce)) {
+      LogEvent e{};
+      e.t_us = ce.t_us;
+      e.from_can = true;
+      e.can = ce;
+      (void)events_.try_push(e);
+    }
+    if (now >= next_snapshot || stopping) {
+      next_snapshot = now + 50'000;
+      publish_snapshot(now - t0, timer);
+    }
+    if (stopping && now >= stop_at) break;
+  }
+  publish_snapshot(host::monotonic_us() - t0, timer, true);
+  if (tel_) tel_->stop();
+  if (cmds_) cmds_->stop();
+  done_.store(true);
+}
+
+Snapshot Firmware::snapshot() {
+  std::lock_guard<std::mutex> lock(snap_mutex_);
+  return snap_;
+}
+
+host::SocketCanOptions Firmware::make_can_options(const Options& o) {
+  host::SocketCanOptions c;
+  c.interface = o.can;
+  c.tx_retry_budget_us = o.tx_budget_us;
+  return c;
+}
+
+void Firmware::publish_snapshot(std::uint64_t t_us, const host::PeriodicTimer& timer, bool wait) {
+  std::unique_lock<std::mutex> lock(snap_mutex_, std::defer_lock);
+  if (wait) {
+    lock.lock();
+  } else if (!lock.try_lock()) {
+    return;  // the main thread is reading; next time
+  }
+  const auto& t = stack_.outputs().telemetry;
+  snap_.t_s = static_cast<double>(t_us) * 1e-6;
+  snap_.state = t.state;
+  snap_.controller = t.controller;
+  snap_.angle = t.angle;
+  snap_.ahrs_age_s = t.ahrs_age_s;
+  snap_.steps = stack_.counters().steps;
+  snap_.overruns = timer.overruns();
+  snap_.max_late_us = timer.max_lateness_us();
+  snap_.can = bus_.counters();
+  snap_.tx = bus_.tx_counters();
+  snap_.bus = bus_.state();
+  snap_.flight = stack_.counters();
+  snap_.esc_replaced = stack_.node().tx().replaced();
+  snap_.armed_once = armed_once_;
+}
+
+}  // namespace lqdg::firmware
