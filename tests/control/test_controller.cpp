@@ -1,12 +1,11 @@
-// Per-axis controllers: Bryson's rule, angle wrapping, setpoint shaping, the integrator row,
-// anti-windup, and the bumpless switch between LQIR-DG, LQIR and LQR.
+// Per-axis controllers (include/lqdg/control/controller.hpp): angle wrapping, setpoint shaping,
+// the integrator row, anti-windup, and the bumpless switch between LQIR-DG, LQIR and LQR.
+// Bryson's rule, which made the weights: tests/design/test_bryson.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "lqdg/config/defaults.hpp"
-#include "lqdg/config/validate.hpp"
-#include "lqdg/design/bryson.hpp"
 #include "lqdg/control/controller.hpp"
 #include "lqdg/control/loop_instances.hpp"
 
@@ -34,29 +33,6 @@ AxisController<double> axis(int a, ControllerKind k = ControllerKind::lqdg) {
   AxisController<double> c(s.gains[i], s.limits[i], s.dt, s.bumpless_tau_s, k);
   c.reset(0.0, k);
   return c;
-}
-
-TEST(Bryson, LqrPapersRule) {
-  EXPECT_DOUBLE_EQ(bryson_weight(0.5), 4.0);
-  EXPECT_DOUBLE_EQ(bryson_weight(0.05), 400.0);
-  EXPECT_TRUE(std::isnan(bryson_weight(0.0)));
-  EXPECT_TRUE(std::isnan(bryson_weight(-1.0)));
-  EXPECT_TRUE(std::isnan(bryson_weight(std::nan(""))));
-  const auto q = bryson_diagonal<3>({0.5, 0.05, 0.02});
-  EXPECT_NEAR(q[2], 2500.0, 1e-9);
-  // The shipped weights are Bryson's rule with the limits default_rig_config() documents.
-  const RigConfig c = default_rig_config();
-  for (const auto& g : c.design.game) {
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(g.q[static_cast<std::size_t>(i)], q[static_cast<std::size_t>(i)], 1e-9);
-    EXPECT_DOUBLE_EQ(g.r, bryson_weight(0.5));
-    EXPECT_DOUBLE_EQ(g.rd, 2 * g.r);
-  }
-  // A weight made from a bad limit is refused by validate(), not used.
-  RigConfig bad = c;
-  bad.design.game[1].q[0] = bryson_weight(0.0);
-  const ConfigCheck chk = validate(bad);
-  EXPECT_FALSE(chk.ok);
-  EXPECT_STREQ(chk.key, "design.game.pitch.q[0]");
 }
 
 TEST(Wrap, ShortWayRound) {

@@ -1,12 +1,21 @@
-// The Riccati solvers against independent references: the LQR paper's published gains,
-// scipy / SLICOT solutions (tests/data/riccati_reference.json, tools/python/make_riccati_reference.py),
-// closed-form identities, and the refusals every ill-posed problem must get.
+// The Riccati solvers (include/lqdg/design/riccati.hpp) against independent references: the
+// LQR paper's published gains, scipy / SLICOT solutions (tests/data/riccati_reference.json,
+// tools/python/make_riccati_reference.py), the smallest admissible disturbance scale, the
+// game's identity with LQR when E = B, and the refusals: the paper's 4-state augmentation (an
+// uncontrollable mode at z = 1, on both axes, through the solvers, as LQIR and through the rig
+// design), a game without a saddle point, invalid input. The structure checks on small
+// problems: test_structure.cpp.
 #include <gtest/gtest.h>
 
+#include <cctype>
+#include <cmath>
+#include <limits>
 #include <random>
+#include <string>
 
 #include "lqdg/config/defaults.hpp"
 #include "lqdg/design/instances.hpp"
+#include "support/paper_roll_axis.hpp"
 #include "support/riccati_reference.hpp"
 
 namespace lqdg {
@@ -15,6 +24,7 @@ namespace {
 using test::DynProblem;
 using test::ReferenceCase;
 using test::rel_error;
+using test::roll_model;
 
 // ---------------------------------------------------------------------------------------------
 // The LQR paper, "LQR controller design for quad-rotor helicopters": continuous LQR of the
@@ -135,42 +145,8 @@ TEST(GameIdentity, EqualsLqrWithEffectiveWeightWhenEEqualsB) {
   }
 }
 
-// The same problem through fixed-size and bounded-dynamic storage gives the same numbers.
-TEST(Storage, FixedAndBoundedDynamicAgree) {
-  const auto cfg = default_rig_config();
-  const auto fixed = axis_game_model3<double>(cfg.rig.ixx, cfg.design.game[0]);
-  const auto dyn = axis_game_model<double>(cfg.rig.ixx, Augmentation::angle_integral,
-                                           cfg.design.game[0]);
-  const auto sf = design_discrete(fixed, 0.002);
-  const auto sd = design_discrete(dyn, 0.002);
-  ASSERT_TRUE(sf.ok());
-  ASSERT_TRUE(sd.ok());
-  EXPECT_LT(rel_error(sd.K, sf.K), 1e-13);
-  EXPECT_LT(rel_error(sd.P, sf.P), 1e-13);
-}
-
-// Single precision (the Cortex-M4F build) still designs the rig's roll game at 2 ms.
-TEST(Storage, FloatDesignIsCloseToDouble) {
-  const auto cfg = default_rig_config();
-  const auto sd = design_discrete(axis_game_model3<double>(cfg.rig.ixx, cfg.design.game[0]), 0.002);
-  const auto sf =
-      design_discrete(axis_game_model3<float>(static_cast<float>(cfg.rig.ixx), cfg.design.game[0]),
-                      0.002f);
-  ASSERT_TRUE(sd.ok());
-  ASSERT_TRUE(sf.ok()) << to_string(sf.status) << ": " << sf.message.c_str();
-  EXPECT_LT(rel_error(sf.K.cast<double>(), sd.K), 1e-3);
-}
-
 // ---------------------------------------------------------------------------------------------
 // Refusals: each ill-posed problem gets its own status and never a gain.
-
-/// The roll axis with the paper's Table 1 weights (config/paper-table1.toml), the setting of
-/// the paper's claims about R_d and the loop period.
-RiccatiProblem<double, Dyn, Dyn, Dyn> roll_model(Augmentation aug) {
-  GameAxisWeights w{{7.91, 631.86, 214.28, 0.0}, 1.0, 1.2577};
-  if (aug == Augmentation::paper_4state) w.q = {7.91, 0.01, 631.85, 214.28};
-  return axis_game_model<double>(0.02839, aug, w);
-}
 
 TEST(Refusal, PaperFourStateAugmentationIsNotStabilizable) {
   const auto p = roll_model(Augmentation::paper_4state);
@@ -212,34 +188,6 @@ TEST(MinScale, ToleranceBelowDoubleResolutionTerminates) {
   ASSERT_EQ(fine.status, Status::ok);
   EXPECT_NEAR(fine.s_min, coarse.s_min, 1e-4 * coarse.s_min);
   EXPECT_LT(fine.solves, 300);
-}
-
-TEST(Refusal, UnstableModeOutOfReachOfBIsNotStabilizable) {
-  LqrProblem<double, 3, 1> p;
-  p.A << 1.2, 0, 0, 0, 0.5, 1, 0, 0, 0.3;  // mode 1.2 decoupled from the input
-  p.B << 0, 0, 1;
-  p.Q.setIdentity();
-  p.R << 1;
-  const auto s = solve_discrete(p);
-  EXPECT_EQ(s.status, Status::not_stabilizable) << s.message.c_str();
-  // A stable unreachable mode is fine.
-  p.A(0, 0) = 0.9;
-  EXPECT_TRUE(solve_discrete(p).ok());
-}
-
-TEST(Refusal, UnweightedUnstableModeIsNotDetectable) {
-  LqrProblem<double, 2, 1> p;
-  p.A << 1.1, 0, 0, 0.5;
-  p.B << 1, 1;
-  p.Q << 0, 0, 0, 1;  // the unstable state is not weighted
-  p.R << 1;
-  const auto s = solve_discrete(p);
-  EXPECT_EQ(s.status, Status::not_detectable) << s.message.c_str();
-  LqrProblem<double, 2, 1> c = p;
-  c.A << 0.3, 0, 0, -1;
-  EXPECT_EQ(solve_continuous(c).status, Status::not_detectable);
-  p.Q << 1e-6, 0, 0, 1;  // a tiny weight makes it detectable
-  EXPECT_TRUE(solve_discrete(p).ok());
 }
 
 TEST(Refusal, DisturbanceWeightBelowSaddleBoundHasNoSaddlePoint) {
@@ -306,39 +254,6 @@ TEST(Refusal, InvalidInputsAreNamed) {
   EXPECT_EQ(design_discrete(base, -0.002).status, Status::invalid_input);
   EXPECT_EQ(design_discrete(base, std::numeric_limits<double>::infinity()).status,
             Status::invalid_input);
-}
-
-// ---------------------------------------------------------------------------------------------
-// Matrix exponential against closed forms.
-TEST(MatrixExponential, ClosedForms) {
-  for (double t : {1e-4, 0.002, 0.5, 3.0, 40.0}) {
-    Eigen::Matrix2d n;
-    n << 0, t, 0, 0;  // nilpotent: e^N = I + N
-    Eigen::Matrix2d expected;
-    expected << 1, t, 0, 1;
-    EXPECT_LT((matrix_exponential(n) - expected).norm(), 1e-15 * (1 + t));
-    Eigen::Matrix2d rot;
-    rot << 0, -t, t, 0;  // rotation by t
-    expected << std::cos(t), -std::sin(t), std::sin(t), std::cos(t);
-    EXPECT_LT((matrix_exponential(rot) - expected).norm(), 1e-13 * (1 + t));
-    Eigen::Matrix3d diag = Eigen::Vector3d(-t, 0.1 * t, 0.5 * t).asDiagonal();
-    const Eigen::Matrix3d ed = Eigen::Vector3d(std::exp(-t), std::exp(0.1 * t), std::exp(0.5 * t))
-                                   .asDiagonal();
-    EXPECT_LT((matrix_exponential(diag) - ed).norm() / ed.norm(), 1e-14);
-  }
-}
-
-TEST(MatrixExponential, ZohOfDoubleIntegratorIsExact) {
-  const double dt = 0.002, inertia = 0.03066;
-  typename Dims<double, 2, 1, 1>::NN a;
-  a << 0, 0, 1, 0;
-  typename Dims<double, 2, 1, 1>::NM b;
-  b << 1 / inertia, 0;
-  const auto d = discretize_zoh<double, 2, 1, 1>(a, b, b, dt);
-  EXPECT_NEAR(d.A(1, 0), dt, 1e-18);
-  EXPECT_NEAR(d.B(0, 0), dt / inertia, 1e-15);
-  EXPECT_NEAR(d.B(1, 0), dt * dt / (2 * inertia), 1e-16);
-  EXPECT_EQ(d.E, d.B);
 }
 
 }  // namespace
