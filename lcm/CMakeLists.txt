@@ -7,12 +7,18 @@
 # Targets:
 #   lqdg::lcm_types   INTERFACE: the generated headers' include directory (as SYSTEM: lcm-gen's
 #                     code is not held to lqdg_warnings) and liblcm (pkg-config "lcm", glib)
-#   lqdg_lcm_java     the types jar (in "all"); its path is the target property LQDG_JAR
+#   lqdg_lcm_java     the types jar (in "all"); its path is the target property LQDG_JAR.
+#                     Only when Java is there (javac, jar, java and lcm.jar): without it the
+#                     C++ side builds and tests as before, this target does not exist, and a
+#                     STATUS message names the Debian packages that would add it.
 # Cache variables other directories use: LQDG_JAVA, LQDG_JAVAC, LQDG_JAR_TOOL, LQDG_LCM_JAVA_JAR.
+# Each counts as missing unless it names an existing file, so that a configure with e.g.
+# -DLQDG_JAVAC=/nonexistent builds as on a machine without a JDK.
 
 set(LQDG_LCM_TYPE_NAMES telemetry_t event_t sil_truth_t stats_t command_t)
 
-# Required tools, each named with the Debian package that provides it.
+# Required tools (the C++ headers and liblcm), each named with the Debian package that
+# provides it.
 find_program(LQDG_LCM_GEN lcm-gen)
 if(NOT LQDG_LCM_GEN)
   message(FATAL_ERROR "lcm-gen not found: it generates the LCM message types (lcm/*.lcm). "
@@ -30,18 +36,32 @@ if(NOT LQDG_LCM_FOUND)
                       "(apt-get install liblcm-dev libglib2.0-dev; lcm.pc needs glib-2.0 but "
                       "liblcm-dev does not pull it in).")
 endif()
+
+# Optional: the Java types jar for lcm-spy (and the tests in tests/lcm/ that run Java).
 find_program(LQDG_JAVAC javac)
 find_program(LQDG_JAR_TOOL jar)
 find_program(LQDG_JAVA java)
-if(NOT LQDG_JAVAC OR NOT LQDG_JAR_TOOL OR NOT LQDG_JAVA)
-  message(FATAL_ERROR "javac, jar or java not found: they build the LCM types jar for lcm-spy. "
-                      "Install the Debian package default-jdk-headless "
-                      "(apt-get install default-jdk-headless).")
-endif()
 find_file(LQDG_LCM_JAVA_JAR lcm.jar PATHS /usr/share/java NO_DEFAULT_PATH)
-if(NOT LQDG_LCM_JAVA_JAR)
-  message(FATAL_ERROR "/usr/share/java/lcm.jar not found: the Java types are compiled against "
-                      "it. Install the Debian package liblcm-java (apt-get install liblcm-java).")
+set(lqdg_java_missing "")   # what is not there
+set(lqdg_java_packages "")  # the Debian packages that provide it
+foreach(tool LQDG_JAVAC LQDG_JAR_TOOL LQDG_JAVA)
+  if(NOT ${tool} OR NOT EXISTS "${${tool}}")
+    list(APPEND lqdg_java_missing "javac, jar or java")
+    list(APPEND lqdg_java_packages default-jdk-headless)
+    break()
+  endif()
+endforeach()
+if(NOT LQDG_LCM_JAVA_JAR OR NOT EXISTS "${LQDG_LCM_JAVA_JAR}")
+  list(APPEND lqdg_java_missing "/usr/share/java/lcm.jar")
+  list(APPEND lqdg_java_packages liblcm-java)
+endif()
+set_property(GLOBAL PROPERTY LQDG_JAVA_PACKAGES_MISSING "${lqdg_java_packages}")  # tests/lcm
+if(lqdg_java_missing)
+  list(JOIN lqdg_java_missing "; " missing)
+  list(JOIN lqdg_java_packages " " packages)
+  message(STATUS "LCM Java types jar for lcm-spy not built (not found: ${missing}). The C++ "
+                 "types and their tests do not need it; to build it, install the Debian "
+                 "packages ${packages} (apt-get install ${packages}).")
 endif()
 
 set(lcm_files "")
@@ -75,16 +95,18 @@ target_link_libraries(lqdg_lcm_types INTERFACE PkgConfig::LQDG_LCM)
 add_dependencies(lqdg_lcm_types lqdg_lcm_cpp)
 
 # Java types jar (for lcm-spy: tools/lcm-spy puts it on the CLASSPATH).
-add_custom_command(
-  OUTPUT "${types_jar}"
-  COMMAND ${CMAKE_COMMAND} -E rm -rf "${java_dir}" "${classes_dir}"
-  COMMAND ${CMAKE_COMMAND} -E make_directory "${java_dir}" "${classes_dir}"
-  COMMAND "${LQDG_LCM_GEN}" -j --jpath "${java_dir}" ${lcm_files}
-  COMMAND "${LQDG_JAVAC}" -encoding UTF-8 -nowarn -Xlint:none -cp "${LQDG_LCM_JAVA_JAR}"
-          -d "${classes_dir}" ${lcm_java}
-  COMMAND "${LQDG_JAR_TOOL}" cf "${types_jar}" -C "${classes_dir}" .
-  DEPENDS ${lcm_files}
-  COMMENT "lcm-gen -j + javac + jar: ${types_jar}"
-  VERBATIM)
-add_custom_target(lqdg_lcm_java ALL DEPENDS "${types_jar}")
-set_target_properties(lqdg_lcm_java PROPERTIES LQDG_JAR "${types_jar}")
+if(NOT lqdg_java_missing)
+  add_custom_command(
+    OUTPUT "${types_jar}"
+    COMMAND ${CMAKE_COMMAND} -E rm -rf "${java_dir}" "${classes_dir}"
+    COMMAND ${CMAKE_COMMAND} -E make_directory "${java_dir}" "${classes_dir}"
+    COMMAND "${LQDG_LCM_GEN}" -j --jpath "${java_dir}" ${lcm_files}
+    COMMAND "${LQDG_JAVAC}" -encoding UTF-8 -nowarn -Xlint:none -cp "${LQDG_LCM_JAVA_JAR}"
+            -d "${classes_dir}" ${lcm_java}
+    COMMAND "${LQDG_JAR_TOOL}" cf "${types_jar}" -C "${classes_dir}" .
+    DEPENDS ${lcm_files}
+    COMMENT "lcm-gen -j + javac + jar: ${types_jar}"
+    VERBATIM)
+  add_custom_target(lqdg_lcm_java ALL DEPENDS "${types_jar}")
+  set_target_properties(lqdg_lcm_java PROPERTIES LQDG_JAR "${types_jar}")
+endif()

@@ -1,7 +1,7 @@
 # lcm/: LCM telemetry end to end (docs/telemetry.md), label "lcm": UDP multicast in a private
-# network namespace (skipped, exit 77, where no namespace can be made); the Java types jar
-# decoding C++'s bytes as lcm-spy does; and tools/lcm-spy. lqdg-lcm-peer (lcm_peer.cpp) is the
-# scripts' publisher, subscriber and sample writer.
+# network namespace (skipped, exit 77, where no namespace can be made); where Java is, the
+# Java types jar decoding C++'s bytes as lcm-spy does, and tools/lcm-spy. lqdg-lcm-peer
+# (lcm_peer.cpp) is the scripts' publisher, subscriber and sample writer.
 add_executable(lqdg-lcm-peer lcm_peer.cpp)
 target_link_libraries(lqdg-lcm-peer PRIVATE lqdg::telemetry_lcm lqdg_warnings)
 target_include_directories(lqdg-lcm-peer PRIVATE ${PROJECT_SOURCE_DIR}/tests)
@@ -10,34 +10,48 @@ add_test(NAME lcm_udpm_netns
                  $<TARGET_FILE:lqdg-lcm-peer> ${CMAKE_CURRENT_BINARY_DIR}/lcm_udpm_netns 1000)
 set_tests_properties(lcm_udpm_netns PROPERTIES LABELS "lcm" SKIP_RETURN_CODE 77 TIMEOUT 60)
 
-get_target_property(lqdg_types_jar lqdg_lcm_java LQDG_JAR)
-# lcm-spy's classpath (jchart2d too: spy's type database scans lcm.jar's own classes).
+# The Java side (lcm_java_decode, lcm_spy_script) needs the types jar (lcm/CMakeLists.txt builds
+# it when javac, jar, java and lcm.jar are there) and jchart2d.jar (lcm-spy's classpath: spy's
+# type database scans lcm.jar's own classes). Without them those two tests are not defined and
+# the configure says which Debian packages would add them; everything else here is C++.
+# -DLQDG_JCHART2D_JAR=/nonexistent (or -DLQDG_JAVAC=/nonexistent) configures as without them.
 find_file(LQDG_JCHART2D_JAR jchart2d.jar PATHS /usr/share/java NO_DEFAULT_PATH)
-if(NOT LQDG_JCHART2D_JAR)
-  message(FATAL_ERROR "/usr/share/java/jchart2d.jar not found: lcm-spy needs it. Install the "
-                      "Debian package libjchart2d-java (apt-get install libjchart2d-java).")
+set(lqdg_java_tests_missing "")
+if(NOT TARGET lqdg_lcm_java)
+  get_property(lqdg_java_tests_missing GLOBAL PROPERTY LQDG_JAVA_PACKAGES_MISSING)
 endif()
-set(lqdg_decode_dir ${CMAKE_CURRENT_BINARY_DIR}/lcm_java)
-add_custom_command(
-  OUTPUT ${lqdg_decode_dir}/DecodeCheck.class
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${lqdg_decode_dir}
-  COMMAND ${LQDG_JAVAC} -encoding UTF-8 -Xlint:all -Werror
-          -cp ${LQDG_LCM_JAVA_JAR}:${lqdg_types_jar} -d ${lqdg_decode_dir}
-          ${CMAKE_CURRENT_SOURCE_DIR}/DecodeCheck.java
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/DecodeCheck.java ${lqdg_types_jar} lqdg_lcm_java
-  COMMENT "javac DecodeCheck.java"
-  VERBATIM)
-add_custom_target(lqdg_lcm_decode_check ALL DEPENDS ${lqdg_decode_dir}/DecodeCheck.class)
-add_test(NAME lcm_java_decode
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_java_decode.sh
-                 $<TARGET_FILE:lqdg-lcm-peer> ${LQDG_JAVA}
-                 ${LQDG_LCM_JAVA_JAR}:${LQDG_JCHART2D_JAR}:${lqdg_types_jar}:${lqdg_decode_dir}
-                 ${CMAKE_CURRENT_BINARY_DIR}/lcm_java_decode)
-set_tests_properties(lcm_java_decode PROPERTIES LABELS "lcm" TIMEOUT 120)
-add_test(NAME lcm_spy_script
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lcm_spy_script.sh
-                 ${PROJECT_SOURCE_DIR}/tools/lcm-spy ${lqdg_types_jar})
-set_tests_properties(lcm_spy_script PROPERTIES LABELS "lcm" TIMEOUT 120)
+if(NOT LQDG_JCHART2D_JAR OR NOT EXISTS "${LQDG_JCHART2D_JAR}")
+  list(APPEND lqdg_java_tests_missing libjchart2d-java)
+endif()
+if(lqdg_java_tests_missing)
+  list(JOIN lqdg_java_tests_missing " " packages)
+  message(STATUS "Tests lcm_java_decode and lcm_spy_script not defined (they run Java): "
+                 "install the Debian packages ${packages} (apt-get install ${packages}) "
+                 "to add them.")
+else()
+  get_target_property(lqdg_types_jar lqdg_lcm_java LQDG_JAR)
+  set(lqdg_decode_dir ${CMAKE_CURRENT_BINARY_DIR}/lcm_java)
+  add_custom_command(
+    OUTPUT ${lqdg_decode_dir}/DecodeCheck.class
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${lqdg_decode_dir}
+    COMMAND ${LQDG_JAVAC} -encoding UTF-8 -Xlint:all -Werror
+            -cp ${LQDG_LCM_JAVA_JAR}:${lqdg_types_jar} -d ${lqdg_decode_dir}
+            ${CMAKE_CURRENT_SOURCE_DIR}/DecodeCheck.java
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/DecodeCheck.java ${lqdg_types_jar} lqdg_lcm_java
+    COMMENT "javac DecodeCheck.java"
+    VERBATIM)
+  add_custom_target(lqdg_lcm_decode_check ALL DEPENDS ${lqdg_decode_dir}/DecodeCheck.class)
+  add_test(NAME lcm_java_decode
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_java_decode.sh
+                   $<TARGET_FILE:lqdg-lcm-peer> ${LQDG_JAVA}
+                   ${LQDG_LCM_JAVA_JAR}:${LQDG_JCHART2D_JAR}:${lqdg_types_jar}:${lqdg_decode_dir}
+                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_java_decode)
+  set_tests_properties(lcm_java_decode PROPERTIES LABELS "lcm" TIMEOUT 120)
+  add_test(NAME lcm_spy_script
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lcm_spy_script.sh
+                   ${PROJECT_SOURCE_DIR}/tools/lcm-spy ${lqdg_types_jar})
+  set_tests_properties(lcm_spy_script PROPERTIES LABELS "lcm" TIMEOUT 120)
+endif()
 if(TARGET lqdg-sil)
   # lqdg-sil itself publishing, received by a subscriber built from the same .lcm files.
   add_test(NAME lcm_sil_udpm_netns
