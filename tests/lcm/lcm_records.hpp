@@ -1,7 +1,7 @@
 // Test records for the LCM telemetry tests: loop records and truth records whose every field
 // depends on the record's index and differs from every other field, and comparisons of the
 // decoded lqdg_lcm messages against them, field by field (the first difference, named).
-// Shared by tests/test_telemetry_lcm.cpp and tests/lcm/lcm_peer.cpp.
+// Shared by tests/host/test_telemetry_lcm.cpp and tests/lcm/lcm_peer.cpp.
 #pragma once
 
 #include <cstddef>

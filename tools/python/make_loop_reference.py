@@ -10,7 +10,7 @@ For every axis of the shipped configuration (config/rig.toml, read with tomllib)
    the slew fed forward, the integrator row of the ZOH model without its torque term,
    torque = demand: no mixer),
    for a 10 deg step and for a constant disturbance torque,
-and writes tests/data/loop_reference.json. tests/test_loop_linear.cpp checks lqdg's gains,
+and writes tests/data/loop_reference.json. tests/control/test_loop_linear.cpp checks lqdg's gains,
 trajectories and metrics against it. Run through tools/scripts/make-reference-data.sh.
 """
 import json
