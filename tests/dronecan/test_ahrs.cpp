@@ -21,7 +21,7 @@ namespace dc = lqdg::dronecan;
 using namespace lqdg::test;  // the shared helpers (support/dronecan_*.hpp)
 constexpr double kPi = std::numbers::pi;
 
-// The parser, the tracker and the node run in float and in double.
+// The parser runs in float and in double.
 template <typename S>
 class DroneCanScalar : public ::testing::Test {};
 using Scalars = ::testing::Types<float, double>;

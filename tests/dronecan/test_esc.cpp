@@ -17,7 +17,7 @@ namespace {
 namespace dc = lqdg::dronecan;
 using namespace lqdg::test;  // the shared helpers (support/dronecan_*.hpp)
 
-// The parser, the tracker and the node run in float and in double.
+// The tracker runs in float and in double.
 template <typename S>
 class DroneCanScalar : public ::testing::Test {};
 using Scalars = ::testing::Types<float, double>;
