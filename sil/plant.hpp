@@ -5,7 +5,7 @@
 // rotor i is index i−1, as in mixer.hpp).
 //
 // Dynamics (Euler's equations with the diagonal inertia and the rotors' gyroscopic term, the
-// corrected form of shared/notes/seeds-reading.md):
+// corrected form of docs/references.md §4 Equations of motion):
 //   p' = ((Iyy − Izz) q r − I_rotor q Ω_r + τ_roll)  / Ixx
 //   q' = ((Izz − Ixx) p r + I_rotor p Ω_r + τ_pitch) / Iyy
 //   r' = ((Ixx − Iyy) p q                 + τ_yaw)   / Izz,     Ω_r = −Ω1 + Ω2 − Ω3 + Ω4

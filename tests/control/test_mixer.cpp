@@ -16,7 +16,7 @@ constexpr double kRpm = 2.0 * 3.14159265358979323846 / 60.0;
 
 MixerParams<double> params() { return MixerParams<double>::from_config(default_rig_config()); }
 
-/// The paper's printed inverse (seeds-reading.md), written out independently of mixer.hpp.
+/// The paper's printed inverse (docs/references.md §4), written out independently of mixer.hpp.
 std::array<double, 4> paper_inverse(const RigConfig& c, double ur, double up, double uy) {
   const double m2 = std::pow(c.rig.omega_mean_rpm * kRpm, 2);
   const double bd = c.rig.thrust_coeff * c.rig.arm_length, d = c.rig.drag_coeff;
@@ -33,7 +33,7 @@ TEST(Mixer, ParamsFromConfig) {
   EXPECT_DOUBLE_EQ(p.collective_lo, 0.75 * p.omega_mean_sq);
   EXPECT_DOUBLE_EQ(p.collective_hi, 1.25 * p.omega_mean_sq);
   EXPECT_DOUBLE_EQ(p.esc_full_scale, c.esc.full_scale_rpm * kRpm);
-  // b Ω_mean² = 3.09 N per rotor (seeds-reading.md).
+  // b Ω_mean² = 3.09 N per rotor (docs/references.md §2 Rig parameters).
   EXPECT_NEAR(p.thrust_coeff * p.omega_mean_sq, 3.09, 0.005);
 }
 

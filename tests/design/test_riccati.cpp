@@ -244,7 +244,7 @@ TEST(Refusal, UnweightedUnstableModeIsNotDetectable) {
 
 TEST(Refusal, DisturbanceWeightBelowSaddleBoundHasNoSaddlePoint) {
   auto p = roll_model(Augmentation::angle_integral);
-  p.Rd(0, 0) = 1.05;  // seeds-reading.md: no saddle point at 2 ms
+  p.Rd(0, 0) = 1.05;  // docs/references.md §7: no saddle point at 2 ms
   const auto s = design_discrete(p, 0.002);
   EXPECT_EQ(s.status, Status::no_saddle_point) << s.message.c_str();
   EXPECT_NE(std::string(s.message.c_str()).find("Increase R_d"), std::string::npos);

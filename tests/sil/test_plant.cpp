@@ -124,7 +124,7 @@ TEST(PlantModel, FromConfigCopiesTheRig) {
   EXPECT_EQ(p.substeps, 4);
 }
 
-// The rate equations written out once more from shared/notes/seeds-reading.md and compared
+// The rate equations written out once more from docs/references.md §4 and compared
 // at random states, so a swapped inertia or a sign in the gyroscopic terms is caught directly.
 TEST(PlantModel, RatesFollowTheCorrectedEulerEquations) {
   const PlantParams p = PlantParams::from_config(default_rig_config());

@@ -109,7 +109,7 @@ BISECT_TOL = 1e-7  # relative width of the final s_min bracket
 BISECT_NUM_TOL = 1e-4  # agreement / residual tolerance inside the s_min bisection
 
 # ----------------------------------------------------------------------------------------
-# Rig model (see shared notes "seeds-reading.md")
+# Rig model (docs/references.md §2 Rig parameters, §3 Controller weights)
 # ----------------------------------------------------------------------------------------
 RIG_INERTIA = {"roll": 0.02839, "pitch": 0.03066, "yaw": 0.0439}
 # Paper weights on [rate, angle, int rate, int angle] folded onto the 3-state model

@@ -1,7 +1,7 @@
 // Rotor mixer of the 3-DoF rig: axis torques -> rotor speeds, with speed limits and a named
 // desaturation policy, and rotor speed -> ESC raw command.
 //
-// Rotor layout and signs (LQIR-DG paper, as corrected in shared/notes/seeds-reading.md):
+// Rotor layout and signs (LQIR-DG paper; docs/references.md §4 Mixer, §5 Sign conventions):
 //   u_roll  = b d_cg (Ω2² − Ω4²)
 //   u_pitch = b d_cg (Ω1² − Ω3²)
 //   u_yaw   = d (Ω1² − Ω2² + Ω3² − Ω4²)

@@ -1,6 +1,6 @@
 // Per-axis design models of the 3-DoF rig and the gain design of all three axes.
 //
-// Around hover each axis is a double integrator driven by its torque (seeds-reading.md):
+// Around hover each axis is a double integrator driven by its torque (docs/references.md §4):
 //   x = [rate, angle],  A = [[0, 0], [1, 0]],  B = [1/I, 0]'.
 // The LQIR-DG controller adds one integrator per axis, x_a = [rate, angle, ∫(angle_ref − angle)]
 // (at design time angle_ref = 0, so the third state's derivative is −angle), and plays the

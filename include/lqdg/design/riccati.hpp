@@ -3,7 +3,7 @@
 //
 // Problem (discrete):  x+ = A x + B u + E d,  J = Σ x'Qx + u'Ru − d'R_d d,  min_u max_d J.
 // With B~ = [B E] and R~ = diag(R, −R_d) the game is one Riccati equation (see
-// docs/design-math.md and ../shared/notes/seeds-reading.md):
+// docs/design-math.md §4 and docs/references.md §7 The discrete game):
 //   P = Q + A'PA − A'PB~ (R~ + B~'PB~)^-1 B~'PA,   [K; −K_d] = (R~ + B~'PB~)^-1 B~'PA,
 //   u = −K x, worst-case disturbance d = K_d x.
 // A plain LQR problem is the same thing with no disturbance channel (D = 0).
