@@ -1,5 +1,5 @@
 // lqdg-fw: the rig's flight controller on its embedded Linux board (see --help and
-// docs/firmware.md). The flight stack (include/lqdg/flight.hpp: the DroneCAN node and the
+// docs/firmware.md). The flight stack (include/lqdg/flight/stack.hpp: the DroneCAN node and the
 // control loop) runs in a SCHED_FIFO thread on absolute deadlines, against SocketCAN
 // (src/socketcan.cpp); telemetry leaves through a lock-free queue to LCM, and operator commands
 // arrive from LCM (lqdg-cmd) through another. The main thread only prints status.

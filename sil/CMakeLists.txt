@@ -7,7 +7,7 @@ add_library(lqdg::sil ALIAS lqdg_sil)
 target_include_directories(lqdg_sil INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(lqdg_sil INTERFACE lqdg::core)
 
-# lqdg-sil: the flight stack (include/lqdg/flight.hpp) against the simulated rig.
+# lqdg-sil: the flight stack (include/lqdg/flight/stack.hpp) against the simulated rig.
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -1,4 +1,4 @@
-// One SIL flight: the flight stack (include/lqdg/flight.hpp, the firmware's node + loop)
+// One SIL flight: the flight stack (include/lqdg/flight/stack.hpp, the firmware's node + loop)
 // against the simulated rig: nonlinear plant (plant.hpp), disturbance torques
 // (disturbance.hpp), the AHRS model sending uavcan.equipment.ahrs.Solution (ahrs_model.hpp)
 // and four ESCs on a simulated CAN bus (sim_escs.hpp, sim_bus.hpp).

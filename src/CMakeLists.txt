@@ -1,5 +1,5 @@
 # src/: every compiled library of lqdg, the hosted side (namespace lqdg::host, headers in
-# include/lqdg/host/): file formats (TOML config, JSON design problems, candump logs), the
+# src/include/lqdg/host/): file formats (TOML config, JSON design problems, candump logs), the
 # design report, the OS (SocketCAN, real-time threads) and LCM (telemetry, commands), plus the
 # explicit instantiations of the core's heavy templates. No program logic: each program in
 # tools/, sil/ and firmware/ is a thin main over these. docs/architecture.md has the map.
@@ -14,7 +14,7 @@ target_link_libraries(lqdg_config PUBLIC lqdg::core PRIVATE tomlplusplus::tomlpl
 target_compile_definitions(lqdg_config PUBLIC LQDG_DEFAULT_CONFIG="${LQDG_DEFAULT_CONFIG}")
 
 # Explicit instantiations of the header-only design functions, compiled once per build for the
-# tests and tools (include/lqdg/design_instances.hpp explains why).
+# tests and tools (include/lqdg/design/instances.hpp explains why).
 add_library(lqdg_design_instances STATIC design_instances_double.cpp design_instances_float.cpp
             loop_instances.cpp)
 add_library(lqdg::design_instances ALIAS lqdg_design_instances)

@@ -1,4 +1,4 @@
-// Explicit instantiations of the design functions (see include/lqdg/design_instances.hpp).
+// Explicit instantiations of the design functions (see include/lqdg/design/instances.hpp).
 // Split over two files so that the two halves compile in parallel.
 #include "lqdg/design/instances.hpp"
 

@@ -1,4 +1,4 @@
-// Explicit instantiations of the design functions (see include/lqdg/design_instances.hpp):
+// Explicit instantiations of the design functions (see include/lqdg/design/instances.hpp):
 // the single-precision shapes (the Cortex-M4F build's scalar), compiled beside the double ones.
 #include "lqdg/design/instances.hpp"
 

@@ -1,4 +1,4 @@
-// Explicit instantiations of the loop's start-up (see include/lqdg/loop_instances.hpp). The
+// Explicit instantiations of the loop's start-up (see include/lqdg/control/loop_instances.hpp). The
 // solvers it calls are the extern instances of design_instances_{double,float}.cpp.
 #include "lqdg/control/loop_instances.hpp"
 

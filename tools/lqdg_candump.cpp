@@ -3,7 +3,8 @@
 //   candump -L can0 | lqdg-candump            live
 //   lqdg-candump rig-2026-12-01.log | jq .    a recorded log
 //
-// See tools/candump_decode.hpp for the formats it reads and docs/dronecan.md for the output.
+// See src/include/lqdg/host/candump_decode.hpp for the formats it reads and docs/dronecan.md for
+// the output.
 #include <cstdio>
 #include <fstream>
 #include <iostream>

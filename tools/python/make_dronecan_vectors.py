@@ -14,8 +14,8 @@ Writes tests/data/dronecan_vectors.json with
               makes, and the fields its TransferManager + Transfer.from_frames() decode from
               those frames
 
-The C++ tests (tests/test_dronecan.cpp) check both directions against this file: our encoder
-must produce the same frames bit for bit, and our receiver and decoders the same fields.
+The C++ tests (tests/dronecan/test_dronecan.cpp) check both directions against this file: our
+encoder must produce the same frames bit for bit, and our receiver and decoders the same fields.
 Floats are carried as float32 bit patterns so NaN, infinities and signed zeros survive JSON.
 Deterministic for a given --seed.
 """

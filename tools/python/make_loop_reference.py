@@ -6,11 +6,11 @@ For every axis of the shipped configuration (config/rig.toml, read with tomllib)
  - solves the LQIR-DG game (scipy solve_discrete_are with B~ = [B E], R~ = diag(R, -R_d)) and
    the LQIR / LQR problems, checking the saddle point R_d - E'PE > 0 and Schur stability,
  - simulates each controller against the discretized linear model with the controller
-   semantics documented in include/lqdg/controller.hpp (setpoint slew at the rate limit with
+   semantics documented in include/lqdg/control/controller.hpp (setpoint slew at the rate limit with
    the slew fed forward, the integrator row of the ZOH model without its torque term,
    torque = demand: no mixer),
    for a 10 deg step and for a constant disturbance torque,
-and writes tests/data/loop_reference.json. tests/test_loop_linear.cpp checks lqdg's gains,
+and writes tests/data/loop_reference.json. tests/control/test_loop_linear.cpp checks lqdg's gains,
 trajectories and metrics against it. Run through tools/scripts/make-reference-data.sh.
 """
 import json

@@ -9,17 +9,18 @@
 namespace lqdg {
 
 /// The configuration shipped in config/rig.toml, as a constexpr value for targets without a
-/// file system. tests/test_config.cpp checks that the file and this function agree.
+/// file system. tests/config/test_config.cpp checks that the file and this function agree.
 ///
-/// Weights: Bryson's rule (the LQR paper's starting point, bryson.hpp), Q_ii = 1/x_i,max²,
+/// Weights: Bryson's rule (the LQR paper's starting point, design/bryson.hpp), Q_ii = 1/x_i,max²,
 /// R = 1/u_max², with the same limits on every axis: rate 0.5 rad/s, angle 0.05 rad,
 /// ∫(angle_ref − angle) 0.02 rad s, torque 0.5 N m, so q = [4, 400, 2500], R = 4. R_d = 2R = 8,
 /// about twice the smallest admissible R_d at 2 ms (4.09–4.12, lqdg-design gamma); the roll
 /// game keeps its saddle point up to a period of about 20 ms. The LQR baseline takes the first
 /// two weights and the same R. With the 20 deg/s setpoint slew a 10 deg step settles in
 /// 0.57–0.70 s with 2.5–5.1 % overshoot depending on axis and controller
-/// (tests/test_loop_linear.cpp against tools/make_loop_reference.py; docs/loop.md), and in
-/// under 8 % on the nonlinear SIL plant with rotor lag and sensor latency (docs/sil.md).
+/// (tests/control/test_loop_linear.cpp against tools/python/make_loop_reference.py;
+/// docs/loop.md), and in under 8 % on the nonlinear SIL plant with rotor lag and sensor
+/// latency (docs/sil.md).
 /// The paper's own Table 1 weights are shipped as config/paper-table1.toml; their yaw weights
 /// (1e-4) give a yaw loop far slower than 3 s.
 [[nodiscard]] constexpr RigConfig default_rig_config() {

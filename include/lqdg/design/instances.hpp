@@ -1,9 +1,10 @@
 // Explicit-instantiation declarations of the design functions for the problem shapes the
 // project uses. A translation unit that includes this header (and links lqdg::design_instances,
-// built from src/design_instances.cpp) does not instantiate the solvers itself: Eigen's
-// decompositions are template-heavy, and compiling them once per build instead of once per
-// test or tool keeps the build within CI's budget. Purely a build-time measure: the core stays
-// header-only, and code that does not include this header instantiates what it uses as usual.
+// built from src/design_instances_double.cpp and src/design_instances_float.cpp) does not
+// instantiate the solvers itself: Eigen's decompositions are template-heavy, and compiling them
+// once per build instead of once per test or tool keeps the build within CI's budget. Purely a
+// build-time measure: the core stays header-only, and code that does not include this header
+// instantiates what it uses as usual.
 #pragma once
 
 #include "lqdg/design/axis_design.hpp"

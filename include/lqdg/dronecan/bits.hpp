@@ -21,7 +21,7 @@
 // 1.91845703125 → 0x3FAD (round-to-even would give 0x3FAC). NaN becomes 0x7FFF (sign kept),
 // +/-inf 0x7C00. The conversion here is done in integer arithmetic, so it does not depend on
 // the FPU's rounding or flush-to-zero mode (a Cortex-M4F may run with FZ set), and it is
-// bit-exact with the reference on every float32 (tests/test_dronecan.cpp against
+// bit-exact with the reference on every float32 (tests/dronecan/test_dronecan.cpp against
 // tests/data/dronecan_vectors.json).
 //
 // No heap, no exceptions: the writer and reader work on a caller's buffer and never touch a

@@ -10,7 +10,7 @@
 //
 // Everything is fixed-size and owned by the object (put it in static storage on the board).
 // `on_frame(timestamp_us, can_id, data, len)` is the one receive entry point; frames to send
-// collect in `tx()` in bus order (transport.hpp explains the driver contract).
+// collect in `tx()` in bus order (tx_queue.hpp explains the driver contract).
 #pragma once
 
 #include <algorithm>

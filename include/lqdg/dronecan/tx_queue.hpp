@@ -17,11 +17,11 @@ namespace lqdg::dronecan {
 /// first and first-in first-out among equal IDs. All frames of one transfer share one CAN ID, so
 /// they stay in order; a transfer is queued whole or not at all.
 ///
-/// The driver contract (notes: a SocketCAN port lost or reordered 81.7 % of 6-frame transfers
-/// because a failed send was dropped): send `front()`, and `pop()` it only once the controller
-/// or the socket has accepted it. If the send fails, retry the same frame later — never skip to
-/// the next one. With several hardware mailboxes, frames of one CAN ID must use one mailbox (or
-/// a FIFO mode), or the hardware may reorder them.
+/// The driver contract (docs/socketcan.md, "Transmit": a SocketCAN port that dropped a failed
+/// send lost or reordered most 6-frame transfers): send `front()`, and `pop()` it only once the
+/// controller or the socket has accepted it. If the send fails, retry the same frame later —
+/// never skip to the next one. With several hardware mailboxes, frames of one CAN ID must use one
+/// mailbox (or a FIFO mode), or the hardware may reorder them.
 template <std::size_t Capacity>
 class TxQueue {
   static_assert(Capacity > 0);

@@ -1,4 +1,4 @@
-// The Linux SocketCAN driver behind the core's CanBus (include/lqdg/flight.hpp): one CAN_RAW
+// The Linux SocketCAN driver behind the core's CanBus (include/lqdg/flight/ports.hpp): one CAN_RAW
 // socket on one interface, non-blocking, extended frames only, with kernel receive filters for
 // exactly the node's CAN IDs, error frames turned into health events, kernel receive
 // timestamps, batched receive, and a transmit path that never reorders or silently drops a
