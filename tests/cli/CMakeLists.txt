@@ -26,3 +26,15 @@ if(TARGET lqdg-fw AND TARGET lqdg-rig-sim AND TARGET lqdg-cmd)
                    ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_fw)
   set_tests_properties(cli_lqdg_fw PROPERTIES LABELS "cli;firmware" TIMEOUT 120)
 endif()
+# The README's examples after its first command, as a new user runs them (docs test), and a
+# check that this test can fail.
+if(TARGET lqdg-design AND TARGET lqdg-candump)
+  add_test(NAME cli_readme
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_readme.sh ${PROJECT_SOURCE_DIR}/README.md
+                   $<TARGET_FILE_DIR:lqdg-design> ${CMAKE_CURRENT_BINARY_DIR}/cli_readme)
+  set_tests_properties(cli_readme PROPERTIES LABELS "cli" TIMEOUT 600)
+endif()
+add_test(NAME cli_readme_catches_failures
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_readme_selftest.sh
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli_readme_selftest)
+set_tests_properties(cli_readme_catches_failures PROPERTIES LABELS "cli" TIMEOUT 120)
