@@ -1,4 +1,4 @@
-// The bounded lock-free SPSC queue (include/lqdg/spsc_queue.hpp): order, full-queue drops and
+// The bounded lock-free SPSC queue (include/lqdg/base/spsc_queue.hpp): order, full-queue drops and
 // their count, the high-water mark, in-place push, and a two-thread stress test in which the
 // consumer sees strictly increasing sequence numbers with gaps exactly where drops were
 // counted (received + dropped == pushed attempts).

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end tests of the lqdg-candump executable (registered as ctest "cli_lqdg_candump").
 #   usage: test_lqdg_candump.sh <lqdg-candump> <scratch directory>
-# The decoder's fields are checked against the reference vectors in tests/test_candump.cpp;
+# The decoder's fields are checked against the reference vectors in tests/host/test_candump.cpp;
 # this checks the program around it: files and stdin, JSON lines on stdout, the summary on
 # stderr, options, exit status. Needs bash and grep only. Every check runs; the script fails
 # at the end if any did.

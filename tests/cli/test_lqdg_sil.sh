@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end tests of the lqdg-sil executable (registered as ctest "cli_lqdg_sil").
 #   usage: test_lqdg_sil.sh <lqdg-sil> <scratch directory>
-# The flights' numbers are checked in tests/test_sil.cpp; this checks the program: defaults,
+# The flights' numbers are checked in tests/sil/test_sil.cpp; this checks the program: defaults,
 # options, outputs, plots, errors and exit status. Every check runs; fails at the end if any did.
 set -u
 BIN=${1:?lqdg-sil binary}

@@ -1,5 +1,5 @@
 // The control loop's state machine, failsafes, arming refusals, determinism, saturation
-// handling and in-flight controller switches, against the linear rig (loop_bench.hpp).
+// handling and in-flight controller switches, against the linear rig (support/linear_rig.hpp).
 #include <gtest/gtest.h>
 
 #include <cstring>

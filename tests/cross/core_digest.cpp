@@ -1,6 +1,6 @@
 // core_digest: runs the header-only core in float — the Cortex-M4F / embedded configuration —
 // and prints what it computed, one "name value" per line, so that the same program built for
-// another architecture can be compared with the host's (tools/cross-check.sh): the gains
+// another architecture can be compared with the host's (tests/cross/compare_digest.sh, the aarch64-core preset): the gains
 // designed at start-up (make_loop_setup: ZOH, the discrete game and LQR Riccati solutions),
 // 3 s of the control loop holding a 5.7° roll tilt, and a DroneCAN round trip (an
 // ahrs.Solution through the controller node, a fixed RawCommand out of it).

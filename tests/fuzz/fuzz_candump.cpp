@@ -1,4 +1,4 @@
-// libFuzzer target: lqdg-candump's line parser and decoder (tools/candump_decode.hpp) on
+// libFuzzer target: lqdg-candump's line parser and decoder (src/include/lqdg/host/candump_decode.hpp) on
 // arbitrary text, split into lines at '\n'. Seeds: tests/fuzz/corpus/candump.
 //
 // Checked: every line yields at most one object, and it is serializable (invalid UTF-8

@@ -1,4 +1,4 @@
-// lqdg-candump's decoder (tools/candump_decode.hpp): candump lines -> DroneCAN transfers as
+// lqdg-candump's decoder (src/include/lqdg/host/candump_decode.hpp): candump lines -> DroneCAN transfers as
 // JSON. The reference is tests/data/dronecan_vectors.json (frames and fields made by the PyPI
 // `dronecan` package, tools/python/make_dronecan_vectors.py): the frames are written out as a candump
 // log and every decoded field must match what the reference decoded.

@@ -1,5 +1,6 @@
-// The JSON layer of lqdg-design (tools/design_json.hpp): parsing and round trip of every
-// reference case, a handful of solves through JSON compared with scipy/SLICOT, the output
+// The JSON layer of lqdg-design (src/include/lqdg/host/design_json.hpp, with the rig report
+// and the gains header of design_report.hpp and gains_header.hpp): parsing and round trip of
+// every reference case, a handful of solves through JSON compared with scipy/SLICOT, the output
 // format, and every input refusal (invalid_input with a message naming the problem).
 // The solvers themselves are tested in test_riccati.cpp.
 // Every suite is named design_json_* so that `ctest -R design_json` selects exactly these.

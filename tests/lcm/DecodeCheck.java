@@ -1,4 +1,4 @@
-// Decodes messages that C++ (lqdg_os::LcmTelemetry, via lqdg-lcm-peer sample) encoded, the way
+// Decodes messages that C++ (lqdg::host::LcmTelemetry, via lqdg-lcm-peer sample) encoded, the way
 // lcm-spy does: the 8-byte fingerprint at the front of the bytes is looked up in lcm-spy's own
 // type database (lcm.spy.LCMTypeDatabase, which scans the classpath: lcm.jar + the project's
 // types jar), and the class found decodes the bytes. Every public field of the class is then

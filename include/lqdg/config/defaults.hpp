@@ -9,7 +9,7 @@
 namespace lqdg {
 
 /// The configuration shipped in config/rig.toml, as a constexpr value for targets without a
-/// file system. tests/config/test_config.cpp checks that the file and this function agree.
+/// file system. tests/host/test_config_toml.cpp checks that the file and this function agree.
 ///
 /// Weights: Bryson's rule (the LQR paper's starting point, design/bryson.hpp), Q_ii = 1/x_i,max²,
 /// R = 1/u_max², with the same limits on every axis: rate 0.5 rad/s, angle 0.05 rad,
