@@ -5,17 +5,17 @@
 
 namespace lqdg::host {
 
-/// The formatted text (at most 1023 characters; longer output is cut).
 #if defined(__GNUC__)
-__attribute__((format(printf, 1, 2)))
+#define LQDG_PRINTF_LIKE(fmt_arg, first_arg) __attribute__((format(printf, fmt_arg, first_arg)))
+#else
+#define LQDG_PRINTF_LIKE(fmt_arg, first_arg)
 #endif
-[[nodiscard]] std::string format(const char* fmt, ...);
+
+/// The formatted text (at most 1023 characters; longer output is cut).
+[[nodiscard]] std::string format(const char* fmt, ...) LQDG_PRINTF_LIKE(1, 2);
 
 /// Appends the formatted text to `out` (at most 1023 characters per call).
-#if defined(__GNUC__)
-__attribute__((format(printf, 2, 3)))
-#endif
-void appendf(std::string& out, const char* fmt, ...);
+void appendf(std::string& out, const char* fmt, ...) LQDG_PRINTF_LIKE(2, 3);
 
 /// The shortest exact decimal form of `x` (17 significant digits, always with a '.', an 'e' or
 /// "nan"/"inf"): what JSON output and the generated gains header write.
