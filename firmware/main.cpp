@@ -3,7 +3,6 @@
 // SocketCAN, with telemetry and operator commands over LCM; this main thread parses the flags,
 // loads the configuration and designs the gains, starts the loop thread and only prints
 // (console.hpp) until it ends on SIGINT, SIGTERM or --duration.
-#include <signal.h>
 
 #include <atomic>
 #include <chrono>
@@ -18,7 +17,7 @@
 #include "firmware/console.hpp"
 #include "firmware/runner.hpp"
 #include "lqdg/control/loop_instances.hpp"
-#include "lqdg/host/config_toml.hpp"
+#include "lqdg/host/flight_setup.hpp"
 #include "lqdg/host/rt.hpp"
 #include "lqdg/host/telemetry_lcm.hpp"
 
@@ -32,8 +31,6 @@ constexpr const char* kDescription =
     "exits with a JSON summary on stdout.";
 
 /// Set by SIGINT and SIGTERM; the loop thread disarms and stops.
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
 
 }  // namespace
 
@@ -71,16 +68,13 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "lqdg-fw " LQDG_VERSION);
   CLI11_PARSE(app, argc, argv);
 
-  const lqdg::host::Result<lqdg::host::ConfigFile> cfg = lqdg::host::load_config(o.config);
-  if (!cfg) {
-    std::cerr << "lqdg-fw: " << cfg.message() << "\n";
+  const lqdg::host::Result<lqdg::host::FlightSetup> flight = lqdg::host::load_flight_setup(o.config);
+  if (!flight) {
+    std::cerr << "lqdg-fw: " << flight.message() << "\n";
     return 2;
   }
-  const lqdg::LoopSetup<double> setup = lqdg::make_loop_setup<double>(cfg->config);
-  if (!setup.gains_ok) {
-    std::cerr << "lqdg-fw: " << cfg->path << ": no valid gains: " << setup.reason.c_str() << "\n";
-    return 2;
-  }
+  const lqdg::host::ConfigFile* cfg = &flight->file;
+  const lqdg::LoopSetup<double>& setup = flight->loop;
   lqdg::ControllerKind controller = cfg->config.control.controller;
   if (!o.controller.empty()) {
     if (!lqdg::controller_from_name(o.controller.data(), o.controller.size(), controller)) {
@@ -89,17 +83,12 @@ int main(int argc, char** argv) {
     }
   }
 
-  auto fw = std::make_unique<lqdg::firmware::Firmware>(o, cfg->config, setup, g_stop);
+  auto fw = std::make_unique<lqdg::firmware::Firmware>(o, cfg->config, setup, lqdg::host::stop_on_signals());
   fw->set_controller(controller);
   if (const lqdg::host::Result<void> opened = fw->open(); !opened) {
     std::cerr << "lqdg-fw: " << opened.message() << "\n";
     return 3;
   }
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
 
   std::fprintf(stderr, "lqdg-fw: %s, %s at %.0f Hz on %s, %s\n", cfg->path.c_str(),
                lqdg::to_string(controller), 1.0 / cfg->config.loop.period_s, o.can.c_str(),

@@ -18,7 +18,7 @@ target_link_libraries(lqdg_sil_host PUBLIC lqdg::sil lqdg_host_io nlohmann_json:
 
 # lqdg-sil: the flight stack (include/lqdg/flight/stack.hpp) against the simulated rig.
 add_executable(lqdg-sil lqdg_sil.cpp)
-target_link_libraries(lqdg-sil PRIVATE lqdg_sil_host lqdg::config lqdg::design_instances
+target_link_libraries(lqdg-sil PRIVATE lqdg_sil_host lqdg_flight_setup lqdg::design_instances
                       CLI11::CLI11 lqdg_warnings)
 if(TARGET lqdg::telemetry_lcm)
   target_link_libraries(lqdg-sil PRIVATE lqdg::telemetry_lcm)

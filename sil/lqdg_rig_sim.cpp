@@ -8,7 +8,6 @@
 //
 // The rig (sil/sim_rig.hpp, the one lqdg-sil flies) is held at its initial attitude (the gimbal
 // locked) until the ESCs have spun up, then released, as in lqdg-sil. At the end it prints a JSON summary on stdout.
-#include <signal.h>
 
 #include <algorithm>
 #include <array>
@@ -37,8 +36,6 @@ namespace dc = lqdg::dronecan;
 using lqdg::sil::Vec3;
 using lqdg::sil::Vec4;
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
 
 struct Options {
   std::string config;
@@ -121,11 +118,7 @@ int main(int argc, char** argv) {
     std::cerr << "lqdg-rig-sim: " << opened.message() << "\n";
     return 3;
   }
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  const std::atomic<bool>& stop = lqdg::host::stop_on_signals();
   for (const std::string& w : lqdg::host::apply_realtime(lqdg::host::RtOptions{o.rt_priority, -1, false})) {
     std::fprintf(stderr, "lqdg-rig-sim: warning: %s\n", w.c_str());
   }
@@ -147,7 +140,7 @@ int main(int argc, char** argv) {
   double max_abs_after_1s = 0.0;      // largest |roll|, |pitch| from 1 s after the release
   std::uint64_t zero_since_us = 0;    // first time all commands were zero after the AHRS stopped
   const double t_end = o.duration;
-  while (!g_stop.load()) {
+  while (!stop.load()) {
     const std::uint64_t now = timer.wait();
     const double t = rig.since_start_s(now);
     if (t >= t_end) break;

@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "lqdg/control/loop_instances.hpp"
-#include "lqdg/host/config_toml.hpp"
+#include "lqdg/host/flight_setup.hpp"
 #include "lqdg/host/install_paths.hpp"
 #include "sil/metrics.hpp"
 #include "sil/outputs.hpp"
@@ -102,16 +102,13 @@ class Progress {
 
 int run(const Options& o) {
   // Configuration and gains.
-  const lqdg::host::Result<lqdg::host::ConfigFile> cfg = lqdg::host::load_config(o.config);
-  if (!cfg) {
-    std::cerr << "lqdg-sil: " << cfg.message() << "\n";
+  const lqdg::host::Result<lqdg::host::FlightSetup> flight = lqdg::host::load_flight_setup(o.config);
+  if (!flight) {
+    std::cerr << "lqdg-sil: " << flight.message() << "\n";
     return 2;
   }
-  const lqdg::LoopSetup<double> setup = lqdg::make_loop_setup<double>(cfg->config);
-  if (!setup.gains_ok) {
-    std::cerr << "lqdg-sil: " << cfg->path << ": no valid gains: " << setup.reason.c_str() << "\n";
-    return 2;
-  }
+  const lqdg::host::ConfigFile* cfg = &flight->file;
+  const lqdg::LoopSetup<double>& setup = flight->loop;
 
   // Scenario: the file (default.toml unless --scenario), then the command line on top.
   const std::string sc_path = o.scenario.empty() ? default_scenario_path() : o.scenario;

@@ -31,6 +31,12 @@ lqdg_eigen_instances(design_instances_double.cpp design_instances_float.cpp)
 add_library(lqdg::design_instances ALIAS lqdg_design_instances)
 target_link_libraries(lqdg_design_instances PUBLIC lqdg::core PRIVATE lqdg_warnings)
 
+# The configuration and the designed gains of a program that flies (lqdg-fw, lqdg-sil).
+add_library(lqdg_flight_setup STATIC flight_setup.cpp)
+target_include_directories(lqdg_flight_setup PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_flight_setup PUBLIC lqdg::config lqdg::design_instances
+                      PRIVATE lqdg_warnings)
+
 # LCM telemetry (issue 6; docs/telemetry.md): the message types of lcm/*.lcm, generated at
 # build time into <build>/lcm (C++ headers: lqdg::lcm_types; the Java jar for lcm-spy:
 # lqdg_lcm_java), and the publisher (a lock-free queue drained by its own thread).

@@ -3,6 +3,7 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <signal.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
 
@@ -12,7 +13,30 @@
 
 #include "lqdg/host/socketcan.hpp"  // monotonic_us
 
+namespace {
+
+std::atomic<bool> g_stop_requested{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+extern "C" void lqdg_on_stop_signal(int) { g_stop_requested.store(true); }
+
+}  // namespace
+
 namespace lqdg::host {
+
+const std::atomic<bool>& stop_on_signals() {
+  static const bool installed = [] {
+    struct sigaction sa {};
+    sa.sa_handler = lqdg_on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    return true;
+  }();
+  (void)installed;
+  return g_stop_requested;
+}
+
 
 namespace {
 

@@ -4,6 +4,7 @@
 // says how to grant it), because a test bench or a desktop SIL run must work without root.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -19,6 +20,10 @@ struct RtOptions {
 /// Applies `o` to the calling thread and process. Returns one line per step that could not be
 /// applied, each saying why and how to allow it (empty: all applied).
 std::vector<std::string> apply_realtime(const RtOptions& o);
+
+/// Installs handlers for SIGINT and SIGTERM (once per process) that set the returned flag:
+/// the programs' one way to be asked to stop. The flag is lock-free, so a handler may set it.
+const std::atomic<bool>& stop_on_signals();
 
 /// Wakes up every `period_us` on absolute deadlines (no drift). A wake-up later than one whole
 /// period counts as an overrun and the schedule skips ahead instead of bursting to catch up.
