@@ -9,7 +9,9 @@ namespace lqdg::firmware {
 
 void print_event(const LogEvent& e, std::uint64_t t0) {
   const double t = static_cast<double>(e.t_us > t0 ? e.t_us - t0 : 0) * 1e-6;
-  if (e.from_can) {
+  if (e.text != nullptr) {
+    std::fprintf(stderr, "lqdg-fw: %8.3f s  %s\n", t, e.text);
+  } else if (e.from_can) {
     std::fprintf(stderr, "lqdg-fw: %8.3f s  CAN %s (detail %u)\n", t,
                  host::to_string(e.can.kind), e.can.detail);
   } else if (e.loop.kind == LoopEvent::Kind::transition) {
@@ -29,7 +31,8 @@ void print_status(const Snapshot& s) {
                s.angle[1] * kDegPerRad, s.angle[2] * kDegPerRad, s.ahrs_age_s * 1e3,
                static_cast<unsigned long long>(s.can.rx_frames),
                static_cast<unsigned long long>(s.tx.frames_written),
-               static_cast<unsigned long long>(s.tx.transfers_aborted), host::to_string(s.bus),
+               static_cast<unsigned long long>(s.tx.transfers_aborted),
+               s.sim ? "sim" : host::to_string(s.bus),
                static_cast<unsigned long long>(s.overruns));
 }
 
@@ -44,14 +47,25 @@ void print_summary(const Snapshot& s, const host::LcmCommandCounters& cc,
       "\"transfers_aborted\": %llu, \"busy_refusals\": %llu, \"esc_commands_replaced\": %u, "
       "\"bus\": \"%s\"}, \"tx_refusals\": %llu, \"rx_budget_hits\": %llu, "
       "\"commands\": {\"received\": %llu, \"invalid\": %llu, \"applied\": %llu}, "
-      "\"telemetry_dropped\": %llu}\n",
+      "\"telemetry_dropped\": %llu",
       s.t_s, u(s.steps), u(s.overruns), u(s.max_late_us), to_string(s.state),
       s.armed_once ? "true" : "false", s.angle[0] * kDegPerRad, s.angle[1] * kDegPerRad,
       s.angle[2] * kDegPerRad, u(s.can.rx_frames), u(s.can.rx_kernel_drops),
       u(s.can.error_frames), u(s.can.outages), u(s.can.reopens), u(s.tx.frames_written),
       u(s.tx.transfers_sent), u(s.tx.transfers_aborted), u(s.tx.busy_refusals), s.esc_replaced,
-      host::to_string(s.bus), u(s.flight.tx_refusals), u(s.flight.rx_budget_hits),
+      s.sim ? "sim" : host::to_string(s.bus), u(s.flight.tx_refusals), u(s.flight.rx_budget_hits),
       u(cc.received), u(cc.invalid), u(cc.applied), u(tel_dropped));
+  if (s.sim) {
+    const SimRigStatus& r = s.sim_rig;
+    std::printf(
+        ", \"sim_rig\": {\"released\": %s, \"release_s\": %.3f, \"ahrs_silent\": %s, "
+        "\"true_angle_deg\": [%.4f, %.4f, %.4f], \"bus_frames\": %llu, \"bus_dropped\": %llu, "
+        "\"esc_commands\": %llu}",
+        r.released ? "true" : "false", r.release_s, r.ahrs_silent ? "true" : "false",
+        r.angle[0] * kDegPerRad, r.angle[1] * kDegPerRad, r.angle[2] * kDegPerRad,
+        u(r.bus_frames), u(r.bus_dropped), u(r.esc_commands));
+  }
+  std::printf("}\n");
 }
 
 }  // namespace lqdg::firmware

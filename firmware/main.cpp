@@ -20,6 +20,7 @@
 #include "lqdg/host/flight_setup.hpp"
 #include "lqdg/host/rt.hpp"
 #include "lqdg/host/telemetry_lcm.hpp"
+#include "sil/scenario.hpp"
 
 namespace {
 
@@ -28,7 +29,10 @@ constexpr const char* kDescription =
     "attitude loop) at the configured period on a SocketCAN interface, with telemetry on LCM\n"
     "(lcm-spy, lcm-logger) and operator commands from LCM (lqdg-cmd arm|disarm|setpoint|\n"
     "controller). It starts DISARMED; SIGINT or SIGTERM disarms, sends zero ESC commands and\n"
-    "exits with a JSON summary on stdout.";
+    "exits with a JSON summary on stdout. --sim-rig flies the SIL's simulated rig inside this\n"
+    "process instead of the CAN bus (desktops, CI, kernels without SocketCAN).\n"
+    "Exit status: 0 ran and stopped cleanly; 1 bad command line; 2 bad configuration, gains or\n"
+    "option value; 3 cannot open the CAN interface or the LCM URL.";
 
 /// Set by SIGINT and SIGTERM; the loop thread disarms and stops.
 
@@ -38,8 +42,9 @@ int main(int argc, char** argv) {
   lqdg::firmware::Options o;
   CLI::App app{kDescription, "lqdg-fw"};
   app.add_option("--config", o.config, "rig configuration (default: the shipped config/rig.toml)");
-  app.add_option("--can", o.can, "SocketCAN interface to the ESCs and the AHRS")
-      ->capture_default_str();
+  CLI::Option* can_opt =
+      app.add_option("--can", o.can, "SocketCAN interface to the ESCs and the AHRS")
+          ->capture_default_str();
   app.add_option("--lcm-url", o.lcm_url, "LCM URL for telemetry and commands")
       ->capture_default_str();
   app.add_flag("--no-lcm", o.no_lcm, "no telemetry, no commands (then only --arm-after arms)");
@@ -65,8 +70,40 @@ int main(int argc, char** argv) {
   app.add_option("--tx-retry-budget-us", o.tx_budget_us,
                  "how long the bus may refuse frames before a transfer is aborted")
       ->capture_default_str();
+  std::vector<std::string> sim_initial;
+  CLI::Option* sim_opt = app.add_flag(
+      "--sim-rig", o.sim_rig,
+      "fly the SIL's simulated rig (plant, AHRS, four ESCs on an in-memory bus) in real time "
+      "inside this process instead of --can: held at --sim-initial until the rotors reach "
+      "hover speed, then released");
+  sim_opt->excludes(can_opt);
+  app.add_option("--sim-initial", sim_initial,
+                 "with --sim-rig: the attitude the rig is held at, AXIS:DEGREES (roll and pitch "
+                 "in [-60, 60], yaw in [-180, 180]), e.g. roll:10 pitch:-5; default level")
+      ->needs(sim_opt);
+  app.add_option("--sim-ahrs-stop", o.sim.ahrs_stop_s,
+                 "with --sim-rig: the AHRS falls silent this many seconds after the release "
+                 "(>= 0; to watch the failsafe)")
+      ->check(CLI::NonNegativeNumber)
+      ->needs(sim_opt);
   app.set_version_flag("--version", "lqdg-fw " LQDG_VERSION);
   CLI11_PARSE(app, argc, argv);
+  if (o.sim_rig) {
+    lqdg::sil::Scenario initial{};  // lqdg-sil's --initial syntax and checks
+    for (const std::string& a : sim_initial) {
+      if (const auto r = lqdg::sil::parse_initial(a, initial); !r) {
+        std::string why = r.message();  // "--initial '...': ..." (lqdg-sil's flag)
+        if (why.rfind("--initial", 0) == 0) why.insert(2, "sim-");
+        std::cerr << "lqdg-fw: " << why << "\n";
+        return 2;
+      }
+    }
+    if (const auto r = lqdg::sil::validate_scenario(initial); !r) {
+      std::cerr << "lqdg-fw: --sim-initial: " << r.message() << "\n";
+      return 2;
+    }
+    o.sim.initial_deg = initial.initial_deg;
+  }
 
   const lqdg::host::Result<lqdg::host::FlightSetup> flight = lqdg::host::load_flight_setup(o.config);
   if (!flight) {
@@ -91,7 +128,8 @@ int main(int argc, char** argv) {
   }
 
   std::fprintf(stderr, "lqdg-fw: %s, %s at %.0f Hz on %s, %s\n", cfg->path.c_str(),
-               lqdg::to_string(controller), 1.0 / cfg->config.loop.period_s, o.can.c_str(),
+               lqdg::to_string(controller), 1.0 / cfg->config.loop.period_s,
+               o.sim_rig ? "the simulated rig (--sim-rig, in-memory bus)" : o.can.c_str(),
                o.no_lcm ? "no LCM" : o.lcm_url.c_str());
   const std::uint64_t t0 = lqdg::host::monotonic_us();
   std::thread loop([&fw] { fw->run(); });

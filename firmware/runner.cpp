@@ -20,7 +20,11 @@ Firmware::Firmware(const Options& o, const RigConfig& cfg, const LoopSetup<doubl
       stop_(stop),
       period_us_(setup.period_us),
       stack_(setup, dronecan::node_settings<double>(cfg), host::monotonic_us()),
-      bus_(make_can_options(o), stack_.node().receive_filters()) {}
+      bus_(make_can_options(o), stack_.node().receive_filters()),
+      port_(&bus_) {
+  if (o.sim_rig) sim_ = std::make_unique<SimRigDriver>(cfg, o.sim, period_us_);
+  snap_.sim = o.sim_rig;
+}
 
 host::Result<void> Firmware::open() {
   if (!o_.no_lcm) {
@@ -32,6 +36,7 @@ host::Result<void> Firmware::open() {
     if (!cmds) return cmds.error();
     cmds_ = std::move(*cmds);
   }
+  if (sim_) return {};
   return bus_.open();
 }
 
@@ -41,7 +46,12 @@ void Firmware::run() {
   rt.cpu = o_.cpu;
   rt.lock_memory = !o_.no_mlock;
   rt_warnings_ = host::apply_realtime(rt);
-  discarded_at_start_ = bus_.discard_backlog();
+  if (sim_) {
+    sim_->start(host::monotonic_us());  // the rig's clock starts one period before the loop's
+    port_ = &sim_->port();
+  } else {
+    discarded_at_start_ = bus_.discard_backlog();
+  }
 
   host::PeriodicTimer timer(period_us_);
   OperatorCommand<double> cmd{};
@@ -56,8 +66,9 @@ void Firmware::run() {
     const std::uint64_t now = timer.wait();
     if (cmds_) (void)cmds_->poll(cmd);
     // --arm-after: ask once, and again every 0.5 s while the loop refuses (AHRS or ESCs not
-    // there yet), until it has armed once.
-    if (!armed_once_ && now >= next_arm_try && !stopping) {
+    // there yet) and stays DISARMED, until it has armed once.
+    if (!armed_once_ && now >= next_arm_try && !stopping &&
+        stack_.loop().state() == LoopState::disarmed) {
       cmd.request = Request::arm;
       next_arm_try = now + 500'000;
     }
@@ -68,8 +79,10 @@ void Firmware::run() {
       stop_at = now + 100'000;
     }
     if (stopping) cmd.request = Request::disarm;
-    stack_.step(now, cmd, bus_, sink_.get());
-    stack_.flush(bus_);
+    if (sim_) sim_->before_step(now);
+    stack_.step(now, cmd, *port_, sink_.get());
+    stack_.flush(*port_);
+    if (sim_) sim_->after_step();
     cmd.request = Request::none;
     if (stack_.loop().state() == LoopState::armed) armed_once_ = true;
 
@@ -80,8 +93,16 @@ void Firmware::run() {
       e.loop = ev;
       (void)events_.try_push(e);
     }
+    if (sim_) {
+      if (const char* text = sim_->take_event(); text != nullptr) {
+        LogEvent e{};
+        e.t_us = now;
+        e.text = text;
+        (void)events_.try_push(e);
+      }
+    }
     host::CanEvent ce{};
-    while (bus_.pop_event(ce)) {
+    while (!sim_ && bus_.pop_event(ce)) {
       LogEvent e{};
       e.t_us = ce.t_us;
       e.from_can = true;
@@ -134,6 +155,8 @@ void Firmware::publish_snapshot(std::uint64_t t_us, const host::PeriodicTimer& t
   snap_.flight = stack_.counters();
   snap_.esc_replaced = stack_.node().tx().replaced();
   snap_.armed_once = armed_once_;
+  snap_.sim = sim_ != nullptr;
+  if (sim_) snap_.sim_rig = sim_->status();
 }
 
 }  // namespace lqdg::firmware

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "firmware/sim_rig_driver.hpp"
 #include "lqdg/base/spsc_queue.hpp"
 #include "lqdg/config/rig_config.hpp"
 #include "lqdg/control/loop.hpp"
@@ -40,6 +41,8 @@ struct Options {
   double status_period = 1.0;
   unsigned telemetry_every = 1;
   std::uint64_t tx_budget_us = lqdg::host::SocketCanOptions{}.tx_retry_budget_us;
+  bool sim_rig = false;  ///< fly the SIL's rig in-process instead of SocketCAN (--sim-rig)
+  SimRigOptions sim{};
 };
 
 /// What the loop thread shows the main thread (copied under try_lock: the loop never waits).
@@ -56,6 +59,8 @@ struct Snapshot {
   FlightCounters flight{};
   std::uint32_t esc_replaced = 0;
   bool armed_once = false;
+  bool sim = false;        ///< flying the in-process simulated rig (--sim-rig)
+  SimRigStatus sim_rig{};  ///< its state, when `sim`
 };
 
 /// Passes every n-th record, and every record that carries a loop event, to the LCM
@@ -72,12 +77,14 @@ class DecimatingSink final : public TelemetrySink<double> {
   unsigned count_ = 0;
 };
 
-/// A line for the log, from the loop thread.
+/// A line for the log, from the loop thread: a CAN event, a loop event, or (text != nullptr) a
+/// line of the simulated rig's.
 struct LogEvent {
   std::uint64_t t_us = 0;
   bool from_can = false;
   host::CanEvent can{};
   LoopEvent loop{};
+  const char* text = nullptr;  ///< a string literal
 };
 
 class Firmware {
@@ -87,6 +94,7 @@ class Firmware {
            const std::atomic<bool>& stop);
 
   /// LCM first, the CAN socket last: frames queue in the socket from the moment it opens.
+  /// With --sim-rig there is no socket: the rig is built when run() starts.
   host::Result<void> open();
 
   /// The control thread's body.
@@ -114,6 +122,8 @@ class Firmware {
   std::uint64_t period_us_;  ///< LoopSetup::period_us
   FlightStack<double> stack_;
   host::SocketCan bus_;
+  std::unique_ptr<SimRigDriver> sim_;  ///< --sim-rig
+  CanBus* port_;                       ///< what the stack steps on: &bus_ or sim_->port()
   std::unique_ptr<host::LcmTelemetry> tel_;
   std::unique_ptr<DecimatingSink> sink_;
   std::unique_ptr<host::LcmCommands> cmds_;

@@ -25,6 +25,12 @@ if(TARGET lqdg-fw AND TARGET lqdg-rig-sim AND TARGET lqdg-cmd)
                    $<TARGET_FILE:lqdg-rig-sim> $<TARGET_FILE:lqdg-cmd>
                    ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_fw)
   set_tests_properties(cli_lqdg_fw PROPERTIES LABELS "cli;firmware" TIMEOUT 120)
+  # lqdg-fw --sim-rig: the firmware binary flying the SIL's rig in-process, in real time.
+  add_test(NAME cli_lqdg_fw_sim
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lqdg_fw_sim.sh $<TARGET_FILE:lqdg-fw>
+                   ${PROJECT_SOURCE_DIR}/config/rig.toml ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_fw_sim)
+  set_tests_properties(cli_lqdg_fw_sim PROPERTIES LABELS "cli;firmware" SKIP_RETURN_CODE 77
+                       TIMEOUT 120)
 endif()
 # The README's examples after its first command, as a new user runs them (docs test), and a
 # check that this test can fail.
