@@ -36,8 +36,19 @@ void print_status(const Snapshot& s) {
                static_cast<unsigned long long>(s.overruns));
 }
 
+namespace {
+
+void print_latency(const char* name, const host::LatencySummary& l) {
+  std::printf("\"%s\": {\"p50\": %.1f, \"p99\": %.1f, \"p99_9\": %.1f, \"max\": %.1f, "
+              "\"mean\": %.1f, \"count\": %llu}",
+              name, l.p50_us, l.p99_us, l.p999_us, l.max_us, l.mean_us,
+              static_cast<unsigned long long>(l.count));
+}
+
+}  // namespace
+
 void print_summary(const Snapshot& s, const host::LcmCommandCounters& cc,
-                   std::uint64_t tel_dropped) {
+                   std::uint64_t tel_dropped, const host::LoopTiming& timing) {
   const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
   std::printf(
       "{\"duration_s\": %.3f, \"steps\": %llu, \"overruns\": %llu, \"max_lateness_us\": %llu, "
@@ -65,7 +76,12 @@ void print_summary(const Snapshot& s, const host::LcmCommandCounters& cc,
         r.angle[0] * kDegPerRad, r.angle[1] * kDegPerRad, r.angle[2] * kDegPerRad,
         u(r.bus_frames), u(r.bus_dropped), u(r.esc_commands));
   }
-  std::printf("}\n");
+  std::printf(", \"timing\": {\"overruns\": %llu, ",
+              u(timing.overruns.load(std::memory_order_relaxed)));
+  print_latency("wake_latency_us", timing.wake.summary());
+  std::printf(", ");
+  print_latency("step_us", timing.step.summary());
+  std::printf("}}\n");
 }
 
 }  // namespace lqdg::firmware

@@ -6,6 +6,7 @@
 
 #include "firmware/runner.hpp"
 #include "lqdg/host/command_lcm.hpp"
+#include "lqdg/host/latency_histogram.hpp"
 
 namespace lqdg::firmware {
 
@@ -17,6 +18,6 @@ void print_status(const Snapshot& s);
 
 /// The summary at exit, one line of JSON on stdout.
 void print_summary(const Snapshot& s, const host::LcmCommandCounters& cc,
-                   std::uint64_t tel_dropped);
+                   std::uint64_t tel_dropped, const host::LoopTiming& timing);
 
 }  // namespace lqdg::firmware

@@ -160,6 +160,7 @@ int main(int argc, char** argv) {
   while (fw->pop_event(e)) lqdg::firmware::print_event(e, t0);
   const lqdg::firmware::Snapshot s = fw->snapshot();
   lqdg::firmware::print_status(s);
-  lqdg::firmware::print_summary(s, fw->command_counters(), fw->telemetry_dropped());
+  lqdg::firmware::print_summary(s, fw->command_counters(), fw->telemetry_dropped(),
+                                fw->timing());
   return 0;
 }

@@ -31,6 +31,7 @@ host::Result<void> Firmware::open() {
     auto tel = host::LcmTelemetry::open(o_.lcm_url, host::LcmTelemetry::kDefaultPrefix);
     if (!tel) return tel.error();
     tel_ = std::move(*tel);
+    tel_->set_loop_timing(timing_.get());  // LQDG_STATS reports the loop's timing
     sink_ = std::make_unique<DecimatingSink>(*tel_, o_.telemetry_every);
     auto cmds = host::LcmCommands::open(o_.lcm_url, host::LcmCommands::kDefaultPrefix);
     if (!cmds) return cmds.error();
@@ -64,6 +65,10 @@ void Firmware::run() {
   bool stopping = false;
   for (;;) {
     const std::uint64_t now = timer.wait();
+    timing_->wake.record(timer.last_latency_ns());
+    timing_->overruns.store(timer.overruns(), std::memory_order_relaxed);
+    if (sim_) sim_->before_step(now);  // the simulated rig's work is not the firmware's
+    const std::uint64_t work_start_ns = sim_ ? host::monotonic_ns() : timer.last_wake_ns();
     if (cmds_) (void)cmds_->poll(cmd);
     // --arm-after: ask once, and again every 0.5 s while the loop refuses (AHRS or ESCs not
     // there yet) and stays DISARMED, until it has armed once.
@@ -79,9 +84,9 @@ void Firmware::run() {
       stop_at = now + 100'000;
     }
     if (stopping) cmd.request = Request::disarm;
-    if (sim_) sim_->before_step(now);
     stack_.step(now, cmd, *port_, sink_.get());
     stack_.flush(*port_);
+    timing_->step.record(host::monotonic_ns() - work_start_ns);
     if (sim_) sim_->after_step();
     cmd.request = Request::none;
     if (stack_.loop().state() == LoopState::armed) armed_once_ = true;
@@ -116,7 +121,10 @@ void Firmware::run() {
     if (stopping && now >= stop_at) break;
   }
   publish_snapshot(host::monotonic_us() - t0, timer, true);
-  if (tel_) tel_->stop();
+  if (tel_) {
+    tel_->stop();  // its last LQDG_STATS has the final timing
+    tel_->set_loop_timing(nullptr);
+  }
   if (cmds_) cmds_->stop();
   done_.store(true);
 }

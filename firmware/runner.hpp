@@ -20,6 +20,7 @@
 #include "lqdg/control/loop.hpp"
 #include "lqdg/flight/stack.hpp"
 #include "lqdg/host/command_lcm.hpp"
+#include "lqdg/host/latency_histogram.hpp"
 #include "lqdg/host/rt.hpp"
 #include "lqdg/host/socketcan.hpp"
 #include "lqdg/host/telemetry_lcm.hpp"
@@ -112,6 +113,8 @@ class Firmware {
     return cmds_ ? cmds_->counters() : host::LcmCommandCounters{};
   }
   [[nodiscard]] std::uint64_t telemetry_dropped() const { return tel_ ? tel_->dropped() : 0; }
+  /// The loop's wake-up latency and step run time (any thread may read it at any time).
+  [[nodiscard]] const host::LoopTiming& timing() const { return *timing_; }
 
  private:
   static host::SocketCanOptions make_can_options(const Options& o);
@@ -127,6 +130,7 @@ class Firmware {
   std::unique_ptr<host::LcmTelemetry> tel_;
   std::unique_ptr<DecimatingSink> sink_;
   std::unique_ptr<host::LcmCommands> cmds_;
+  std::unique_ptr<host::LoopTiming> timing_ = std::make_unique<host::LoopTiming>();  // 66 KB
   ControllerKind controller_ = ControllerKind::lqdg;
   std::vector<std::string> rt_warnings_;
   bool armed_once_ = false;

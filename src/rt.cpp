@@ -82,6 +82,13 @@ std::vector<std::string> apply_realtime(const RtOptions& o) {
   return warnings;
 }
 
+std::uint64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000U +
+         static_cast<std::uint64_t>(ts.tv_nsec);
+}
+
 PeriodicTimer::PeriodicTimer(std::uint64_t period_us)
     : period_us_(period_us == 0 ? 1 : period_us), next_us_(monotonic_us() + period_us_) {}
 
@@ -91,7 +98,11 @@ std::uint64_t PeriodicTimer::wait() {
   ts.tv_nsec = static_cast<long>((next_us_ % 1'000'000U) * 1'000U);
   while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
   }
-  const std::uint64_t now = monotonic_us();
+  const std::uint64_t now_ns = monotonic_ns();
+  const std::uint64_t deadline_ns = next_us_ * 1'000U;
+  last_wake_ns_ = now_ns;
+  last_latency_ns_ = now_ns > deadline_ns ? now_ns - deadline_ns : 0;
+  const std::uint64_t now = now_ns / 1'000U;
   const std::uint64_t late = now > next_us_ ? now - next_us_ : 0;
   if (late > max_late_us_) max_late_us_ = late;
   if (late >= period_us_) {

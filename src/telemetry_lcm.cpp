@@ -68,6 +68,7 @@ struct LcmTelemetry::Impl {
   std::atomic<bool> stop_requested{false};
   std::atomic<std::uint64_t> telemetry_published{0}, truth_published{0}, events_published{0},
       stats_published{0}, publish_errors{0};
+  std::atomic<const LoopTiming*> loop_timing{nullptr};  ///< set_loop_timing()
 
   // The drain thread's own (and the owner's before start / after join).
   std::unique_ptr<lcm::LCM> owned;
@@ -183,6 +184,20 @@ struct LcmTelemetry::Impl {
     m.publish_errors = to_i64(publish_errors.load(std::memory_order_relaxed));
     m.queue_high_water = static_cast<std::int32_t>(queue.high_water());
     m.queue_capacity = static_cast<std::int32_t>(kQueueCapacity);
+    if (const LoopTiming* lt = loop_timing.load(std::memory_order_acquire); lt != nullptr) {
+      const LatencySummary w = lt->wake.summary();
+      const LatencySummary st = lt->step.summary();
+      m.loop_steps = to_i64(w.count);
+      m.loop_overruns = to_i64(lt->overruns.load(std::memory_order_relaxed));
+      m.wake_p50_us = static_cast<float>(w.p50_us);
+      m.wake_p99_us = static_cast<float>(w.p99_us);
+      m.wake_p999_us = static_cast<float>(w.p999_us);
+      m.wake_max_us = static_cast<float>(w.max_us);
+      m.step_p50_us = static_cast<float>(st.p50_us);
+      m.step_p99_us = static_cast<float>(st.p99_us);
+      m.step_p999_us = static_cast<float>(st.p999_us);
+      m.step_max_us = static_cast<float>(st.max_us);
+    }
     if (send(ch_stats, m)) stats_published.fetch_add(1, std::memory_order_relaxed);
   }
 
@@ -376,6 +391,10 @@ void LcmTelemetry::start() {
 }
 
 LcmTelemetry::~LcmTelemetry() { stop(); }
+
+void LcmTelemetry::set_loop_timing(const LoopTiming* timing) {
+  if (impl_) impl_->loop_timing.store(timing, std::memory_order_release);
+}
 
 void LcmTelemetry::stop() {
   Impl& i = *impl_;

@@ -10,6 +10,9 @@ lqdg_add_test(test_telemetry_lcm SOURCES test_telemetry_lcm.cpp LIBS lqdg::telem
               LABELS lcm)
 lqdg_add_test(test_command_lcm SOURCES test_command_lcm.cpp LIBS lqdg_command_lcm
               LABELS firmware)
+# The loop's timing histograms (header-only; lqdg-fw records into them, LQDG_STATS reports).
+lqdg_add_test(test_latency_histogram SOURCES test_latency_histogram.cpp LIBS lqdg_rt
+              LABELS firmware)
 lqdg_add_test(test_config_toml SOURCES test_config_toml.cpp LIBS lqdg::config)
 lqdg_add_test(test_text_file SOURCES test_text_file.cpp LIBS lqdg_host_io)
 lqdg_add_test(test_toml_reader SOURCES test_toml_reader.cpp LIBS lqdg_host_io)

@@ -147,6 +147,56 @@ TEST(TelemetryLcm, MemqDeliversEveryRecordFieldForField) {
   EXPECT_EQ(k.publish_errors, 0U);
 }
 
+// LQDG_STATS carries the loop timing it was given (lqdg-fw's), and zeros without one.
+TEST(TelemetryLcm, StatsCarryTheLoopTiming) {
+  lcm::LCM lcm("memq://");
+  Collector c;
+  c.subscribe(lcm);
+  auto pub_owner = LcmTelemetry::attach(lcm);
+  ASSERT_TRUE(pub_owner.ok()) << pub_owner.message();
+  LcmTelemetry& pub = **pub_owner;
+  auto timing = std::make_unique<lqdg::host::LoopTiming>();
+  // 1000 wake-ups: 990 at 20 µs, 9 at 300 µs, 1 at 5 ms; steps all 7 µs.
+  for (int i = 0; i < 990; ++i) timing->wake.record(20'000);
+  for (int i = 0; i < 9; ++i) timing->wake.record(300'000);
+  timing->wake.record(5'000'000);
+  for (int i = 0; i < 1000; ++i) timing->step.record(7'000);
+  timing->overruns.store(1);
+  pub.set_loop_timing(timing.get());
+  pub.stop();
+  c.pump(lcm);
+  ASSERT_FALSE(c.stats.empty());
+  const lqdg_lcm::stats_t& s = c.stats.back();
+  EXPECT_EQ(s.loop_steps, 1000);
+  EXPECT_EQ(s.loop_overruns, 1);
+  // Percentiles are the upper edges of their bins: the value, at most 1/256 above it.
+  EXPECT_GE(s.wake_p50_us, 20.0F);
+  EXPECT_NEAR(s.wake_p50_us, 20.0F, 20.0F / 256.0F);
+  EXPECT_GE(s.wake_p99_us, 20.0F);  // the 990th of 1000
+  EXPECT_NEAR(s.wake_p99_us, 20.0F, 20.0F / 256.0F);
+  EXPECT_GE(s.wake_p999_us, 300.0F);  // the 999th: a 300 µs one
+  EXPECT_NEAR(s.wake_p999_us, 300.0F, 300.0F / 256.0F);
+  EXPECT_FLOAT_EQ(s.wake_max_us, 5000.0F);
+  EXPECT_NEAR(s.step_p50_us, 7.0F, 7.0F / 256.0F);
+  EXPECT_GE(s.step_p50_us, 7.0F);
+  EXPECT_FLOAT_EQ(s.step_max_us, 7.0F);
+}
+
+TEST(TelemetryLcm, StatsWithoutALoopHaveZeroTiming) {
+  lcm::LCM lcm("memq://");
+  Collector c;
+  c.subscribe(lcm);
+  auto pub_owner = LcmTelemetry::attach(lcm);
+  ASSERT_TRUE(pub_owner.ok()) << pub_owner.message();
+  (*pub_owner)->stop();
+  c.pump(lcm);
+  ASSERT_FALSE(c.stats.empty());
+  const lqdg_lcm::stats_t& s = c.stats.back();
+  EXPECT_EQ(s.loop_steps, 0);
+  EXPECT_EQ(s.wake_max_us, 0.0F);
+  EXPECT_EQ(s.step_p99_us, 0.0F);
+}
+
 TEST(TelemetryLcm, ChannelPrefixIsApplied) {
   lcm::LCM lcm("memq://");
   Collector mine, theirs;

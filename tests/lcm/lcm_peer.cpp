@@ -333,9 +333,17 @@ int sample(const Args& a) {
 
   const lqdg::Telemetry<double> t = lqdg_test::make_telemetry(13);  // with a transition
   const lqdg::host::SimTruth s = lqdg_test::make_truth(13);
+  // A loop timing with known contents, so the stats' timing floats are not all zero.
+  auto timing = std::make_unique<lqdg::host::LoopTiming>();
+  for (std::uint64_t i = 1; i <= 1000; ++i) {
+    timing->wake.record(i * 97);
+    timing->step.record(3'000 + i);
+  }
+  timing->overruns.store(2);
   {
     auto pub_owner = LcmTelemetry::attach(lcm);
     LcmTelemetry& pub = *pub_owner.value();
+    pub.set_loop_timing(timing.get());
     pub.publish(t);
     (void)pub.publish_truth(s);
     pub.stop();
@@ -399,7 +407,8 @@ int sample(const Args& a) {
   lqdg_lcm::stats_t st;
   const std::string& sb = captured["LQDG_STATS"];
   if (st.decode(sb.data(), 0, static_cast<int>(sb.size())) < 0 || st.records_pushed != 2 ||
-      st.records_published != 2 || st.events_published != 1) {
+      st.records_published != 2 || st.events_published != 1 || st.loop_steps != 1000 ||
+      st.loop_overruns != 2) {
     std::cerr << "lqdg-lcm-peer sample: the final stats are not decodable or not the totals\n";
     return 1;
   }
@@ -414,6 +423,16 @@ int sample(const Args& a) {
   sx.line("publish_errors", st.publish_errors);
   sx.line("queue_high_water", st.queue_high_water);
   sx.line("queue_capacity", st.queue_capacity);
+  sx.line("loop_steps", st.loop_steps);
+  sx.line("loop_overruns", st.loop_overruns);
+  sx.line("wake_p50_us", st.wake_p50_us);
+  sx.line("wake_p99_us", st.wake_p99_us);
+  sx.line("wake_p999_us", st.wake_p999_us);
+  sx.line("wake_max_us", st.wake_max_us);
+  sx.line("step_p50_us", st.step_p50_us);
+  sx.line("step_p99_us", st.step_p99_us);
+  sx.line("step_p999_us", st.step_p999_us);
+  sx.line("step_max_us", st.step_max_us);
 
   const std::pair<const char*, std::pair<const char*, const Expected*>> files[] = {
       {"telemetry_t", {"LQDG_TELEMETRY", &te}},

@@ -25,8 +25,13 @@ std::vector<std::string> apply_realtime(const RtOptions& o);
 /// the programs' one way to be asked to stop. The flag is lock-free, so a handler may set it.
 const std::atomic<bool>& stop_on_signals();
 
+/// CLOCK_MONOTONIC in nanoseconds.
+std::uint64_t monotonic_ns();
+
 /// Wakes up every `period_us` on absolute deadlines (no drift). A wake-up later than one whole
 /// period counts as an overrun and the schedule skips ahead instead of bursting to catch up.
+/// Each wake-up's latency (the monotonic clock on waking minus the deadline, in ns: what
+/// cyclictest measures) is kept for the caller's histogram.
 class PeriodicTimer {
  public:
   explicit PeriodicTimer(std::uint64_t period_us);
@@ -35,12 +40,18 @@ class PeriodicTimer {
   [[nodiscard]] std::uint64_t overruns() const { return overruns_; }
   [[nodiscard]] std::uint64_t max_lateness_us() const { return max_late_us_; }
   [[nodiscard]] std::uint64_t period_us() const { return period_us_; }
+  /// The last wait()'s wake-up latency (ns; 0 if it woke before its deadline).
+  [[nodiscard]] std::uint64_t last_latency_ns() const { return last_latency_ns_; }
+  /// The monotonic clock at the last wake-up (ns).
+  [[nodiscard]] std::uint64_t last_wake_ns() const { return last_wake_ns_; }
 
  private:
   std::uint64_t period_us_;
   std::uint64_t next_us_;
   std::uint64_t overruns_ = 0;
   std::uint64_t max_late_us_ = 0;
+  std::uint64_t last_latency_ns_ = 0;
+  std::uint64_t last_wake_ns_ = 0;
 };
 
 }  // namespace lqdg::host

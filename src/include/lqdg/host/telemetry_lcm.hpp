@@ -20,6 +20,7 @@
 #include <string>
 
 #include "lqdg/flight/stack.hpp"
+#include "lqdg/host/latency_histogram.hpp"
 #include "lqdg/host/result.hpp"
 #include "lqdg/control/loop.hpp"
 
@@ -83,6 +84,10 @@ class LcmTelemetry final : public lqdg::TelemetrySink<double> {
   void publish(const lqdg::Telemetry<double>& record) override;
   /// As publish(), for the simulator's ground truth (<prefix>SIL_TRUTH); false if dropped.
   bool publish_truth(const SimTruth& truth);
+
+  /// The loop whose timing <prefix>STATS reports (its loop_* / wake_* / step_* fields; zero
+  /// without one). `timing` must outlive this publisher, or be replaced by nullptr first.
+  void set_loop_timing(const LoopTiming* timing);
 
   /// Publishes everything still queued, a last <prefix>STATS, and joins the drain thread.
   /// Idempotent; records offered afterwards count as dropped. Not real-time safe.
