@@ -9,9 +9,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 # ccache (Debian's package) when it is there: the Eigen-heavy units take minutes each, and a
 # rebuild of the same sources (another preset's, CI's on the same machine) is then a cache hit.
+# Paths are made relative to the source tree (CCACHE_BASEDIR) and the working directory is left
+# out of the hash (CCACHE_NOHASHDIR), so a clone in another directory - CI's clean clone -
+# reuses what this one compiled, debug builds included.
 find_program(LQDG_CCACHE ccache)
 if(LQDG_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${LQDG_CCACHE}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CMAKE_COMMAND};-E;env;CCACHE_BASEDIR=${CMAKE_SOURCE_DIR};CCACHE_NOHASHDIR=1;${LQDG_CCACHE}")
 endif()
 
 option(LQDG_WERROR "Treat compiler warnings as errors (CI)" OFF)
