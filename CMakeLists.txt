@@ -46,6 +46,19 @@ function(lqdg_eigen_instances)
   endif()
 endfunction()
 
+# No path of this machine in what is installed (docs/firmware.md "On the board"): __FILE__ (in
+# assert) is written relative to the source and build trees in every build - ccache rewrites
+# these flags like the include paths, so a clone elsewhere still hits the cache - and a package
+# build (LQDG_PACKAGE_BUILD: the release and aarch64 presets, debian/rules) maps the debug
+# information's paths too, for the -dbgsym package. The binary tree is inside the source tree,
+# so it comes last: GCC and clang try the last map first.
+option(LQDG_PACKAGE_BUILD "Map the build machine's paths out of the debug information too" OFF)
+if(LQDG_PACKAGE_BUILD)
+  add_compile_options(-ffile-prefix-map=${CMAKE_SOURCE_DIR}/= -ffile-prefix-map=${CMAKE_BINARY_DIR}/=)
+else()
+  add_compile_options(-fmacro-prefix-map=${CMAKE_SOURCE_DIR}/= -fmacro-prefix-map=${CMAKE_BINARY_DIR}/=)
+endif()
+
 if(LQDG_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)

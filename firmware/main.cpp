@@ -17,6 +17,7 @@
 #include "firmware/console.hpp"
 #include "firmware/runner.hpp"
 #include "lqdg/control/loop_instances.hpp"
+#include "lqdg/host/build_info.hpp"
 #include "lqdg/host/flight_setup.hpp"
 #include "lqdg/host/rt.hpp"
 #include "lqdg/host/telemetry_lcm.hpp"
@@ -86,7 +87,8 @@ int main(int argc, char** argv) {
                  "(>= 0; to watch the failsafe)")
       ->check(CLI::NonNegativeNumber)
       ->needs(sim_opt);
-  app.set_version_flag("--version", "lqdg-fw " LQDG_VERSION);
+  app.set_version_flag("--version", lqdg::host::version_line("lqdg-fw"),
+                       "version, git revision, build type, target architecture and compiler");
   CLI11_PARSE(app, argc, argv);
   if (o.sim_rig) {
     lqdg::sil::Scenario initial{};  // lqdg-sil's --initial syntax and checks

@@ -17,6 +17,31 @@ target_link_libraries(lqdg_host_io PUBLIC tomlplusplus::tomlplusplus PRIVATE lqd
 set_source_files_properties(install_paths.cpp PROPERTIES COMPILE_DEFINITIONS
   "LQDG_INSTALL_SYSCONFDIR=\"${CMAKE_INSTALL_FULL_SYSCONFDIR}\";LQDG_INSTALL_DATADIR=\"${CMAKE_INSTALL_FULL_DATADIR}\"")
 
+# The build's identity for --version: version, git revision (re-read at every build by
+# tools/cmake/build_info.cmake into a generated header), build type, target, compiler.
+set(LQDG_GIT_REVISION "" CACHE STRING "git revision for --version when the tree has no .git")
+set(lqdg_build_info_header ${CMAKE_CURRENT_BINARY_DIR}/generated/lqdg_build_info.hpp)
+add_custom_target(lqdg_build_info_header
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${lqdg_build_info_header}
+          -DREVISION=${LQDG_GIT_REVISION} -P ${PROJECT_SOURCE_DIR}/tools/cmake/build_info.cmake
+  BYPRODUCTS ${lqdg_build_info_header}
+  COMMENT "git revision for --version"
+  VERBATIM)
+add_library(lqdg_build_info STATIC build_info.cpp)
+add_dependencies(lqdg_build_info lqdg_build_info_header)
+target_include_directories(lqdg_build_info PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+if(CMAKE_BUILD_TYPE)
+  set(lqdg_build_type "${CMAKE_BUILD_TYPE}")
+else()
+  set(lqdg_build_type "no build type")
+endif()
+target_compile_definitions(lqdg_build_info PRIVATE
+  LQDG_VERSION="${PROJECT_VERSION}" LQDG_BUILD_TYPE="${lqdg_build_type}"
+  LQDG_SYSTEM="${CMAKE_SYSTEM_PROCESSOR}-linux"
+  LQDG_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
+target_link_libraries(lqdg_build_info PRIVATE lqdg_warnings)
+
 # TOML rig configuration loader: config/rig.toml -> lqdg::RigConfig (validated).
 add_library(lqdg_config STATIC config_toml.cpp)
 add_library(lqdg::config ALIAS lqdg_config)
