@@ -109,4 +109,14 @@ if(NOT lqdg_java_missing)
     VERBATIM)
   add_custom_target(lqdg_lcm_java ALL DEPENDS "${types_jar}")
   set_target_properties(lqdg_lcm_java PROPERTIES LQDG_JAR "${types_jar}")
+  # For lcm-spy on the operator's machine (tools/lcm-spy --jar, docs/telemetry.md).
+  include(GNUInstallDirs)
+  install(FILES "${types_jar}" DESTINATION ${CMAKE_INSTALL_DATADIR}/java
+          RENAME lqdg-lcm-types.jar)
 endif()
+
+# The message definitions themselves, for the operator's own decoders (lcm-gen -p, -j, ...):
+# <datadir>/lqdg/lcm/*.lcm (/usr/share/lqdg/lcm in the package).
+include(GNUInstallDirs)
+list(TRANSFORM LQDG_LCM_TYPE_NAMES APPEND .lcm OUTPUT_VARIABLE lqdg_lcm_files)
+install(FILES ${lqdg_lcm_files} DESTINATION ${CMAKE_INSTALL_DATADIR}/lqdg/lcm)

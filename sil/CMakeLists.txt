@@ -34,3 +34,7 @@ add_executable(lqdg-rig-sim lqdg_rig_sim.cpp)
 target_link_libraries(lqdg-rig-sim PRIVATE lqdg_sil_host lqdg::config lqdg::socketcan lqdg_rt
                       CLI11::CLI11 lqdg_warnings)
 set_target_properties(lqdg-rig-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# On the board too (a bench without the rig), so it is installed and packaged; lqdg-sil is a
+# desktop program (plots) and is not.
+include(GNUInstallDirs)
+install(TARGETS lqdg-rig-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,7 +1,7 @@
 # tests/: one folder per layer of the tree (docs/architecture.md), one test file per module.
 # Shared helpers are in support/, reference data made by tools/python/ in data/; cli/ drives
 # the programs end to end, lcm/ the LCM and Java side, vm/ the tests that boot a real kernel,
-# fuzz/ the libFuzzer targets, cross/ the aarch64 comparison.
+# fuzz/ the libFuzzer targets, cross/ the aarch64 comparison, package/ the Debian package.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 find_package(nlohmann_json 3 REQUIRED)
@@ -33,5 +33,7 @@ add_subdirectory(cli)
 add_subdirectory(lcm)
 # The fuzz targets' seed corpora, replayed once (the fuzz preset runs libFuzzer on them).
 add_subdirectory(fuzz)
+# The Debian package, installed into a scratch root and run (label package).
+add_subdirectory(package)
 # Tests in the qemu VM (label vm).
 add_subdirectory(vm)

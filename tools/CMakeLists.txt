@@ -1,4 +1,5 @@
 find_package(CLI11 REQUIRED)
+include(GNUInstallDirs)
 
 # tools/: the programs' thin mains over the libraries of src/ (and scripts: quickstart, lcm-spy,
 # python/, scripts/, cmake/).
@@ -8,16 +9,19 @@ add_executable(lqdg-design lqdg_design.cpp)
 target_link_libraries(lqdg-design PRIVATE lqdg_design_report CLI11::CLI11 lqdg::config lqdg_warnings)
 target_compile_definitions(lqdg-design PRIVATE LQDG_VERSION="${PROJECT_VERSION}")
 set_target_properties(lqdg-design PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+install(TARGETS lqdg-design RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # lqdg-candump: candump logs -> DroneCAN transfers as JSON lines (src/candump_decode.cpp).
 add_executable(lqdg-candump lqdg_candump.cpp)
 target_link_libraries(lqdg-candump PRIVATE lqdg_candump_decode CLI11::CLI11 lqdg_warnings)
 target_compile_definitions(lqdg-candump PRIVATE LQDG_VERSION="${PROJECT_VERSION}")
 set_target_properties(lqdg-candump PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+install(TARGETS lqdg-candump RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # lqdg-cmd: operator commands for lqdg-fw over LCM.
 if(TARGET lqdg::lcm_types)
   add_executable(lqdg-cmd lqdg_cmd.cpp)
   target_link_libraries(lqdg-cmd PRIVATE lqdg::core lqdg::lcm_types CLI11::CLI11 lqdg_warnings)
   set_target_properties(lqdg-cmd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  install(TARGETS lqdg-cmd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -1,0 +1,186 @@
+#!/usr/bin/env bash
+# The lqdg-fw Debian package end to end (ctest "package_deb", and "package_deb_arm64" in the
+# aarch64 preset): tools/scripts/make-deb.sh makes the .deb from this build tree; the test
+# unpacks it into a scratch root as dpkg would install it and runs the INSTALLED lqdg-fw
+# --sim-rig there with its default configuration, the package's /etc/lqdg/rig.toml.
+#   usage: test_deb.sh <make-deb.sh> <build dir> <scratch directory> [<qemu-aarch64>]
+# Checked: the control fields (architecture, Depends from the shared libraries, adduser), the
+# files where a Debian system expects them, /etc/lqdg/rig.toml declared a conffile, every
+# library a program needs provided by a package the Depends name, no path of the build machine
+# in any installed file, the units' ExecStart naming the installed paths, the maintainer
+# scripts' syntax and the marked command-key hook; then the installed firmware flies, reads
+# /etc/lqdg/rig.toml (an edit there shows in its log), and refuses a broken one naming it.
+# How the scratch root is entered:
+#   amd64 (this machine): the libraries ldd names are copied in, and the firmware runs in a
+#     chroot in private mount and network namespaces with /proc mounted (root needed: without
+#     it the test reports itself skipped, 77).
+#   arm64: the Depends are resolved, package by package, in the arm64 sysroot's .debs and
+#     unpacked into the root (what `apt install ./lqdg-fw_*_arm64.deb` pulls in on a board),
+#     and qemu-aarch64 -L <root> runs the firmware with that root as its / for every path it
+#     opens, so the dynamic loader, the libraries and /etc/lqdg/rig.toml all come from it.
+set -u
+MAKE_DEB=${1:?make-deb.sh}
+BUILD=${2:?build dir}
+WORK=${3:?scratch directory}
+QEMU=${4:-}
+# shellcheck source=tests/cli/checks.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../cli/checks.sh"
+SRC=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+BUILD=$(cd "$BUILD" && pwd)
+
+if [[ -z $QEMU ]] && ((EUID != 0)); then
+  echo "SKIPPED: running the installed firmware in a chroot needs root"
+  exit 77
+fi
+rm -rf "$WORK"
+mkdir -p "$WORK/out"
+deb=$(bash "$MAKE_DEB" "$BUILD" "$WORK/out" 2>"$WORK/make-deb.log" | tail -n1)
+cat "$WORK/make-deb.log"
+check "make-deb.sh made a package" test -f "$deb"
+[[ -f $deb ]] || finish
+
+want_arch=amd64 want_cpu=x86_64
+[[ -n $QEMU ]] && want_arch=arm64 want_cpu=aarch64
+field() { dpkg-deb -f "$deb" "$1"; }
+check "Package: lqdg-fw" test "$(field Package)" = lqdg-fw
+check "Architecture: $want_arch" test "$(field Architecture)" = "$want_arch"
+check "the file is named lqdg-fw_<version>_$want_arch.deb" \
+  test "$(basename "$deb")" = "lqdg-fw_$(field Version)_$want_arch.deb"
+depends=$(field Depends)
+echo "Depends: $depends"
+in_depends() {  # in_depends <package>: the Depends field names it
+  local re
+  re=$(sed 's/[][+.*^$()|?{}\\]/\\&/g' <<<"$1")
+  grep -Eq "(^|, )$re( |,|$)" <<<"$depends"
+}
+for p in adduser libc6 libstdc++6 liblcm1 libgcc-s1; do
+  check "Depends names $p" in_depends "$p"
+done
+
+dpkg-deb -c "$deb" | awk '{ print $6 }' | sed 's|^\./|/|' >"$WORK/contents"
+for f in /usr/bin/lqdg-fw /usr/bin/lqdg-cmd /usr/bin/lqdg-candump /usr/bin/lqdg-design \
+         /usr/bin/lqdg-rig-sim /etc/lqdg/rig.toml /lib/systemd/system/lqdg-fw.service \
+         /lib/systemd/system/lqdg-can@.service /usr/share/doc/lqdg-fw/copyright \
+         /usr/share/doc/lqdg-fw/firmware.md /usr/share/doc/lqdg-fw/examples/80-lqdg-can0.network \
+         /usr/share/lqdg/lcm/command_t.lcm; do
+  check "the package holds $f" grep -qxF "$f" "$WORK/contents"
+done
+check "nothing under /usr/local or /usr/etc" bash -c "! grep -Eq '^/usr/(local|etc)' '$WORK/contents'"
+mkdir -p "$WORK/ctl"
+dpkg-deb -e "$deb" "$WORK/ctl"
+check "/etc/lqdg/rig.toml is a conffile" grep -qxF /etc/lqdg/rig.toml "$WORK/ctl/conffiles"
+for s in postinst prerm postrm; do
+  check "$s is a valid sh script" sh -n "$WORK/ctl/$s"
+done
+check "postinst makes the system user lqdg" grep -q -- '--gecos "lqdg flight controller" lqdg$' "$WORK/ctl/postinst"
+check "postinst has the marked command-key hook (issue 12)" grep -q '^# HOOK (issue 12' "$WORK/ctl/postinst"
+
+root=$WORK/root
+mkdir -p "$root"
+dpkg -x "$deb" "$root"
+# No path of the build machine in anything installed (the programs' strings included).
+for p in "$SRC" "$BUILD"; do
+  check "no installed file contains $p" bash -c "! grep -rqaF -- '$p' '$root'"
+done
+check "lqdg-fw.service runs /usr/bin/lqdg-fw with /etc/lqdg/rig.toml" \
+  grep -qx 'ExecStart=/usr/bin/lqdg-fw --config /etc/lqdg/rig.toml --can can0 .*' \
+  "$root/lib/systemd/system/lqdg-fw.service"
+check "lqdg-fw.service runs as lqdg" grep -qx 'User=lqdg' "$root/lib/systemd/system/lqdg-fw.service"
+
+# Every library a program needs comes from a package the Depends name (dpkg's database: this
+# machine's, or the arm64 sysroot's).
+admin=() triple=x86_64-linux-gnu
+if [[ -n $QEMU ]]; then
+  triple=aarch64-linux-gnu
+  sysroot=$(sed -n 's/^LQDG_TARGET_SYSROOT:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
+  admin=(--admindir="$sysroot/var/lib/dpkg")
+fi
+needed_ok() {
+  local lib pkg bad=0
+  for lib in $(objdump -p "$root"/usr/bin/* 2>/dev/null | awk '$1 == "NEEDED" { print $2 }' | sort -u); do
+    pkg=$(dpkg-query "${admin[@]}" -S "*/$triple/$lib" 2>/dev/null | head -n1 | cut -d: -f1)
+    if [[ -z $pkg ]] || ! in_depends "$pkg"; then
+      echo "  $lib: from '${pkg:-no package}', not in Depends"
+      bad=1
+    fi
+  done
+  return $bad
+}
+# objdump of the host reads arm64 ELF headers too (the NEEDED entries are not machine code).
+check "every NEEDED library is in a package the Depends name" needed_ok
+
+# Make the root runnable.
+if [[ -n $QEMU ]]; then
+  # The Depends' closure, from the sysroot's arm64 .debs (first alternative, versions aside).
+  declare -A debs=() seen=()
+  for d in "$sysroot"/debs/*.deb; do debs[$(dpkg-deb -f "$d" Package)]=$d; done
+  queue=()
+  split() { tr ',' '\n' <<<"$1" | sed -e 's/|.*//' -e 's/(.*)//' -e 's/:any//' -e 's/ //g' | grep -v '^$'; }
+  mapfile -t queue < <(split "$depends")
+  while ((${#queue[@]})); do
+    p=${queue[0]}
+    queue=("${queue[@]:1}")
+    [[ -n ${seen[$p]:-} ]] && continue
+    seen[$p]=1
+    [[ -n ${debs[$p]:-} ]] || continue  # adduser and other non-library tools
+    dpkg -x "${debs[$p]}" "$root"
+    mapfile -t -O "${#queue[@]}" queue < <(split "$(dpkg-deb -f "${debs[$p]}" Depends Pre-Depends)")
+  done
+  echo "unpacked ${!seen[*]} into the root (those the sysroot has)"
+  run() { "$QEMU" -L "$root" "$root/usr/bin/lqdg-fw" "$@"; }
+else
+  while read -r lib; do
+    mkdir -p "$root$(dirname "$lib")"
+    cp -L "$lib" "$root$lib"
+  done < <(ldd "$root"/usr/bin/lqdg-fw | grep -o '/[^ ]*' | sort -u)
+  mkdir -p "$root/proc"
+  run() {
+    unshare -m -n --fork sh -c 'mount -t proc proc "$0/proc" && exec chroot "$0" /usr/bin/lqdg-fw "$@"' \
+      "$root" "$@"
+  }
+fi
+
+run --version >"$WORK/version" 2>&1
+cat "$WORK/version"
+check "the installed lqdg-fw --version names version, git, build type, $want_arch" \
+  grep -Eq "^lqdg-fw $(field Version) \(git ([0-9a-f]{7,}(-dirty)?|unknown), [A-Za-z]+, $want_cpu-linux, " "$WORK/version"
+
+# Flown with its default configuration: the root's /etc/lqdg/rig.toml, edited to a 250 Hz loop
+# so the log shows which file it read.
+sed -i 's/^period_s = [0-9.]*/period_s = 0.004/' "$root/etc/lqdg/rig.toml"
+run --sim-rig --no-lcm --rt-priority 0 --no-mlock --arm-after 0.3 --status-period 1 \
+  --duration 3 >"$WORK/summary.json" 2>"$WORK/log"
+fw_rc=$?
+echo "--- log"; cat "$WORK/log"; echo "--- summary"; cat "$WORK/summary.json"
+check "the installed firmware flew and exited 0" test "$fw_rc" -eq 0
+check "it read /etc/lqdg/rig.toml (250 Hz after the edit)" \
+  grep -q '^lqdg-fw: /etc/lqdg/rig.toml, .* at 250 Hz on the simulated rig' "$WORK/log"
+# Armed, or at least took the arm command: whether it stays ARMED on the default (tight) timing
+# limits depends on this machine keeping real time, which cli_lqdg_fw_sim judges.
+check "it took the arm command" grep -q 'DISARMED -> ARMING (arm_command)' "$WORK/log"
+check "the loop ran" grep -Eq '"steps": [1-9][0-9]*' "$WORK/summary.json"
+
+# The installed units pass systemd-analyze verify, without a single warning, in the installed
+# layout: the root gets this machine's own units (targets) and /sbin/ip beside them.
+if command -v systemd-analyze >/dev/null; then
+  cp -an /lib/systemd/system/. "$root/lib/systemd/system/"
+  mkdir -p "$root/sbin"
+  cp -L "$(command -v ip)" "$root/sbin/ip"
+  systemd-analyze verify --man=no --root="$root" /lib/systemd/system/lqdg-fw.service \
+    /lib/systemd/system/lqdg-can@can0.service >"$WORK/verify" 2>&1
+  rc=$?
+  cat "$WORK/verify"
+  check "systemd-analyze verify passes on the installed units" test "$rc" -eq 0
+  check "... with nothing to say" test ! -s "$WORK/verify"
+else
+  fail "systemd-analyze is missing (Debian package systemd)"
+fi
+
+# A broken /etc/lqdg/rig.toml: refused (exit 2), naming the file and the line.
+sed -i 's/^period_s = [0-9.]*/period_s = "fast"/' "$root/etc/lqdg/rig.toml"
+run --sim-rig --no-lcm --duration 0.5 >/dev/null 2>"$WORK/err"
+rc=$?
+cat "$WORK/err"
+check "a broken /etc/lqdg/rig.toml is refused with exit 2" test "$rc" -eq 2
+check "... naming the file and line" grep -q '/etc/lqdg/rig.toml:[0-9]*:[0-9]*: ' "$WORK/err"
+finish
