@@ -1,4 +1,25 @@
 # cli/: every program end to end, in bash (checks.sh is the shared harness), label cli.
+
+# lqdg_program(<var> <target>): how a bash test starts <target>. Natively its file; in a cross
+# build (the aarch64 preset) a generated wrapper that starts it under
+# CMAKE_CROSSCOMPILING_EMULATOR (qemu-aarch64 -L <sysroot>), so the same scripts test the
+# arm64 programs. Empty when a cross build has no emulator (the test is then not added).
+function(lqdg_program var target)
+  if(NOT CMAKE_CROSSCOMPILING)
+    set(${var} $<TARGET_FILE:${target}> PARENT_SCOPE)
+  elseif(CMAKE_CROSSCOMPILING_EMULATOR)
+    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "\" \"" emulator)
+    set(wrapper ${CMAKE_CURRENT_BINARY_DIR}/emulated/${target})
+    file(GENERATE OUTPUT ${wrapper}
+         CONTENT "#!/bin/sh\nexec \"${emulator}\" \"$<TARGET_FILE:${target}>\" \"$@\"\n"
+         FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
+                          WORLD_READ WORLD_EXECUTE)
+    set(${var} ${wrapper} PARENT_SCOPE)
+  else()
+    set(${var} "" PARENT_SCOPE)
+  endif()
+endfunction()
+
 if(TARGET lqdg-design)
   add_test(NAME cli_lqdg_design
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lqdg_design.sh
@@ -20,14 +41,18 @@ if(TARGET lqdg-sil)
 endif()
 # The firmware's and the rig simulator's refusals on this CAN-less host; flying is vm_flight.
 if(TARGET lqdg-fw AND TARGET lqdg-rig-sim AND TARGET lqdg-cmd)
+  lqdg_program(fw lqdg-fw)
+  lqdg_program(rig_sim lqdg-rig-sim)
+  lqdg_program(cmd lqdg-cmd)
+endif()
+if(fw AND rig_sim AND cmd)
   add_test(NAME cli_lqdg_fw
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lqdg_fw.sh $<TARGET_FILE:lqdg-fw>
-                   $<TARGET_FILE:lqdg-rig-sim> $<TARGET_FILE:lqdg-cmd>
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lqdg_fw.sh ${fw} ${rig_sim} ${cmd}
                    ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_fw)
   set_tests_properties(cli_lqdg_fw PROPERTIES LABELS "cli;firmware" TIMEOUT 120)
   # lqdg-fw --sim-rig: the firmware binary flying the SIL's rig in-process, in real time.
   add_test(NAME cli_lqdg_fw_sim
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lqdg_fw_sim.sh $<TARGET_FILE:lqdg-fw>
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lqdg_fw_sim.sh ${fw}
                    ${PROJECT_SOURCE_DIR}/config/rig.toml ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_fw_sim)
   set_tests_properties(cli_lqdg_fw_sim PROPERTIES LABELS "cli;firmware" SKIP_RETURN_CODE 77
                        TIMEOUT 120)
