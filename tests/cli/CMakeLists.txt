@@ -57,6 +57,16 @@ if(fw AND rig_sim AND cmd)
   set_tests_properties(cli_lqdg_fw_sim PROPERTIES LABELS "cli;firmware" SKIP_RETURN_CODE 77
                        TIMEOUT 120)
 endif()
+# tools/board-check: cyclictest beside the firmware's loop (3 s; not in cross builds, where
+# cyclictest would be this machine's and the firmware emulated).
+if(TARGET lqdg-fw AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME cli_board_check
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_board_check.sh
+                   ${PROJECT_SOURCE_DIR}/tools/board-check $<TARGET_FILE:lqdg-fw>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli_board_check)
+  set_tests_properties(cli_board_check PROPERTIES LABELS "cli;firmware" SKIP_RETURN_CODE 77
+                       TIMEOUT 120 RUN_SERIAL TRUE)
+endif()
 # The README's examples after its first command, as a new user runs them (docs test), and a
 # check that this test can fail.
 if(TARGET lqdg-design AND TARGET lqdg-candump)
