@@ -160,6 +160,17 @@ check "it read /etc/lqdg/rig.toml (250 Hz after the edit)" \
 check "it took the arm command" grep -q 'DISARMED -> ARMING (arm_command)' "$WORK/log"
 check "the loop ran" grep -Eq '"steps": [1-9][0-9]*' "$WORK/summary.json"
 
+# lintian: no tag left that is not overridden (firmware/package/lintian-overrides, each with
+# its reason).
+if command -v lintian >/dev/null; then
+  lintian --tag-display-limit 0 "$deb" >"$WORK/lintian" 2>&1
+  grep -v 'running with root privileges' "$WORK/lintian"
+  check "lintian: no error or warning that is not overridden" \
+    bash -c "! grep -Eq '^[EW]: ' '$WORK/lintian'"
+else
+  fail "lintian is missing (Debian package lintian)"
+fi
+
 # The installed units pass systemd-analyze verify, without a single warning, in the installed
 # layout: the root gets this machine's own units (targets) and /sbin/ip beside them.
 if command -v systemd-analyze >/dev/null; then

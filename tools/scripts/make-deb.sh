@@ -93,10 +93,26 @@ for p in "$src" "$build"; do
   fi
 done
 
-# Docs: the copyright file Debian requires, beside what the install rules put there.
+# Docs: the copyright file and the changelog Debian requires, beside what the install rules
+# put there; lintian's overrides, each with its reason (firmware/package/lintian-overrides).
+# The maintainer: LQDG_DEB_MAINTAINER, else the project's placeholder (it has no public
+# address yet; lintian's bogus-mail-host is overridden for it).
+maintainer=${LQDG_DEB_MAINTAINER:-lqdg developers <lqdg@localhost>}
 doc=$stage/usr/share/doc/lqdg-fw
-mkdir -p "$doc"
+mkdir -p "$doc" "$stage/usr/share/lintian/overrides"
 install -m 0644 "$src/firmware/package/copyright" "$doc/copyright"
+install -m 0644 "$src/firmware/package/lintian-overrides" "$stage/usr/share/lintian/overrides/lqdg-fw"
+revision=$(sed -n 's/^#define LQDG_GIT_REVISION "\(.*\)"$/\1/p' "$build/src/generated/lqdg_build_info.hpp" 2>/dev/null)
+{
+  echo "lqdg ($version) unstable; urgency=medium"
+  echo
+  echo "  * Built from the lqdg source tree, git ${revision:-unknown}."
+  echo
+  # the date of the source (the commit), not of the build, so a rebuild is the same package
+  when=$(git -C "$src" log -1 --format=%cD 2>/dev/null || true)
+  echo " -- $maintainer  ${when:-$(date -R)}"
+} | gzip -9n >"$doc/changelog.gz"
+chmod 0644 "$doc/changelog.gz"
 
 # Control files.
 ctl=$stage/DEBIAN
@@ -122,29 +138,30 @@ subst=$(cd "$work/src" && env "${env_arch[@]}" dpkg-shlibdeps "${shl[@]}" 2>"$wo
   { cat "$work/shlibdeps.log" >&2; fail "dpkg-shlibdeps failed"; }
 shlibs=$(sed -n 's/^shlibs:Depends=//p' <<<"$subst")
 [[ -n $shlibs ]] || { cat "$work/shlibdeps.log" >&2; fail "dpkg-shlibdeps found no dependency"; }
-# adduser: the postinst makes the system user with it.
-depends="adduser, $shlibs"
+# adduser: the postinst makes the system user with it; init-system-helpers: the prerm stops
+# the unit with deb-systemd-invoke.
+depends="adduser, init-system-helpers (>= 1.52), $shlibs"
 
 size=$(du -sk --exclude=DEBIAN "$stage" | cut -f1)
 cat >"$ctl/control" <<EOF
 Package: lqdg-fw
 Version: $version
 Architecture: $arch
-Maintainer: lqdg developers <lqdg@localhost>
+Maintainer: $maintainer
 Installed-Size: $size
 Depends: $depends
 Recommends: iproute2
 Suggests: can-utils, rt-tests
 Section: misc
 Priority: optional
-Homepage: https://localhost/lqdg
 Description: LQIR-DG attitude flight controller for a 3-DoF quadrotor rig
- lqdg-fw flies the rig over SocketCAN (DroneCAN AHRS and ESCs) with a SCHED_FIFO control
- loop, takes operator commands and publishes telemetry over LCM. The package holds the
- firmware and its systemd units (run as the system user lqdg with only CAP_SYS_NICE and
- CAP_IPC_LOCK; lqdg-can@.service brings the CAN interface up), the rig configuration
- /etc/lqdg/rig.toml, the operator tool lqdg-cmd, lqdg-candump, lqdg-design, the rig
- simulator lqdg-rig-sim for bench tests, and the LCM types jar for lcm-spy.
+ lqdg-fw flies the rig over SocketCAN (DroneCAN AHRS and ESCs) with a
+ SCHED_FIFO control loop, takes operator commands and publishes telemetry
+ over LCM. The package holds the firmware and its systemd units (run as the
+ system user lqdg with only CAP_SYS_NICE and CAP_IPC_LOCK; lqdg-can@.service
+ brings the CAN interface up), the rig configuration /etc/lqdg/rig.toml, the
+ operator tool lqdg-cmd, lqdg-candump, lqdg-design, the rig simulator
+ lqdg-rig-sim for bench tests, and the LCM types jar for lcm-spy.
 EOF
 (cd "$stage" && find . -path ./DEBIAN -prune -o -type f -print | sed 's|^\./||' | sort |
   xargs -d '\n' md5sum) >"$ctl/md5sums"
