@@ -37,7 +37,7 @@ mkdir -p "$WORK/out"
 deb=$(bash "$MAKE_DEB" "$BUILD" "$WORK/out" 2>"$WORK/make-deb.log" | tail -n1)
 cat "$WORK/make-deb.log"
 check "make-deb.sh made a package" test -f "$deb"
-[[ -f $deb ]] || finish
+[[ -f $deb ]] || { finish; exit 1; }
 
 want_arch=amd64 want_cpu=x86_64
 [[ -n $QEMU ]] && want_arch=arm64 want_cpu=aarch64
@@ -124,7 +124,9 @@ if [[ -n $QEMU ]]; then
     seen[$p]=1
     [[ -n ${debs[$p]:-} ]] || continue  # adduser and other non-library tools
     dpkg -x "${debs[$p]}" "$root"
-    mapfile -t -O "${#queue[@]}" queue < <(split "$(dpkg-deb -f "${debs[$p]}" Depends Pre-Depends)")
+    for f in Depends Pre-Depends; do
+      mapfile -t -O "${#queue[@]}" queue < <(split "$(dpkg-deb -f "${debs[$p]}" "$f")")
+    done
   done
   echo "unpacked ${!seen[*]} into the root (those the sysroot has)"
   run() { "$QEMU" -L "$root" "$root/usr/bin/lqdg-fw" "$@"; }

@@ -71,6 +71,9 @@ rm -rf "$admin"
 mkdir -p "$admin/info" "$admin/updates" "$admin/triggers"
 : >"$admin/status"
 : >"$admin/available"
+# The info directory's layout: 1 = multiarch names ("libc6:arm64.list" for Multi-Arch: same
+# packages); without it dpkg looks for the old names and finds no files of those packages.
+echo 1 >"$admin/info/format"
 n=0
 for deb in "$dir"/debs/*.deb; do
   pkg=$(dpkg-deb -f "$deb" Package)
