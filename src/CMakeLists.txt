@@ -17,6 +17,13 @@ target_link_libraries(lqdg_host_io PUBLIC tomlplusplus::tomlplusplus PRIVATE lqd
 set_source_files_properties(install_paths.cpp PROPERTIES COMPILE_DEFINITIONS
   "LQDG_INSTALL_SYSCONFDIR=\"${CMAKE_INSTALL_FULL_SYSCONFDIR}\";LQDG_INSTALL_DATADIR=\"${CMAKE_INSTALL_FULL_DATADIR}\"")
 
+# The programs' shared command-line conventions (CLI11): finite-number flags with their range
+# in --help, one parse-and-exit with exit code 2 for a usage error, bounded quoting.
+find_package(CLI11 REQUIRED)
+add_library(lqdg_cli STATIC cli.cpp)
+target_include_directories(lqdg_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_cli PUBLIC CLI11::CLI11 PRIVATE lqdg_host_io lqdg_warnings)
+
 # TOML rig configuration loader: config/rig.toml -> lqdg::RigConfig (validated).
 add_library(lqdg_config STATIC config_toml.cpp)
 add_library(lqdg::config ALIAS lqdg_config)
@@ -65,7 +72,7 @@ target_include_directories(lqdg_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lqdg_rt PUBLIC lqdg_socketcan Threads::Threads PRIVATE lqdg_warnings)
 
 # JSON <-> design problem/solution (lqdg-design solve/gamma; tests and the fuzzers link it too).
-add_library(lqdg_design_json STATIC design_json.cpp)
+add_library(lqdg_design_json STATIC design_json.cpp design_json_solve.cpp)
 target_include_directories(lqdg_design_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lqdg_design_json PUBLIC lqdg::core lqdg::design_instances lqdg_host_io
                       nlohmann_json::nlohmann_json PRIVATE lqdg_warnings)
