@@ -1,4 +1,6 @@
-// JSON <-> design problem / solution conversion for lqdg-design (see design_json.hpp).
+// JSON <-> design problem / solution conversion for lqdg-design (see design_json.hpp): the
+// reader and the writer. The calls into the solvers (solve, gamma) are design_json_solve.cpp,
+// so that the reader builds without the solvers' instances (tests/fuzz/fuzz_design_json.cpp).
 #include "lqdg/host/design_json.hpp"
 
 #include "lqdg/host/text_format.hpp"
@@ -187,27 +189,81 @@ Result<DesignInput> parse_object(const Json& j) {
   return in;
 }
 
-/// Records the first key that occurs twice in one object (nlohmann keeps the last silently).
-struct DuplicateKeyCheck {
-  std::vector<std::vector<std::string>> open;
-  std::string duplicate;
+/// What no design problem can be, refused while it is parsed: containers nested deeper than
+/// kMaxDepth, lists longer than kMaxList, objects with more than kMaxKeys keys, more than
+/// kMaxValues values in all, a key twice in one object (nlohmann keeps the last silently).
+/// The first refusal is kept and everything after it is discarded as it is parsed (the
+/// callback returns false), so the document built in memory stays within these bounds
+/// whatever the input: no deep value is ever built (copying one, as the ordered object does
+/// when it grows, recurses once per level and overflowed the stack), and the parser's own
+/// state is iterative.
+struct StructureCheck {
+  static constexpr int kMaxDepth = 4;            ///< object, matrix, row, and one level more
+  static constexpr std::size_t kMaxList = 64;    ///< a matrix has at most 12 rows of 12
+  static constexpr std::size_t kMaxKeys = 32;    ///< a problem has 9 keys
+  static constexpr std::size_t kMaxValues = 100'000;
 
-  bool operator()(int /*depth*/, Json::parse_event_t event, Json& parsed) {
+  struct Open {
+    bool object = false;
+    std::size_t count = 0;
+    std::vector<std::string> keys;  // objects only, at most kMaxKeys
+  };
+  std::vector<Open> open;
+  std::size_t values = 0;
+  std::string top_key;  ///< the key of the root object being read, for the messages
+  std::string refused;
+
+  bool refuse(std::string why) {
+    if (refused.empty()) refused = std::move(why);
+    return false;
+  }
+  std::string where() const { return top_key.empty() ? std::string() : top_key + ": "; }
+
+  /// One more element in the innermost open container (and in the document).
+  bool count_element() {
+    if (++values > kMaxValues)
+      return refuse(format("more than %zu values; a design problem has at most a few hundred "
+                           "numbers",
+                           kMaxValues));
+    if (open.empty()) return true;
+    Open& o = open.back();
+    if (!o.object && ++o.count > kMaxList)
+      return refuse(where() + format("a list of more than %zu entries; a matrix has at most 12 "
+                                     "rows of at most 12 numbers",
+                                     kMaxList));
+    return true;
+  }
+
+  bool operator()(int depth, Json::parse_event_t event, Json& parsed) {
+    if (!refused.empty()) return false;
     switch (event) {
-      case Json::parse_event_t::object_start: open.emplace_back(); break;
+      case Json::parse_event_t::object_start:
+      case Json::parse_event_t::array_start:
+        if (depth >= kMaxDepth)
+          return refuse(where() + format("nested %d levels deep or more; a design problem is an "
+                                         "object of matrices, each a list of rows of numbers",
+                                         kMaxDepth + 1));
+        if (!count_element()) return false;
+        open.push_back(Open{event == Json::parse_event_t::object_start, 0, {}});
+        return true;
       case Json::parse_event_t::object_end:
+      case Json::parse_event_t::array_end:
         if (!open.empty()) open.pop_back();
-        break;
-      case Json::parse_event_t::key:
-        if (!open.empty() && parsed.is_string()) {
-          auto& keys = open.back();
-          const auto& k = parsed.get_ref<const std::string&>();
-          if (duplicate.empty() && std::find(keys.begin(), keys.end(), k) != keys.end())
-            duplicate = k;
-          keys.push_back(k);
-        }
-        break;
-      default: break;
+        return true;
+      case Json::parse_event_t::key: {
+        if (open.empty() || !open.back().object || !parsed.is_string()) return true;
+        Open& o = open.back();
+        const auto& k = parsed.get_ref<const std::string&>();
+        if (std::find(o.keys.begin(), o.keys.end(), k) != o.keys.end())
+          return refuse("duplicate key " + shown(Json(k)) + " (every key may appear only once)");
+        if (o.keys.size() >= kMaxKeys)
+          return refuse(format("an object with more than %zu keys (allowed: %s)", kMaxKeys,
+                               kKeyList));
+        o.keys.push_back(k);
+        if (open.size() == 1) top_key = shown(Json(k));
+        return true;
+      }
+      case Json::parse_event_t::value: return count_element();
     }
     return true;
   }
@@ -275,20 +331,21 @@ void write(const Json& j, std::string& out, int indent) {
 }  // namespace
 
 Result<DesignInput> parse_design_input(std::string_view text) {
+  // (nlohmann's messages quote the token they stopped at, which may be megabytes long)
+  StructureCheck check;
   try {
-    DuplicateKeyCheck dup;
-    const Json j = Json::parse(text.begin(), text.end(), std::ref(dup), true, false);
-    if (!dup.duplicate.empty())
-      return refuse("duplicate key " + shown(Json(dup.duplicate)) +
-                    " (every key may appear only once)");
+    const Json j = Json::parse(text.begin(), text.end(), std::ref(check), true, false);
+    if (!check.refused.empty()) return refuse(std::move(check.refused));
     return parse_object(j);
   } catch (const Json::parse_error& e) {
-    return refuse(format("malformed JSON at byte %zu: %s", e.byte,
-                         without_exception_id(e.what()).c_str()));
+    if (!check.refused.empty()) return refuse(std::move(check.refused));  // it came first
+    return refuse(bounded_message(format("malformed JSON at byte %zu: %s", e.byte,
+                                         without_exception_id(e.what()).c_str())));
   } catch (const Json::exception& e) {  // e.g. out_of_range.406 "number overflow parsing '1e400'"
-    return refuse("malformed JSON: " + without_exception_id(e.what()));
+    if (!check.refused.empty()) return refuse(std::move(check.refused));
+    return refuse(bounded_message("malformed JSON: " + without_exception_id(e.what())));
   } catch (const std::exception& e) {
-    return refuse(std::string("cannot parse the input: ") + e.what());
+    return refuse(bounded_message(std::string("cannot parse the input: ") + e.what()));
   }
 }
 
@@ -314,57 +371,10 @@ Json input_to_json(const DesignInput& in) {
   return j;
 }
 
-Result<DynProblem> problem_to_solve(const DesignInput& in) {
-  if (!in.dt) return in.problem;
-  DynProblem out;
-  if (!discretize_problem(in.problem, *in.dt, out)) {
-    return refuse(format("cannot ZOH-discretize the model over dt = %g s (dt must be a positive "
-                     "finite number and the model finite)",
-                     *in.dt));
-  }
-  if (!all_finite(out.A) || !all_finite(out.B) || !all_finite(out.E)) {
-    return refuse(format("the ZOH discretization over dt = %g s overflows (||A|| dt is far too "
-                     "large); use a shorter dt or rescale the model",
-                     *in.dt));
-  }
-  return out;
-}
-
 Json error_to_json(Status s, std::string_view message) {
   Json j = Json::object();
   j["error"] = to_string(s);
   j["message"] = std::string(message);
-  return j;
-}
-
-Json solve_to_json(const DesignInput& in, Status& status) {
-  const Result<DynProblem> p = problem_to_solve(in);
-  if (!p) {
-    status = Status::invalid_input;
-    return error_to_json(status, p.message());
-  }
-  const TimeDomain time = in.solved_time();
-  const DynSolution sol = solve(*p, time);
-  status = sol.status;
-  return solution_to_json(sol, in.game, time);
-}
-
-Json gamma_to_json(const DesignInput& in, double rel_tol, Status& status) {
-  status = Status::invalid_input;
-  if (!in.game)
-    return error_to_json(status, "gamma needs a game (\"kind\": \"game\" with E and Rd): it "
-                                 "finds the smallest admissible scale of Rd");
-  if (!(rel_tol >= 1e-12 && rel_tol <= 0.5))
-    return error_to_json(status, format("the relative tolerance must be in [1e-12, 0.5], got %g",
-                                        rel_tol));
-  const Result<DynProblem> p = problem_to_solve(in);
-  if (!p) return error_to_json(status, p.message());
-  const ScaleResult<double> r = min_disturbance_scale(*p, in.solved_time(), rel_tol);
-  status = r.status;
-  if (r.status != Status::ok) return error_to_json(r.status, r.message.c_str());
-  Json j = Json::object();
-  j["s_min"] = r.s_min;
-  j["solves"] = r.solves;
   return j;
 }
 

@@ -17,10 +17,12 @@
 #include <iostream>
 #include <string>
 
+#include "lqdg/host/cli.hpp"
 #include "lqdg/host/config_toml.hpp"
 #include "lqdg/host/design_json.hpp"
 #include "lqdg/host/design_report.hpp"
 #include "lqdg/host/gains_header.hpp"
+#include "lqdg/host/text_file.hpp"
 
 #ifndef LQDG_VERSION
 #define LQDG_VERSION "unknown"
@@ -71,33 +73,11 @@ s = ln(z)/dt), the saddle margin and the smallest admissible R_d.
 Exit status 2 if the config cannot be loaded or any design failed (everything is still
 printed; --emit-header then refuses to write the header).)";
 
-/// Reads all of `path` ("-" = stdin), at most kMaxInputBytes.
-bool read_input(const std::string& path, std::string& text, std::string& error) {
-  std::ifstream file;
-  std::istream* in = &std::cin;
-  if (path != "-") {
-    file.open(path, std::ios::in | std::ios::binary);
-    if (!file) {
-      error = "cannot read the input file '" + path + "': " + std::strerror(errno);
-      return false;
-    }
-    in = &file;
-  }
-  text.clear();
-  char buf[65536];
-  while (*in) {
-    in->read(buf, sizeof buf);
-    text.append(buf, static_cast<std::size_t>(in->gcount()));
-    if (text.size() > kMaxInputBytes) {
-      error = "the input is larger than 16 MiB; one design problem is a few kilobytes";
-      return false;
-    }
-  }
-  if (in->bad()) {
-    error = "error while reading the input";
-    return false;
-  }
-  return true;
+/// The problem's text from `path` ("-" = stdin), refused before it is read when it cannot be
+/// one (text_file.hpp: a directory, a device, empty, over kMaxInputBytes, ...).
+lqdg::host::Result<std::string> read_input(const std::string& path) {
+  if (path == "-") return lqdg::host::read_text_stdin("the design problem", kMaxInputBytes);
+  return lqdg::host::read_text_file(path, "the design problem", kMaxInputBytes);
 }
 
 int print_json(const dj::Json& j, Status status) {
@@ -106,10 +86,12 @@ int print_json(const dj::Json& j, Status status) {
 }
 
 int run_solve_or_gamma(const std::string& input_path, bool gamma, double rel_tol) {
-  std::string text, error;
-  if (!read_input(input_path, text, error))
-    return print_json(dj::error_to_json(Status::invalid_input, error), Status::invalid_input);
-  const lqdg::host::Result<dj::DesignInput> parsed = dj::parse_design_input(text);
+  const lqdg::host::Result<std::string> text = read_input(input_path);
+  if (!text) {
+    return print_json(dj::error_to_json(Status::invalid_input, text.message()),
+                      Status::invalid_input);
+  }
+  const lqdg::host::Result<dj::DesignInput> parsed = dj::parse_design_input(*text);
   if (!parsed) {
     return print_json(dj::error_to_json(Status::invalid_input, parsed.message()),
                       Status::invalid_input);
@@ -175,7 +157,8 @@ int run(int argc, char** argv) {
   std::string solve_input = "-";
   CLI::App* solve = app.add_subcommand(
       "solve", "Solve one LQR or game Riccati problem (JSON on stdin); print P, K, Kd, poles");
-  solve->add_option("-i,--input", solve_input, "Read the problem from FILE instead of stdin")
+  solve->add_option("-i,--input", solve_input,
+                    "Read the problem from FILE instead of stdin ('-'); at most 16 MiB")
       ->type_name("FILE")
       ->capture_default_str();
   solve->footer(std::string(kInputFormat) + "\n" + kSolveOutput);
@@ -184,12 +167,15 @@ int run(int argc, char** argv) {
   double rel_tol = 1e-4;
   CLI::App* gamma = app.add_subcommand(
       "gamma", "Smallest admissible scale s of Rd for a game (same JSON input as solve)");
-  gamma->add_option("-i,--input", gamma_input, "Read the problem from FILE instead of stdin")
+  gamma->add_option("-i,--input", gamma_input,
+                    "Read the problem from FILE instead of stdin ('-'); at most 16 MiB")
       ->type_name("FILE")
       ->capture_default_str();
   gamma->add_option("--rel-tol", rel_tol,
-                    "Relative tolerance of the bisection on s, in [1e-12, 0.5] (checked like "
-                    "the input: a bad value is an invalid_input error)")
+                    "Relative tolerance of the bisection on s, a finite number in [1e-12, 0.5] "
+                    "(checked like the input: a value outside, NaN or inf is an invalid_input "
+                    "error)")
+      ->type_name("FLOAT:[1e-12, 0.5]")
       ->capture_default_str();
   gamma->footer(std::string(kInputFormat) + "\n" + kGammaOutput);
 
@@ -208,12 +194,7 @@ int run(int argc, char** argv) {
                 "Skip the search for the smallest admissible R_d (about 20 solves per axis)");
   rig->footer(kRigHelp);
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);  // prints help / version / the usage error
-    return rc == 0 ? 0 : kExitFailure;
-  }
+  if (const auto rc = lqdg::host::cli::parse(app, argc, argv)) return *rc;
   if (solve->parsed()) return run_solve_or_gamma(solve_input, false, rel_tol);
   if (gamma->parsed()) return run_solve_or_gamma(gamma_input, true, rel_tol);
   return run_rig(rig_opt);
