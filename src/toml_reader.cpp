@@ -1,6 +1,8 @@
 // The strict TOML reader (lqdg/host/toml_reader.hpp): one error format for every TOML input.
 #include "lqdg/host/toml_reader.hpp"
 
+#include "lqdg/host/text_format.hpp"
+
 #include <exception>
 #include <limits>
 #include <type_traits>
@@ -36,6 +38,112 @@ std::string dotted(std::string_view prefix, std::string_view name) {
   return s;
 }
 
+/// Where and why `text` nests deeper than any configuration or scenario can, found by a
+/// lexical scan before toml++ sees it: a dotted key (`a.b.c = 1`, `[a.b.c]`) of more than
+/// kMaxKeyParts parts, or arrays and inline tables nested more than kMaxBrackets deep. toml++
+/// builds and destroys nested tables recursively, so a key of 300,000 parts (600 KB, under the
+/// file limits) overflowed the stack; it limits nested values (256) but not dotted keys.
+struct Nesting {
+  std::size_t offset = 0;
+  const char* reason = nullptr;
+};
+constexpr int kMaxKeyParts = 64;
+constexpr int kMaxBrackets = 64;
+
+Nesting nesting_problem(std::string_view text) {
+  enum class In : std::uint8_t { normal, comment, basic, literal, ml_basic, ml_literal };
+  In in = In::normal;
+  int dots = 0, brackets = 0;
+  bool after_part = false, after_dot = false, in_bare = false;
+  const auto bare = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+           c == '_' || c == '-';
+  };
+  const auto starts = [&](std::size_t i, const char* three) {
+    return text.substr(i, 3) == std::string_view(three, 3);
+  };
+  const auto part_done = [&]() {  // a key part (bare or quoted) just ended
+    if (!after_dot) dots = 0;
+    after_dot = false;
+    after_part = true;
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    switch (in) {
+      case In::comment:
+        if (c == '\n') in = In::normal;
+        continue;
+      case In::basic:
+        if (c == '\\') {
+          ++i;
+        } else if (c == '"' || c == '\n') {
+          in = In::normal;
+          part_done();
+        }
+        continue;
+      case In::literal:
+        if (c == '\'' || c == '\n') {
+          in = In::normal;
+          part_done();
+        }
+        continue;
+      case In::ml_basic:
+        if (c == '\\') {
+          ++i;
+        } else if (starts(i, "\"\"\"")) {
+          in = In::normal;
+          i += 2;
+          part_done();
+        }
+        continue;
+      case In::ml_literal:
+        if (starts(i, "'''")) {
+          in = In::normal;
+          i += 2;
+          part_done();
+        }
+        continue;
+      case In::normal: break;
+    }
+    if (bare(c)) {
+      if (!in_bare) {
+        in_bare = true;
+        if (!after_dot) dots = 0;
+        after_dot = false;
+        after_part = false;
+      }
+      continue;
+    }
+    if (in_bare) {
+      in_bare = false;
+      after_part = true;
+    }
+    if (c == ' ' || c == '\t') continue;
+    if (c == '.' && after_part) {
+      after_part = false;
+      after_dot = true;
+      if (++dots >= kMaxKeyParts) return {i, "a dotted key of more than 64 parts"};
+      continue;
+    }
+    after_part = after_dot = false;
+    dots = 0;
+    if (c == '#') {
+      in = In::comment;
+    } else if (c == '"') {
+      in = starts(i, "\"\"\"") ? In::ml_basic : In::basic;
+      if (in == In::ml_basic) i += 2;
+    } else if (c == '\'') {
+      in = starts(i, "'''") ? In::ml_literal : In::literal;
+      if (in == In::ml_literal) i += 2;
+    } else if (c == '[' || c == '{') {
+      if (++brackets > kMaxBrackets) return {i, "arrays or inline tables nested more than 64 deep"};
+    } else if ((c == ']' || c == '}') && brackets > 0) {
+      --brackets;
+    }
+  }
+  return {};
+}
+
 /// How a table is named in a message: "[rig]", "[disturbance[2]]", "the top level".
 std::string section_of(std::string_view key) {
   return key.empty() ? std::string("the top level") : "[" + std::string(key) + "]";
@@ -57,6 +165,20 @@ std::string list_of(std::span<const char* const> names, bool quoted) {
 // ---- TomlDocument -----------------------------------------------------------------------------
 
 Result<TomlDocument> TomlDocument::parse(std::string_view text, std::string_view source_name) {
+  if (const Nesting n = nesting_problem(text); n.reason != nullptr) {
+    std::size_t line = 1, col = 1;
+    for (std::size_t i = 0; i < n.offset; ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        col = 1;
+      } else {
+        ++col;
+      }
+    }
+    return lqdg::host::error(std::string(source_name) + ":" + std::to_string(line) + ":" +
+                             std::to_string(col) + ": " + n.reason +
+                             "; nothing in a configuration or a scenario is nested that deep");
+  }
   try {
     auto root = std::make_unique<toml::table>(toml::parse(text, source_name));
     return TomlDocument(std::string(source_name), std::move(root));
@@ -64,7 +186,7 @@ Result<TomlDocument> TomlDocument::parse(std::string_view text, std::string_view
     TomlDocument tmp(std::string(source_name), nullptr);
     std::string msg = tmp.location(&e.source());
     msg += ": TOML syntax error: ";
-    msg.append(e.description());
+    msg += bounded_message(e.description());  // (it may quote a long token)
     return lqdg::host::error(std::move(msg));
   } catch (const std::exception& e) {
     return lqdg::host::error(std::string(source_name) + ": cannot parse: " + e.what());
