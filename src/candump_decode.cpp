@@ -339,9 +339,10 @@ std::string format_summary(const Summary& s) {
 Decoder::Decoder(Options opt) : opt_(opt) {}
 Decoder::~Decoder() = default;
 
-Decoder::Rx& Decoder::receiver(const std::string& iface) {
+Decoder::Rx* Decoder::receiver(const std::string& iface) {
   auto it = rx_.find(iface);
-  if (it != rx_.end()) return *it->second;
+  if (it != rx_.end()) return it->second.get();
+  if (rx_.size() >= opt_.max_interfaces) return nullptr;
   auto rx = std::make_unique<Rx>(Rx::Monitor{});
   (void)rx->subscribe(dc::RawCommand::kType);
   (void)rx->subscribe(dc::EscStatusMessage::kType);
@@ -349,7 +350,7 @@ Decoder::Rx& Decoder::receiver(const std::string& iface) {
   (void)rx->subscribe(dc::NodeStatus::kType);
   (void)rx->subscribe(dc::GetNodeInfoRequest::kType);
   (void)rx->subscribe(dc::GetNodeInfoResponse::kType);
-  Rx& ref = *rx;
+  Rx* ref = rx.get();
   rx_.emplace(iface, std::move(rx));
   return ref;
 }
@@ -375,26 +376,35 @@ json Decoder::transfer_json(const LogFrame& f, const dc::RxTransfer& t) {
   return j;
 }
 
+json Decoder::unparseable(std::string_view line, const std::string& reason) {
+  json out = json::array();
+  std::size_t a = 0;
+  while (a < line.size() && is_space(line[a])) ++a;
+  std::string_view text = line.substr(a, opt_.max_text);
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.remove_suffix(1);
+  error(out,
+        json{{"t", nullptr},
+             {"line", summary_.lines},
+             {"error", kUnparseable},
+             {"reason", reason},
+             {"text", std::string(text)}},
+        kUnparseable);
+  return out;
+}
+
+json Decoder::feed_too_long(std::string_view start, std::size_t length) {
+  ++summary_.lines;
+  return unparseable(start, "line of " + std::to_string(length) + " bytes, longer than the " +
+                                std::to_string(kMaxLineBytes) + " a candump line can be");
+}
+
 json Decoder::feed(std::string_view line) {
   json out = json::array();
   ++summary_.lines;
   LogFrame f;
   const Result<LineKind> pr = parse_line(line, f);
   if (pr.ok() && *pr == LineKind::skip) return out;
-  if (!pr.ok()) {
-    std::size_t a = 0;
-    while (a < line.size() && is_space(line[a])) ++a;
-    std::string_view text = line.substr(a, opt_.max_text);
-    while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.remove_suffix(1);
-    error(out,
-          json{{"t", nullptr},
-               {"line", summary_.lines},
-               {"error", kUnparseable},
-               {"reason", pr.message()},
-               {"text", std::string(text)}},
-          kUnparseable);
-    return out;
-  }
+  if (!pr.ok()) return unparseable(line, pr.message());
   ++summary_.frames;
   const json t = f.timestamp_us ? json(static_cast<double>(*f.timestamp_us) / 1e6) : json(nullptr);
   const char* not_dronecan = nullptr;
@@ -414,7 +424,20 @@ json Decoder::feed(std::string_view line) {
     return out;
   }
 
-  Rx& rx = receiver(f.iface);
+  Rx* const found = receiver(f.iface);
+  if (found == nullptr) {
+    error(out,
+          json{{"t", t},
+               {"iface", f.iface},
+               {"line", summary_.lines},
+               {"error", kTooManyInterfaces},
+               {"reason", "more than " + std::to_string(opt_.max_interfaces) +
+                              " interfaces in the log (--max-interfaces)"},
+               {"id", id_hex(f.id, f.extended)}},
+          kTooManyInterfaces);
+    return out;
+  }
+  Rx& rx = *found;
   const dc::RxResult r = rx.accept(f.timestamp_us.value_or(0), f.id, f.data.data(), f.len);
   if (r.status == dc::RxStatus::incomplete) return out;
   if (r.status == dc::RxStatus::rejected) {

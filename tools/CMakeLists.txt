@@ -5,13 +5,13 @@ find_package(CLI11 REQUIRED)
 
 # lqdg-design: solve / gamma / rig (see tools/lqdg_design.cpp --help).
 add_executable(lqdg-design lqdg_design.cpp)
-target_link_libraries(lqdg-design PRIVATE lqdg_design_report CLI11::CLI11 lqdg::config lqdg_warnings)
+target_link_libraries(lqdg-design PRIVATE lqdg_design_report lqdg_cli lqdg::config lqdg_warnings)
 target_compile_definitions(lqdg-design PRIVATE LQDG_VERSION="${PROJECT_VERSION}")
 set_target_properties(lqdg-design PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # lqdg-candump: candump logs -> DroneCAN transfers as JSON lines (src/candump_decode.cpp).
 add_executable(lqdg-candump lqdg_candump.cpp)
-target_link_libraries(lqdg-candump PRIVATE lqdg_candump_decode CLI11::CLI11 lqdg_warnings)
+target_link_libraries(lqdg-candump PRIVATE lqdg_candump_decode lqdg_cli lqdg_host_io lqdg_warnings)
 target_compile_definitions(lqdg-candump PRIVATE LQDG_VERSION="${PROJECT_VERSION}")
 set_target_properties(lqdg-candump PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 

@@ -10,6 +10,11 @@
 // JSON object, each frame or line that is not used one `"error"` object. Nothing in the input
 // can make it crash, read out of bounds or stop: a line it cannot parse is an error object
 // with the line number and (the start of) its text.
+//
+// Memory is bounded by the options, not by the input: at most `max_interfaces` receivers (a
+// fixed table each, about 26 KiB), frames of any further interface name are refused as
+// too_many_interfaces; the summary's maps are keyed by type and reason names, a fixed set; a
+// line is looked at in place (the caller bounds its length: kMaxLineBytes).
 #pragma once
 
 #include <array>
@@ -52,11 +57,21 @@ Result<LineKind> parse_line(std::string_view line, LogFrame& out);
 inline constexpr const char* kUnparseable = "unparseable_line";
 inline constexpr const char* kNotDronecan = "not_dronecan";  ///< 11-bit ID, RTR, FD, > 8 bytes
 inline constexpr const char* kDecodeFailed = "decode_failed";
+inline constexpr const char* kTooManyInterfaces = "too_many_interfaces";
+
+/// The longest line lqdg-candump reads whole (candump's longest, a CAN FD frame in the default
+/// format with its ASCII column, is under 300 bytes); a longer one is an unparseable_line.
+inline constexpr std::size_t kMaxLineBytes = 1024;
+/// The default and the largest number of interfaces decoded.
+inline constexpr std::size_t kDefaultMaxInterfaces = 16;
+inline constexpr std::size_t kMaxInterfaces = 256;
 
 struct Options {
   bool errors = true;    ///< print error objects
   bool unknown = true;   ///< print unknown_type errors (other data types on the bus)
   std::size_t max_text = 120;  ///< characters of an unparseable line quoted in its error
+  /// interfaces decoded (one receiver each); frames of others are too_many_interfaces errors
+  std::size_t max_interfaces = kDefaultMaxInterfaces;
 };
 
 struct Summary {
@@ -86,15 +101,20 @@ class Decoder {
   /// order: none for a frame that is part of a transfer in progress, one for a completed
   /// transfer or an error.
   nlohmann::ordered_json feed(std::string_view line);
+  /// Counts a line that was too long to be read whole (`start`: its first bytes, `length`:
+  /// its length) and returns its unparseable_line error.
+  nlohmann::ordered_json feed_too_long(std::string_view start, std::size_t length);
 
   /// Counters so far, with the receivers' evictions and timeouts folded in.
   [[nodiscard]] Summary summary() const;
 
  private:
   using Rx = dronecan::Receiver<64, dronecan::kMaxPayload, 8>;
-  Rx& receiver(const std::string& iface);
+  /// The interface's receiver; nullptr when max_interfaces others already have one.
+  Rx* receiver(const std::string& iface);
   nlohmann::ordered_json transfer_json(const LogFrame& f, const dronecan::RxTransfer& t);
   void error(nlohmann::ordered_json& out, nlohmann::ordered_json e, const std::string& reason);
+  nlohmann::ordered_json unparseable(std::string_view line, const std::string& reason);
 
   Options opt_;
   Summary summary_;
