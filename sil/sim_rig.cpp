@@ -31,6 +31,12 @@ PlantState state_from_deg(const std::array<double, 3>& euler_deg,
 
 namespace {
 
+/// The initial state as the operator holds it: at rest (the rates come at the release).
+PlantState at_rest(PlantState s) {
+  s.rate = Vec3{};
+  return s;
+}
+
 std::uint64_t us_of(double seconds) {
   return static_cast<std::uint64_t>(std::llround(seconds * 1e6));
 }
@@ -40,7 +46,7 @@ std::uint64_t us_of(double seconds) {
 SimRig::SimRig(const SimRigParams& p, std::uint64_t start_us)
     : start_us_(start_us),
       initial_(p.initial),
-      plant_(p.plant, p.initial),
+      plant_(p.plant, at_rest(p.initial)),
       ahrs_(p.ahrs),
       ahrs_node_id_(p.ahrs_node_id),
       // the model's own fallback for a rate <= 0 (AhrsModel)
@@ -117,6 +123,12 @@ bool SimRig::rotors_at(double fraction) const {
 }
 
 void SimRig::release() {
+  // The operator lets go with the scenario's initial body rates (initial.rate_dps): the hold
+  // kept them at zero, the release gives them back, so what is flown (and recorded from this
+  // step on) starts from the initial state as configured.
+  PlantState s = plant_.state();
+  s.rate = initial_.rate;
+  plant_.set_state(s);
   released_ = true;
   release_us_ = now();
   origin_us_ = release_us_;

@@ -9,7 +9,8 @@
 //
 // The hold: until release(), every plant step ends with the attitude put back to the initial
 // one and the body rates to zero (the rotors spin up freely), as an operator holds the rig.
-// The initial rates count only for what the AHRS measures before the first plant step.
+// release() lets go with the initial body rates (PlantState::rate of SimRigParams::initial),
+// as an operator who gives the rig a push; until then the rig is at rest.
 //
 // Time can be driven two ways:
 //   step_plant() + sample_ahrs()  one plant step, then a measurement if the AHRS model's own
@@ -112,7 +113,7 @@ class SimRig {
 
   // --- the hold ---
   [[nodiscard]] bool held() const { return !released_; }
-  /// Lets the gimbal go at now(); flight_time_s counts from here.
+  /// Lets the gimbal go at now() with the initial body rates; flight_time_s counts from here.
   void release();
   [[nodiscard]] std::uint64_t release_us() const { return release_us_; }
 
