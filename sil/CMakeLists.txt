@@ -19,7 +19,7 @@ target_link_libraries(lqdg_sil_host PUBLIC lqdg::sil lqdg_host_io nlohmann_json:
 # lqdg-sil: the flight stack (include/lqdg/flight/stack.hpp) against the simulated rig.
 add_executable(lqdg-sil lqdg_sil.cpp)
 target_link_libraries(lqdg-sil PRIVATE lqdg_sil_host lqdg_flight_setup lqdg::design_instances
-                      CLI11::CLI11 lqdg_warnings)
+                      lqdg_cli lqdg_warnings)
 if(TARGET lqdg::telemetry_lcm)
   target_link_libraries(lqdg-sil PRIVATE lqdg::telemetry_lcm)
   target_compile_definitions(lqdg-sil PRIVATE LQDG_SIL_WITH_LCM=1)
@@ -32,5 +32,5 @@ set_target_properties(lqdg-sil PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINAR
 # (the VM test bench flies the two against each other on vcan0).
 add_executable(lqdg-rig-sim lqdg_rig_sim.cpp)
 target_link_libraries(lqdg-rig-sim PRIVATE lqdg_sil_host lqdg::config lqdg::socketcan lqdg_rt
-                      CLI11::CLI11 lqdg_warnings)
+                      lqdg_cli lqdg_warnings)
 set_target_properties(lqdg-rig-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -17,8 +18,10 @@
 #include <nlohmann/json.hpp>
 
 #include "lqdg/control/loop_instances.hpp"
+#include "lqdg/host/cli.hpp"
 #include "lqdg/host/flight_setup.hpp"
 #include "lqdg/host/install_paths.hpp"
+#include "lqdg/host/text_format.hpp"
 #include "sil/metrics.hpp"
 #include "sil/outputs.hpp"
 #include "sil/scenario.hpp"
@@ -64,8 +67,12 @@ lqdg::host::Result<std::vector<ControllerKind>> parse_controllers(const std::str
     const std::string name = s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
     const auto c = lqdg::sil::controller_of(name);
     if (!c) {
-      return lqdg::host::error("--controller " + lqdg::sil::quoted_prefix(s) +
+      return lqdg::host::error("--controller " + lqdg::host::quoted_prefix(s) +
                                ": expected lqdg, lqir, lqr, none, all or a comma list");
+    }
+    if (std::find(out.begin(), out.end(), *c) != out.end()) {
+      return lqdg::host::error("--controller " + lqdg::host::quoted_prefix(s) + ": names " + name +
+                               " twice; name each controller once");
     }
     out.push_back(*c);
     if (comma == std::string::npos) break;
@@ -128,9 +135,8 @@ int run(const Options& o) {
   }
   if (o.duration > 0.0) sc.duration_s = o.duration;
   if (o.seed >= 0) sc.seed = static_cast<std::uint64_t>(o.seed);
-  if (!o.initial.empty()) sc.initial_deg = {0.0, 0.0, 0.0};
-  for (const std::string& s : o.initial) {
-    if (const auto r = lqdg::sil::parse_initial(s, sc); !r) {
+  if (!o.initial.empty()) {
+    if (const auto r = lqdg::sil::parse_initials(o.initial, sc); !r) {
       std::cerr << "lqdg-sil: " << r.message() << "\n";
       return 2;
     }
@@ -155,6 +161,11 @@ int run(const Options& o) {
   }
   if (const auto v = lqdg::sil::validate_scenario(sc); !v) {
     std::cerr << "lqdg-sil: scenario " << sc_path << ": " << v.message() << "\n";
+    return 2;
+  }
+  if (const lqdg::sil::ScenarioCheck c = lqdg::sil::check_flight(sc, cfg->config); !c.ok()) {
+    std::cerr << "lqdg-sil: scenario " << sc_path << " with config " << cfg->path << ": " << c.key
+              << ": " << c.reason << "\n";
     return 2;
   }
 
@@ -197,8 +208,16 @@ int run(const Options& o) {
 #endif
 
   if (!o.quiet) {
+    const double period = cfg->config.loop.period_s;
+    const std::uint64_t steps = lqdg::sil::flight_steps(sc, period);
+    std::string flown;  // said when the duration is not a whole number of loop periods
+    if (std::abs(static_cast<double>(steps) * period - sc.duration_s) > 1e-9 * sc.duration_s) {
+      flown = " (" + std::to_string(steps) + " loop periods: " +
+              lqdg::host::exact_number(static_cast<double>(steps) * period) + " s flown)";
+    }
     std::cout << "scenario " << sc.name << ": " << sc.description << "\n"
-              << "  " << sc.duration_s << " s, seed " << sc.seed << ", config " << cfg->path
+              << "  " << sc.duration_s << " s" << flown << ", seed " << sc.seed << ", config "
+              << cfg->path
               << ", loop " << 1.0 / cfg->config.loop.period_s << " Hz, "
               << (o.realtime ? "real time" : "as fast as possible") << "\n";
   }
@@ -256,7 +275,12 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace cli = lqdg::host::cli;
   CLI::App app{kDescription, "lqdg-sil"};
+  app.footer("Exit status: 0 if every controller flew; 1 if a flight failed (the loop did not "
+             "arm, left ARMED or\nthe rig diverged; the other flights and all outputs are "
+             "still written); 2 for bad input\n(command line, configuration, scenario: the "
+             "message names the flag or the key) or an output\nthat cannot be written.");
   Options o;
   app.add_option("--config", o.config,
                  std::string("rig configuration (TOML); default ") + lqdg::host::default_config_path());
@@ -269,16 +293,21 @@ int main(int argc, char** argv) {
                  "seconds of flight after the release, per controller (default: the "
                  "scenario's); the pre-release hold comes on top (arming 0.3 s in, then "
                  "failsafe.arming_ramp_s of spin-up: 2.3 s with the shipped config), so the "
-                 "default run of 3 x 10 s simulates 3 x 12.3 = 36.9 s")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--initial", o.initial, "initial attitude AXIS:DEG, e.g. roll:10 (repeatable)");
-  app.add_option("--setpoint", o.setpoints, "setpoint AXIS:DEG@T, e.g. pitch:5@3 (repeatable)");
+                 "default run of 3 x 10 s simulates 3 x 12.3 = 36.9 s; at most 1,000,000 loop "
+                 "periods")
+      ->check(cli::number(0.0, 86400.0, "s", cli::Ends::open_low));
+  app.add_option("--initial", o.initial,
+                 "initial attitude AXIS:DEG, e.g. roll:10 (repeatable, each axis once; |roll|, "
+                 "|pitch| <= 60, |yaw| <= 180; the others 0). The file's initial.rate_dps stay");
+  app.add_option("--setpoint", o.setpoints,
+                 "setpoint AXIS:DEG@T, e.g. pitch:5@3 (repeatable); DEG within the config's "
+                 "control.angle_limit_deg, T in [0, duration)");
   app.add_option("--disturbance", o.disturbances,
                  "disturbance AXIS:KIND:VALUE@T[:DURATION] with KIND step|impulse|sine|random "
                  "(N m; N m s for impulse, whose DURATION is its width), e.g. pitch:step:0.05@2 "
-                 "(repeatable)");
+                 "(repeatable); |VALUE| <= 10, T in [0, duration), at most 8 of each KIND");
   app.add_option("--seed", o.seed, "random seed (sensor noise, random disturbances)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::integer(0, std::numeric_limits<std::int64_t>::max()));
   app.add_option("--out", o.out, "output directory (default sil-out)");
   auto* fast = app.add_flag("--fast", o.fast, "as fast as the machine goes (the default)");
   app.add_flag("--realtime", o.realtime, "pace to the wall clock (to watch in lcm-spy)")
@@ -289,6 +318,6 @@ int main(int argc, char** argv) {
   app.add_flag("--no-lcm", o.no_lcm, "publish no telemetry");
 #endif
   app.add_flag("-q,--quiet", o.quiet, "print only errors");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
   return run(o);
 }

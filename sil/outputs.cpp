@@ -146,6 +146,7 @@ nlohmann::ordered_json run_json(const Scenario& sc, const std::vector<RunResult>
     run["runs"][to_string(r.controller)] = {
         {"ok", r.ok},
         {"failure", r.ok ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.failure)},
+        {"flight_s", r.rows.empty() ? 0.0 : r.rows.back().t},  // recorded: t of the last row
         {"sim_seconds", r.sim_seconds},
         {"wall_seconds", r.wall_seconds},
         {"realtime_factor", r.wall_seconds > 0 ? r.sim_seconds / r.wall_seconds : 0.0},

@@ -9,11 +9,13 @@
 #include <cmath>
 
 #include "lqdg/host/text_file.hpp"
+#include "lqdg/host/text_format.hpp"
 #include "lqdg/host/toml_reader.hpp"
 
 namespace lqdg::sil {
 
 using host::Need;
+using host::quoted_prefix;
 using host::TomlTable;
 
 namespace {
@@ -92,6 +94,26 @@ bool load(TomlTable root, Scenario& sc) {
           return false;
         }
         d.kind = static_cast<DisturbanceKind>(kind);
+        // A key of another kind would be read and never used: refused with the reason.
+        struct KindKey {
+          const char* key;
+          bool applies;
+          const char* why;
+        };
+        const bool impulse = d.kind == DisturbanceKind::impulse;
+        const KindKey kind_keys[] = {
+            {"width_s", impulse, "applies to impulses only"},
+            {"duration_s", !impulse, "does not apply to an impulse, whose width_s is its duration"},
+            {"freq_hz", d.kind == DisturbanceKind::sine, "applies to sine disturbances only"},
+            {"phase_deg", d.kind == DisturbanceKind::sine, "applies to sine disturbances only"},
+            {"cutoff_hz", d.kind == DisturbanceKind::random, "applies to random disturbances only"},
+        };
+        for (const KindKey& k : kind_keys) {
+          if (!k.applies && t.has(k.key)) {
+            return t.fail(k.key, std::string(k.why) + "; this one is a " +
+                                     kDisturbanceKindNames[kind] + " and would ignore it");
+          }
+        }
         sc.disturbances.push_back(d);
         return true;
       })) {
@@ -133,12 +155,6 @@ std::optional<DisturbanceKind> disturbance_kind(std::string_view s) {
   return std::nullopt;
 }
 
-std::string quoted_prefix(std::string_view s) {
-  constexpr std::size_t kMax = 80;  // a 1 MB argument is not echoed whole
-  if (s.size() <= kMax) return std::string(s);
-  return std::string(s.substr(0, kMax)) + "... (" + std::to_string(s.size()) + " characters)";
-}
-
 std::optional<int> parse_axis(std::string_view s) {
   if (s == "roll") return 0;
   if (s == "pitch") return 1;
@@ -173,6 +189,22 @@ host::Result<void> parse_initial(std::string_view s, Scenario& sc) {
     return host::error("--initial " + quoted_prefix(s) + ": expected AXIS:DEGREES, e.g. roll:10");
   }
   sc.initial_deg[static_cast<std::size_t>(*axis)] = v;
+  return host::ok();
+}
+
+host::Result<void> parse_initials(const std::vector<std::string>& args, Scenario& sc) {
+  sc.initial_deg = {0.0, 0.0, 0.0};
+  std::array<bool, 3> seen{};
+  for (const std::string& a : args) {
+    if (auto r = parse_initial(a, sc); !r) return r;
+    const auto axis = parse_axis(std::string_view(a).substr(0, a.find(':')));
+    auto& was = seen[static_cast<std::size_t>(*axis)];
+    if (was) {
+      return host::error("--initial " + quoted_prefix(a) + ": " + kAxisNames3[static_cast<std::size_t>(*axis)] +
+                         " is given twice; give each axis once");
+    }
+    was = true;
+  }
   return host::ok();
 }
 
@@ -243,6 +275,23 @@ ScenarioCheck check_scenario(const Scenario& sc) {
     return bad("scenario.duration_s", "must be in (0, 86400] s");
   }
   if (sc.controllers.empty()) return bad("scenario.controllers", "must name at least one");
+  for (std::size_t i = 0; i < sc.controllers.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (sc.controllers[j] == sc.controllers[i]) {
+        return bad("scenario.controllers", "names a controller twice (its second flight would "
+                                           "replace the first in metrics.json); name each once");
+      }
+    }
+  }
+  const double end = sc.duration_s;
+  const auto after_end = [&](const std::string& key, double t) {
+    c.key = key;
+    c.reason = host::format("starts at %g s, not before the end of the flight "
+                            "(scenario.duration_s = %g s), so it would never be flown; move it "
+                            "or make the flight longer",
+                            t, end);
+    return c;
+  };
   for (std::size_t a = 0; a < 3; ++a) {
     if (!std::isfinite(sc.initial_deg[a]) || std::abs(sc.initial_deg[a]) > (a == 2 ? 180.0 : 60.0)) {
       return bad("initial.attitude_deg", "must be finite, |roll|, |pitch| <= 60, |yaw| <= 180");
@@ -251,22 +300,55 @@ ScenarioCheck check_scenario(const Scenario& sc) {
       return bad("initial.rate_dps", "must be finite and |rate| <= 1000 deg/s");
     }
   }
+  if (sc.setpoints.size() > kMaxSetpoints) {
+    return bad("setpoint", "more than 1000 setpoint changes; a flight is checked against every "
+                           "one at every step");
+  }
   for (std::size_t i = 0; i < sc.setpoints.size(); ++i) {
     const SetpointChange& p = sc.setpoints[i];
     if (!std::isfinite(p.deg)) return bad(at("setpoint", i, "deg"), "must be finite");
     if (!std::isfinite(p.t_s) || p.t_s < 0.0) return bad(at("setpoint", i, "t_s"), "must be finite and >= 0");
+    if (!(p.t_s < end)) return after_end(at("setpoint", i, "t_s"), p.t_s);
+    for (std::size_t j = 0; j < i; ++j) {
+      if (sc.setpoints[j].axis == p.axis && sc.setpoints[j].t_s == p.t_s) {
+        c.key = at("setpoint", i, "t_s");
+        c.reason = host::format("a second %s setpoint at t = %g s (setpoint[%zu] is the first); "
+                                "one of the two would never be flown",
+                                kAxisNames3[static_cast<std::size_t>(p.axis)], p.t_s, j);
+        return c;
+      }
+    }
   }
+  std::array<std::size_t, kDisturbanceKindNames.size()> per_kind{};
   for (std::size_t i = 0; i < sc.disturbances.size(); ++i) {
     const ScenarioDisturbance& d = sc.disturbances[i];
     if (!std::isfinite(d.value) || std::abs(d.value) > 10.0) {
       return bad(at("disturbance", i, "value"), "must be finite and within +-10 (N m or N m s)");
     }
     if (!std::isfinite(d.t_s) || d.t_s < 0.0) return bad(at("disturbance", i, "t_s"), "must be >= 0");
+    if (++per_kind[static_cast<std::size_t>(d.kind)] > kMaxDisturbancesPerKind) {
+      c.key = at("disturbance", i, "kind");
+      c.reason = host::format("more than %zu %s disturbances; a flight has at most %zu of each "
+                              "kind",
+                              kMaxDisturbancesPerKind,
+                              kDisturbanceKindNames[static_cast<std::size_t>(d.kind)],
+                              kMaxDisturbancesPerKind);
+      return c;
+    }
+    if (!(d.t_s < end)) return after_end(at("disturbance", i, "t_s"), d.t_s);
     if (std::isnan(d.duration_s) || !(d.duration_s > 0.0)) {
       return bad(at("disturbance", i, "duration_s"), "must be > 0");
     }
     if (d.kind == DisturbanceKind::impulse && (!std::isfinite(d.width_s) || !(d.width_s > 0.0))) {
       return bad(at("disturbance", i, "width_s"), "must be > 0");
+    }
+    if (d.kind == DisturbanceKind::impulse && d.t_s + d.width_s > end) {
+      c.key = at("disturbance", i, "width_s");
+      c.reason = host::format("the impulse ends at %g s, after the end of the flight "
+                              "(scenario.duration_s = %g s), so not all of its area would be "
+                              "delivered; end it by then",
+                              d.t_s + d.width_s, end);
+      return c;
     }
     if (d.kind == DisturbanceKind::sine && (!std::isfinite(d.freq_hz) || !(d.freq_hz > 0.0))) {
       return bad(at("disturbance", i, "freq_hz"), "must be > 0");
@@ -287,6 +369,10 @@ ScenarioCheck check_scenario(const Scenario& sc) {
   }
   if (!std::isfinite(s.latency_s) || s.latency_s < 0.0 || s.latency_s > 0.05) {
     return bad("sensor.latency_s", "must be in [0, 0.05] s");
+  }
+  if (s.latency_s > 0.0 && s.latency_s < 1e-6) {
+    return bad("sensor.latency_s", "must be 0 or at least 1e-6 s: the simulated bus counts "
+                                   "microseconds, so a shorter latency would be none");
   }
   if (s.node_id < 0 || s.node_id > 127) return bad("sensor.node_id", "must be in [0, 127]");
   if (!std::isfinite(s.rate_hz) || s.rate_hz < 10.0 || s.rate_hz > 2000.0) {
@@ -314,6 +400,48 @@ host::Result<void> validate_scenario(const Scenario& sc) {
   const ScenarioCheck c = check_scenario(sc);
   if (c.ok()) return host::ok();
   return host::error(c.key + ": " + c.reason);
+}
+
+std::uint64_t flight_steps(const Scenario& sc, double period_s) {
+  return static_cast<std::uint64_t>(std::ceil(sc.duration_s / period_s - 1e-9));
+}
+
+ScenarioCheck check_flight(const Scenario& sc, const RigConfig& cfg) {
+  ScenarioCheck c;
+  const double dt = cfg.loop.period_s;
+  if (!(sc.duration_s >= dt)) {
+    c.key = "scenario.duration_s";
+    c.reason = host::format("%g s is shorter than one loop period (loop.period_s = %g s), so "
+                            "nothing would be flown",
+                            sc.duration_s, dt);
+    return c;
+  }
+  const std::uint64_t steps = flight_steps(sc, dt);
+  if (steps > kMaxFlightSteps) {
+    c.key = "scenario.duration_s";
+    c.reason = host::format("%g s is %llu control steps at loop.period_s = %g s; a flight has at "
+                            "most %llu per controller (its rows are kept in memory for the "
+                            "metrics, about 330 bytes a step)",
+                            sc.duration_s, static_cast<unsigned long long>(steps), dt,
+                            static_cast<unsigned long long>(kMaxFlightSteps));
+    return c;
+  }
+  for (std::size_t i = 0; i < sc.setpoints.size(); ++i) {
+    const SetpointChange& p = sc.setpoints[i];
+    const auto a = static_cast<std::size_t>(p.axis);
+    const double limit = cfg.control.angle_limit_deg[a];
+    // yaw wraps: a heading is flown as its equivalent in [-180, 180]
+    const double flown = a == 2 ? std::remainder(p.deg, 360.0) : p.deg;
+    if (std::abs(flown) > limit * (1.0 + 1e-12)) {
+      c.key = "setpoint[" + std::to_string(i) + "].deg";
+      c.reason = host::format("%g deg is beyond the rig's control.angle_limit_deg[%zu] = %g deg; "
+                              "the loop would clamp it to %g deg and the metrics would measure "
+                              "against a setpoint that was never flown",
+                              p.deg, a, limit, std::copysign(limit, flown));
+      return c;
+    }
+  }
+  return c;
 }
 
 double setpoint_at(const Scenario& sc, int axis, double t_s) {

@@ -81,6 +81,13 @@ std::optional<DisturbanceKind> disturbance_kind(std::string_view s);
 
 /// A scenario file larger than this is refused before it is read.
 inline constexpr std::size_t kMaxScenarioBytes = 1024 * 1024;
+/// Disturbances of one kind a flight can have (the simulator's fixed lists, disturbance.hpp).
+inline constexpr std::size_t kMaxDisturbancesPerKind = 8;
+/// Setpoint changes a scenario can have (each step looks at every one).
+inline constexpr std::size_t kMaxSetpoints = 1000;
+/// Control steps one controller's flight may have: its rows are kept in memory for the
+/// metrics (about 330 bytes a step), so this bounds a run's memory (2000 s at 500 Hz).
+inline constexpr std::uint64_t kMaxFlightSteps = 1'000'000;
 
 /// Loads a scenario file (through the strict TOML reader: errors are
 /// "file:line:col: key: reason").
@@ -95,10 +102,17 @@ host::Result<Scenario> load_scenario_string(std::string_view text, std::string_v
 ///                                   how long it lasts
 /// A refusal quotes at most the first 80 characters of the argument.
 host::Result<void> parse_initial(std::string_view s, Scenario& sc);
+/// Every --initial argument: the attitude starts at zero on every axis, each argument sets one
+/// axis, and an axis given twice is refused (the second would silently replace the first).
+host::Result<void> parse_initials(const std::vector<std::string>& args, Scenario& sc);
 host::Result<SetpointChange> parse_setpoint(std::string_view s);
 host::Result<ScenarioDisturbance> parse_disturbance(std::string_view s);
 
-/// The first value of `sc` out of range: its dotted key ("disturbance[1].t_s") and why.
+/// The first value of `sc` out of range, or never flown as given: its dotted key
+/// ("disturbance[1].t_s") and why. Besides the ranges: every setpoint and disturbance must
+/// start before the end of the flight (an impulse must also end by then), a setpoint axis and
+/// time may be given once, a controller once, at most kMaxSetpoints setpoints and
+/// kMaxDisturbancesPerKind disturbances of each kind.
 struct ScenarioCheck {
   std::string key, reason;
   [[nodiscard]] bool ok() const { return key.empty(); }
@@ -107,8 +121,15 @@ ScenarioCheck check_scenario(const Scenario& sc);
 /// check_scenario as a Result: "key: reason".
 host::Result<void> validate_scenario(const Scenario& sc);
 
-/// The argument as a message quotes it: whole up to 80 characters, else its start and length.
-std::string quoted_prefix(std::string_view s);
+/// What the rig configuration decides about flying `sc`, checked before a flight: the
+/// duration is at least one loop period and at most kMaxFlightSteps of them, and no setpoint
+/// is beyond control.angle_limit_deg (the loop would clamp it, and the metrics, computed
+/// against the setpoint, would measure against a value that was never flown).
+ScenarioCheck check_flight(const Scenario& sc, const RigConfig& cfg);
+
+/// The control steps flown after the release: duration_s in whole loop periods, rounded up
+/// so that the whole duration is flown (exactly duration_s / period_s when it divides).
+std::uint64_t flight_steps(const Scenario& sc, double period_s);
 
 /// The setpoint of `axis` at time t (deg).
 double setpoint_at(const Scenario& sc, int axis, double t_s);

@@ -14,6 +14,9 @@ namespace lqdg::sil {
 // ----------------------------------------------------------------------------------------------
 // Set-up
 
+static_assert(kMaxDisturbancesPerKind == DisturbanceSpec::kMaxPerKind,
+              "check_scenario() refuses what the disturbance lists cannot hold");
+
 DisturbanceSpec disturbance_spec(const Scenario& sc, double period_s) {
   DisturbanceSpec spec;
   std::uint64_t n = 0;
@@ -87,7 +90,7 @@ struct RunPlan {
       : dt_us(setup.period_us), dt(static_cast<double>(dt_us) * 1e-6) {
     arm_step = static_cast<std::uint64_t>(std::llround(0.3 / dt));
     max_pre_steps = arm_step + setup.arming_steps + static_cast<std::uint64_t>(std::llround(1.0 / dt));
-    flight_steps = static_cast<std::uint64_t>(std::llround(sc.duration_s / dt));
+    flight_steps = sil::flight_steps(sc, dt);
     total_steps = arm_step + setup.arming_steps + flight_steps;
     progress_every = std::max<std::uint64_t>(1, total_steps / 100);
   }
@@ -265,6 +268,14 @@ RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& setup, con
   if (setup.period_us == 0) {
     res.failure = std::string("the loop setup has no control period (") + setup.reason.c_str() + ")";
     return res;
+  }
+  // Never fly what the scenario does not say (check_scenario, check_flight): the metrics are
+  // computed against the scenario as flown.
+  for (const ScenarioCheck& c : {check_scenario(sc), check_flight(sc, cfg)}) {
+    if (!c.ok()) {
+      res.failure = "the scenario cannot be flown as given: " + c.key + ": " + c.reason;
+      return res;
+    }
   }
   // (on the heap: the rig's bus rings and the flight stack are large)
   auto flight = std::make_unique<ScenarioFlight>(cfg, setup, sc, controller, hooks, wall0, res);

@@ -107,7 +107,7 @@ TEST(SilScenario, CommandLineForms) {
   const auto long_bad = parse_setpoint(std::string(100000, 'x'));
   EXPECT_FALSE(long_bad.ok());
   EXPECT_LT(long_bad.message().size(), 300U) << long_bad.message().substr(0, 300);
-  EXPECT_NE(long_bad.message().find("(100000 characters)"), std::string::npos);
+  EXPECT_NE(long_bad.message().find("(100000 bytes)"), std::string::npos);
 }
 
 /// The error of loading `text` as x.toml ("" if it loads).
