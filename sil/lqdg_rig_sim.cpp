@@ -24,6 +24,7 @@
 #include <CLI/CLI.hpp>
 
 #include "lqdg/base/units.hpp"
+#include "lqdg/host/cli.hpp"
 #include "lqdg/host/config_toml.hpp"
 #include "lqdg/host/rt.hpp"
 #include "lqdg/host/socketcan.hpp"
@@ -71,24 +72,35 @@ void queue_transfers(lqdg::sil::SimBus::StackPort& port, TxQueue& txq) {
 
 int main(int argc, char** argv) {
   Options o;
+  namespace cli = lqdg::host::cli;
   CLI::App app{"The simulated 3-DoF rig as DroneCAN devices (an AHRS, four ESCs) on a SocketCAN "
                "interface, in real time, for lqdg-fw to fly.",
                "lqdg-rig-sim"};
-  app.add_option("--config", o.config, "rig configuration (default: config/rig.toml)");
+  app.footer("Exit status: 0 if the rig was released (the firmware armed and spun the rotors "
+             "up); 1 if it\nnever was; 2 for a bad command line or configuration; 3 if the CAN "
+             "interface cannot be opened.\nA JSON summary goes to stdout at the end.");
+  app.add_option("--config", o.config,
+                 std::string("rig configuration (TOML); default ") +
+                     lqdg::host::default_config_path());
   app.add_option("--can", o.can, "SocketCAN interface")->capture_default_str();
-  app.add_option("--initial", o.initial, "initial attitude, e.g. roll:10 pitch:-5 (degrees)");
-  app.add_option("--duration", o.duration, "seconds to run")->check(CLI::PositiveNumber)
+  app.add_option("--initial", o.initial,
+                 "initial attitude AXIS:DEG, e.g. roll:10 pitch:-5 (each axis once; |roll|, "
+                 "|pitch| <= 60, |yaw| <= 180)");
+  app.add_option("--duration", o.duration, "seconds to run, from the start")
+      ->check(cli::number(0.0, 86400.0, "s", cli::Ends::open_low))
       ->capture_default_str();
   app.add_option("--ahrs-stop", o.ahrs_stop,
-                 "the AHRS falls silent this many seconds after the release (failsafe test)");
-  app.add_option("--step", o.step_s, "simulation step in seconds (real time)")
-      ->check(CLI::Range(0.0002, 0.01))
+                 "the AHRS falls silent this many seconds after the release (failsafe test; "
+                 "default: never)")
+      ->check(cli::number(0.0, 86400.0, "s"));
+  app.add_option("--step", o.step_s, "simulation step (real time)")
+      ->check(cli::number(0.0002, 0.01, "s"))
       ->capture_default_str();
   app.add_option("--csv", o.csv, "write t, angles, rotor speeds every 10 ms to this file");
   app.add_option("--rt-priority", o.rt_priority, "SCHED_FIFO priority (0: normal scheduling)")
-      ->check(CLI::Range(0, 99))
+      ->check(cli::integer(0, 99))
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
 
   const lqdg::host::Result<lqdg::host::ConfigFile> cfg = lqdg::host::load_config(o.config);
   if (!cfg) {
@@ -96,11 +108,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   lqdg::sil::Scenario initial{};  // only its initial attitude: lqdg-sil's --initial syntax
-  for (const std::string& a : o.initial) {
-    if (const auto r = lqdg::sil::parse_initial(a, initial); !r) {
-      std::cerr << "lqdg-rig-sim: " << r.message() << "\n";
-      return 2;
-    }
+  if (const auto r = lqdg::sil::parse_initials(o.initial, initial); !r) {
+    std::cerr << "lqdg-rig-sim: " << r.message() << "\n";
+    return 2;
+  }
+  if (const lqdg::sil::ScenarioCheck c = lqdg::sil::check_scenario(initial); !c.ok()) {
+    std::cerr << "lqdg-rig-sim: --initial: " << c.reason << "\n";
+    return 2;
   }
   // The devices (SimRig), on an in-memory bus whose "stack side" is bridged to SocketCAN.
   lqdg::sil::SimRigParams rig_params = lqdg::sil::SimRigParams::from_config(cfg->config);
@@ -127,6 +141,10 @@ int main(int argc, char** argv) {
   if (!o.csv.empty()) {
     csv.open(o.csv);
     csv << "t_s,released,roll_deg,pitch_deg,yaw_deg,w1,w2,w3,w4\n";
+    if (!csv) {
+      std::cerr << "lqdg-rig-sim: cannot write --csv " << o.csv << "\n";
+      return 2;
+    }
   }
   const auto step_us = static_cast<std::uint64_t>(std::llround(o.step_s * 1e6));
   TxQueue txq;
