@@ -6,7 +6,7 @@ find_package(CLI11 REQUIRED)
 add_executable(lqdg-fw main.cpp runner.cpp console.cpp)
 target_include_directories(lqdg-fw PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(lqdg-fw PRIVATE lqdg_flight_setup lqdg::design_instances lqdg::socketcan
-                      lqdg::telemetry_lcm lqdg_command_lcm lqdg_rt CLI11::CLI11 lqdg_warnings)
+                      lqdg::telemetry_lcm lqdg_command_lcm lqdg_rt lqdg_cli lqdg_warnings)
 target_compile_definitions(lqdg-fw PRIVATE LQDG_VERSION="${PROJECT_VERSION}")
 set_target_properties(lqdg-fw PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 install(TARGETS lqdg-fw RUNTIME DESTINATION bin)

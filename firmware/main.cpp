@@ -17,8 +17,10 @@
 #include "firmware/console.hpp"
 #include "firmware/runner.hpp"
 #include "lqdg/control/loop_instances.hpp"
+#include "lqdg/host/cli.hpp"
 #include "lqdg/host/flight_setup.hpp"
 #include "lqdg/host/rt.hpp"
+#include "lqdg/host/text_format.hpp"
 #include "lqdg/host/telemetry_lcm.hpp"
 
 namespace {
@@ -35,8 +37,12 @@ constexpr const char* kDescription =
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace cli = lqdg::host::cli;
   lqdg::firmware::Options o;
   CLI::App app{kDescription, "lqdg-fw"};
+  app.footer("Exit status: 0 after SIGINT, SIGTERM or --duration (the rig disarmed, the JSON "
+             "summary printed);\n2 for a bad command line, configuration or design; 3 if the "
+             "CAN interface or LCM cannot be opened.");
   app.add_option("--config", o.config, "rig configuration (default: the shipped config/rig.toml)");
   app.add_option("--can", o.can, "SocketCAN interface to the ESCs and the AHRS")
       ->capture_default_str();
@@ -46,27 +52,31 @@ int main(int argc, char** argv) {
   app.add_option("--controller", o.controller,
                  "controller at start: lqdg, lqir, lqr or none (default: control.controller)");
   app.add_option("--rt-priority", o.rt_priority, "SCHED_FIFO priority of the loop, 0 = none")
-      ->check(CLI::Range(0, 99))
+      ->check(cli::integer(0, 99))
       ->capture_default_str();
-  app.add_option("--cpu", o.cpu, "pin the loop thread to this CPU (-1: any)")->capture_default_str();
+  app.add_option("--cpu", o.cpu, "pin the loop thread to this CPU (-1: any)")
+      ->check(cli::integer(-1, 1023))
+      ->capture_default_str();
   app.add_flag("--no-mlock", o.no_mlock, "do not lock memory (mlockall)");
   app.add_option("--duration", o.duration, "stop after this many seconds (0: run until SIGINT)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::number(0.0, 1e7, "s"));
   app.add_option("--arm-after", o.arm_after,
                  "arm this many seconds after start, retrying until armed (bench tests; "
-                 "normally arm with `lqdg-cmd arm`)");
+                 "normally arm with `lqdg-cmd arm`; default: never)")
+      ->check(cli::number(0.0, 1e7, "s"));
   app.add_option("--status-period", o.status_period, "seconds between status lines (0: none)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(cli::number(0.0, 3600.0, "s"))
       ->capture_default_str();
   app.add_option("--telemetry-every", o.telemetry_every,
                  "publish every N-th step's telemetry record (steps with a loop event always)")
-      ->check(CLI::Range(1U, 1000U))
+      ->check(cli::integer(1, 1000))
       ->capture_default_str();
   app.add_option("--tx-retry-budget-us", o.tx_budget_us,
                  "how long the bus may refuse frames before a transfer is aborted")
+      ->check(cli::integer(0, 10'000'000, "us"))
       ->capture_default_str();
   app.set_version_flag("--version", "lqdg-fw " LQDG_VERSION);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
 
   const lqdg::host::Result<lqdg::host::FlightSetup> flight = lqdg::host::load_flight_setup(o.config);
   if (!flight) {
@@ -78,7 +88,8 @@ int main(int argc, char** argv) {
   lqdg::ControllerKind controller = cfg->config.control.controller;
   if (!o.controller.empty()) {
     if (!lqdg::controller_from_name(o.controller.data(), o.controller.size(), controller)) {
-      std::cerr << "lqdg-fw: --controller " << o.controller << ": expected lqdg, lqir, lqr or none\n";
+      std::cerr << "lqdg-fw: --controller " << lqdg::host::quoted_prefix(o.controller)
+                << ": expected lqdg, lqir, lqr or none\n";
       return 2;
     }
   }
