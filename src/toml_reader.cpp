@@ -38,11 +38,12 @@ std::string dotted(std::string_view prefix, std::string_view name) {
   return s;
 }
 
-/// Where and why `text` nests deeper than any configuration or scenario can, found by a
-/// lexical scan before toml++ sees it: a dotted key (`a.b.c = 1`, `[a.b.c]`) of more than
-/// kMaxKeyParts parts, or arrays and inline tables nested more than kMaxBrackets deep. toml++
-/// builds and destroys nested tables recursively, so a key of 300,000 parts (600 KB, under the
-/// file limits) overflowed the stack; it limits nested values (256) but not dotted keys.
+/// Where and why `text` cannot be given to toml++ 3.3, found by a lexical scan before it sees
+/// it: a dotted key (`a.b.c = 1`, `[a.b.c]`) of more than kMaxKeyParts parts, or arrays and
+/// inline tables nested more than kMaxBrackets deep (toml++ builds and destroys nested tables
+/// recursively, so a key of 300,000 parts, 600 KB, overflowed the stack; it limits nested
+/// values, 256, but not dotted keys); and the non-ASCII characters that toml++ 3.3 meets with
+/// undefined behaviour (see below).
 struct Nesting {
   std::size_t offset = 0;
   const char* reason = nullptr;
@@ -89,6 +90,23 @@ Nesting nesting_problem(std::string_view text) {
         continue;
       case In::ml_basic:
         if (c == '\\') {
+          // toml++ 3.3 (Debian 12) classifies the character after a backslash, and the first
+          // one after a line-ending backslash's line break, with a function that reaches
+          // __builtin_unreachable for many non-ASCII characters (marzer/tomlplusplus#190):
+          // undefined behaviour, found by tests/fuzz/fuzz_toml.cpp. Refused here instead.
+          std::size_t j = i + 1;
+          while (j < text.size() && (text[j] == ' ' || text[j] == '\t' || text[j] == '\r' ||
+                                     text[j] == '\n')) {
+            ++j;
+          }
+          if (j < text.size() && static_cast<unsigned char>(text[j]) >= 0x80U) {
+            return {j, j == i + 1 ? "a backslash before a non-ASCII character in a multi-line "
+                                    "string (not a TOML escape)"
+                                  : "a non-ASCII character right after a line-ending backslash "
+                                    "in a multi-line string, which this system's TOML library "
+                                    "(toml++ 3.3) mishandles; begin the continued text with an "
+                                    "ASCII character"};
+          }
           ++i;
         } else if (starts(i, "\"\"\"")) {
           in = In::normal;
@@ -104,6 +122,16 @@ Nesting nesting_problem(std::string_view text) {
         }
         continue;
       case In::normal: break;
+    }
+    if (static_cast<unsigned char>(c) >= 0x80U && !(i == 0 && text.substr(0, 3) == "\xEF\xBB\xBF")) {
+      // Never valid TOML 1.0 (bare keys are ASCII), and toml++ 3.3 reaches undefined
+      // behaviour classifying some of them as whitespace or not (marzer/tomlplusplus#295).
+      return {i, "a non-ASCII character outside a string or a comment (TOML allows them only "
+                 "in strings and comments)"};
+    }
+    if (i == 0 && text.substr(0, 3) == "\xEF\xBB\xBF") {  // a UTF-8 byte order mark
+      i += 2;
+      continue;
     }
     if (bare(c)) {
       if (!in_bare) {
@@ -260,7 +288,7 @@ bool TomlTable::only(std::initializer_list<std::string_view> allowed) {
       valid.append(a);
     }
     const bool is_table = v.is_table() || v.is_array_of_tables();
-    return doc_->fail(&k.source(), key_of(k.str()),
+    return doc_->fail(&k.source(), key_of(quoted_prefix(k.str())),
                       std::string(is_table ? "unknown table" : "unknown key") + " (valid in " +
                           section_of(key_) + ": " + valid + ")");
   }
@@ -442,7 +470,8 @@ bool TomlTable::choice(std::string_view name, std::span<const char* const> names
     }
   }
   return doc_->fail(&n->source(), key,
-                    "unknown " + std::string(noun) + " '" + s->get() + "'; valid values are " +
+                    "unknown " + std::string(noun) + " '" + quoted_prefix(s->get()) +
+                        "'; valid values are " +
                         valid);
 }
 
@@ -478,7 +507,8 @@ bool TomlTable::choices(std::string_view name, std::span<const char* const> name
     if (found == names.size()) {
       return doc_->fail(&e.source(), ki,
                         "expected one of " + valid + ", got " +
-                            (s != nullptr ? "'" + s->get() + "'" : std::string(type_name(e.type()))));
+                            (s != nullptr ? "'" + quoted_prefix(s->get()) + "'"
+                                          : std::string(type_name(e.type()))));
     }
     each(found);
   }

@@ -5,6 +5,11 @@ tests/data/dronecan_vectors.json (PyPI `dronecan`, tools/python/make_dronecan_ve
   tests/fuzz/corpus/dronecan_rx/  binary records for fuzz_dronecan_rx.cpp:
                                   dt(1) id(4, little-endian) len(1) data(len)
   tests/fuzz/corpus/candump/      candump -L text for fuzz_candump.cpp
+  tests/fuzz/corpus/design_json/  lqdg-design problems for fuzz_design_json.cpp: the CLI tests'
+                                  problems (tests/cli/*.json) and a few refusals
+  tests/fuzz/corpus/toml/         TOML for fuzz_toml.cpp: the shipped configurations
+                                  (config/*.toml), scenarios (sil/scenarios/*.toml) and the CLI
+                                  tests' configuration
 
 The frames' CAN IDs are re-addressed to the nodes the fuzz target's controller expects (AHRS at
 20, ESCs at 30..33, the controller at 10); the CRC covers the payload only, so the transfers
@@ -117,6 +122,30 @@ def main():
         "(1.0) can0 1404060A#E80F407B82E80FC3AA\nnot a candump line at all\n"
     )
     write(os.path.join(OUT, "candump", "formats.log"), odd.encode())
+
+    # The readers of text inputs start from the files the project ships and tests with.
+    copies = {
+        "design_json": [os.path.join("tests", "cli", f) for f in sorted(
+            os.listdir(os.path.join(ROOT, "tests", "cli"))) if f.endswith(".json")],
+        "toml": [os.path.join("config", f) for f in sorted(os.listdir(os.path.join(ROOT, "config")))
+                 if f.endswith(".toml")]
+        + [os.path.join("sil", "scenarios", f) for f in sorted(
+            os.listdir(os.path.join(ROOT, "sil", "scenarios"))) if f.endswith(".toml")]
+        + [os.path.join("tests", "cli", "paper_4state.toml")],
+    }
+    for corpus, files in copies.items():
+        for rel in files:
+            with open(os.path.join(ROOT, rel), "rb") as f:
+                write(os.path.join(OUT, corpus, rel.replace(os.sep, "_")), f.read())
+    refusals = {
+        "deep_list.json": '{"kind": "lqr", "time": "continuous", "A": ' + "[" * 40 + "]" * 40
+                          + ', "B": [[1]], "Q": [[1]], "R": [[1]]}',
+        "duplicate_key.json": '{"kind": "lqr", "kind": "game"}',
+        "long_row.json": '{"kind": "lqr", "time": "discrete", "A": [[' + ", ".join(["0"] * 70)
+                         + ']]}',
+    }
+    for name, text in refusals.items():
+        write(os.path.join(OUT, "design_json", name), text.encode())
 
 
 if __name__ == "__main__":
