@@ -26,6 +26,7 @@
 #include "lqdg/base/units.hpp"
 #include "lqdg/host/cli.hpp"
 #include "lqdg/host/config_toml.hpp"
+#include "lqdg/host/text_format.hpp"
 #include "lqdg/host/rt.hpp"
 #include "lqdg/host/socketcan.hpp"
 #include "sil/scenario.hpp"
@@ -142,7 +143,7 @@ int main(int argc, char** argv) {
     csv.open(o.csv);
     csv << "t_s,released,roll_deg,pitch_deg,yaw_deg,w1,w2,w3,w4\n";
     if (!csv) {
-      std::cerr << "lqdg-rig-sim: cannot write --csv " << o.csv << "\n";
+      std::cerr << "lqdg-rig-sim: cannot write --csv " << lqdg::host::quoted_path(o.csv) << "\n";
       return 2;
     }
   }

@@ -172,7 +172,8 @@ int run(const Options& o) {
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec) {
-    std::cerr << "lqdg-sil: cannot create " << o.out << ": " << ec.message() << "\n";
+    std::cerr << "lqdg-sil: cannot create " << lqdg::host::quoted_path(o.out) << ": "
+              << ec.message() << "\n";
     return 2;
   }
 

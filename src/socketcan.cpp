@@ -78,7 +78,8 @@ const char* to_string(CanEventKind k) {
 
 std::string describe_open_error(const std::string& step, int err, const std::string& interface) {
   const std::string what = std::strerror(err);
-  const std::string i = "'" + interface + "'";
+  // (a name longer than IFNAMSIZ is refused; a megabyte of it is not quoted whole)
+  const std::string i = "'" + (interface.size() > 40 ? interface.substr(0, 40) + "..." : interface) + "'";
   switch (err) {
     case EAFNOSUPPORT:
     case EPROTONOSUPPORT:

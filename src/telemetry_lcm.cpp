@@ -228,6 +228,10 @@ namespace {
 
 /// Why `url_in` would not work as an LCM URL (false, `error` set), or true.
 bool url_ok(const std::string& url_in, std::string& error) {
+  if (url_in.size() > 2048) {  // (the messages below quote the URL)
+    error = "LCM URL of " + std::to_string(url_in.size()) + " bytes; a URL is a line";
+    return false;
+  }
   std::string url = url_in;
   if (url.empty()) {
     const char* env = std::getenv("LCM_DEFAULT_URL");

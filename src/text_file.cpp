@@ -10,6 +10,8 @@
 #include <cstring>
 #include <vector>
 
+#include "lqdg/host/text_format.hpp"
+
 namespace lqdg::host {
 
 std::string size_text(std::size_t bytes) {
@@ -44,7 +46,7 @@ const char* not_a_text_file(mode_t mode, bool streams) {
 Result<std::string> read_text_file(const std::string& path, std::string_view what,
                                    std::size_t max_bytes) {
   const auto refuse = [&](const std::string& why) {
-    return error(path + ": cannot read " + std::string(what) + ": " + why);
+    return error(quoted_path(path) + ": cannot read " + std::string(what) + ": " + why);
   };
   if (path.empty()) return error("cannot read " + std::string(what) + ": the path is empty");
   // Open first, then look at what was opened (no race between the check and the read).
@@ -150,7 +152,7 @@ Result<LineInput> LineInput::open(const std::string& path, std::string_view what
   s->max_line = max_line;
   s->buf.resize(std::max<std::size_t>(65536, 2 * max_line + 2));
   const bool is_stdin = path == "-";
-  s->name = is_stdin ? "stdin" : path;
+  s->name = is_stdin ? "stdin" : quoted_path(path);
   const auto refuse = [&](const std::string& why) {
     return error(s->name + ": cannot read " + std::string(what) + ": " + why);
   };

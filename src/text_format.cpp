@@ -77,6 +77,8 @@ std::string quoted_prefix(std::string_view s, std::size_t max) {
   return out;
 }
 
+std::string quoted_path(std::string_view path) { return quoted_prefix(path, 4096); }
+
 std::string bounded_message(std::string_view message) {
   constexpr std::size_t kWord = 80, kTotal = 2000;
   std::string out;

@@ -17,7 +17,6 @@
 #include "lqdg/host/candump_decode.hpp"
 #include "lqdg/host/cli.hpp"
 #include "lqdg/host/text_file.hpp"
-#include "lqdg/host/text_format.hpp"
 
 namespace {
 
@@ -120,7 +119,7 @@ int main(int argc, char** argv) {
     lqdg::host::Result<lqdg::host::LineInput> in =
         lqdg::host::LineInput::open(name, "candump log", candump::kMaxLineBytes);
     if (!in) {
-      std::cerr << "lqdg-candump: " << lqdg::host::bounded_message(in.message()) << "\n";
+      std::cerr << "lqdg-candump: " << in.message() << "\n";
       status = kExitUnreadable;
       continue;
     }

@@ -23,6 +23,7 @@
 #include "lqdg/host/design_report.hpp"
 #include "lqdg/host/gains_header.hpp"
 #include "lqdg/host/text_file.hpp"
+#include "lqdg/host/text_format.hpp"
 
 #ifndef LQDG_VERSION
 #define LQDG_VERSION "unknown"
@@ -127,14 +128,15 @@ int run_rig(const RigOptions& o) {
     const lqdg::host::Result<std::string> text =
         lqdg::host::rig_gains_header(design, cfg->config, path);
     if (!text) {
-      std::cerr << "lqdg-design rig: --emit-header " << o.header << ": " << text.message() << '\n';
+      std::cerr << "lqdg-design rig: --emit-header " << lqdg::host::quoted_path(o.header) << ": "
+                << text.message() << '\n';
       return kExitFailure;
     }
     std::ofstream out(o.header, std::ios::out | std::ios::binary | std::ios::trunc);
     if (out) out << *text;
     if (out) out.close();
     if (!out) {
-      std::cerr << "lqdg-design rig: cannot write the header '" << o.header
+      std::cerr << "lqdg-design rig: cannot write the header '" << lqdg::host::quoted_path(o.header)
                 << "': " << std::strerror(errno) << '\n';
       return kExitFailure;
     }

@@ -29,6 +29,10 @@ void appendf(std::string& out, const char* fmt, ...) LQDG_PRINTF_LIKE(2, 3);
 /// neither flood the terminal nor drive it.
 [[nodiscard]] std::string quoted_prefix(std::string_view s, std::size_t max = 80);
 
+/// A path as a message quotes it: quoted_prefix() to PATH_MAX (4096), so that a real path is
+/// always shown whole and a megabyte of argument is not.
+[[nodiscard]] std::string quoted_path(std::string_view path);
+
 /// `message` with every whitespace-separated word longer than 80 characters replaced by its
 /// quoted_prefix(), and at most about 2000 characters in all: a message that quotes what it
 /// refused (a library's, CLI11's) stays readable however long the refused value was.
