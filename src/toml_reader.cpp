@@ -150,11 +150,19 @@ Nesting nesting_problem(std::string_view text) {
     if (c == '.' && after_part) {
       after_part = false;
       after_dot = true;
-      if (++dots >= kMaxKeyParts) return {i, "a dotted key of more than 64 parts"};
+      if (++dots >= kMaxKeyParts) {
+        return {i, "a dotted key of more than 64 parts; nothing in a configuration or a "
+                   "scenario is nested that deep"};
+      }
       continue;
     }
+    const bool key_continues = after_dot;  // a quoted part may follow a dot: "a"."b"
     after_part = after_dot = false;
-    dots = 0;
+    if (c == '"' || c == '\'') {
+      after_dot = key_continues;
+    } else {
+      dots = 0;
+    }
     if (c == '#') {
       in = In::comment;
     } else if (c == '"') {
@@ -164,7 +172,10 @@ Nesting nesting_problem(std::string_view text) {
       in = starts(i, "'''") ? In::ml_literal : In::literal;
       if (in == In::ml_literal) i += 2;
     } else if (c == '[' || c == '{') {
-      if (++brackets > kMaxBrackets) return {i, "arrays or inline tables nested more than 64 deep"};
+      if (++brackets > kMaxBrackets) {
+        return {i, "arrays or inline tables nested more than 64 deep; nothing in a "
+                   "configuration or a scenario is nested that deep"};
+      }
     } else if ((c == ']' || c == '}') && brackets > 0) {
       --brackets;
     }
@@ -204,8 +215,7 @@ Result<TomlDocument> TomlDocument::parse(std::string_view text, std::string_view
       }
     }
     return lqdg::host::error(std::string(source_name) + ":" + std::to_string(line) + ":" +
-                             std::to_string(col) + ": " + n.reason +
-                             "; nothing in a configuration or a scenario is nested that deep");
+                             std::to_string(col) + ": " + n.reason);
   }
   try {
     auto root = std::make_unique<toml::table>(toml::parse(text, source_name));

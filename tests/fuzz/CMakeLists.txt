@@ -68,3 +68,5 @@ lqdg_fuzz_target(fuzz_design_json design_json ${design_json_src})
 lqdg_fuzz_target(fuzz_toml toml ${toml_src})
 target_compile_definitions(${LQDG_FUZZ_LAST} PRIVATE TOML_HEADER_ONLY=1
   LQDG_INSTALL_SYSCONFDIR="/etc" LQDG_INSTALL_DATADIR="/usr/share")
+target_compile_options(${LQDG_FUZZ_LAST} PRIVATE
+  -include ${CMAKE_CURRENT_SOURCE_DIR}/toml_as_shipped.h)

@@ -11,5 +11,7 @@ lqdg_add_test(test_telemetry_lcm SOURCES test_telemetry_lcm.cpp LIBS lqdg::telem
 lqdg_add_test(test_command_lcm SOURCES test_command_lcm.cpp LIBS lqdg_command_lcm
               LABELS firmware)
 lqdg_add_test(test_config_toml SOURCES test_config_toml.cpp LIBS lqdg::config)
-lqdg_add_test(test_text_file SOURCES test_text_file.cpp LIBS lqdg_host_io)
+lqdg_add_test(test_text_file SOURCES test_text_file.cpp LIBS lqdg_host_io Threads::Threads)
+lqdg_add_test(test_text_format SOURCES test_text_format.cpp LIBS lqdg_host_io)
+lqdg_add_test(test_cli SOURCES test_cli.cpp LIBS lqdg_cli)
 lqdg_add_test(test_toml_reader SOURCES test_toml_reader.cpp LIBS lqdg_host_io)

@@ -678,4 +678,104 @@ TEST(design_json_rig, FailedDesignsArePrintedAndNoHeaderIsWritten) {
   EXPECT_NE(header.message().find("6 of 9 designs failed"), std::string::npos) << header.message();
 }
 
+// ---- hostile structure: refused while parsing, with bounded memory and time -----------------
+
+std::string repeated(const std::string& s, std::size_t n) {
+  std::string out;
+  out.reserve(s.size() * n);
+  for (std::size_t i = 0; i < n; ++i) out += s;
+  return out;
+}
+
+// The issue's case: "A" nests a list 100,000 deep before valid B, Q, R. It died with SIGSEGV
+// (the ordered object copied the deep value recursively when it grew for "B").
+TEST(design_json_hostile, ADeeplyNestedValueBeforeALaterKeyIsRefused) {
+  const std::string text = R"({"kind": "lqr", "time": "continuous", "A": )" +
+                           repeated("[", 100'000) + repeated("]", 100'000) +
+                           R"(, "B": [[0], [1]], "Q": [[1, 0], [0, 1]], "R": [[1]]})";
+  const auto r = dj::parse_design_input(text);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.message(), "\"A\": nested 5 levels deep or more; a design problem is an object "
+                         "of matrices, each a list of rows of numbers");
+  // the same depth inside an unclosed document, and objects nested instead of lists
+  EXPECT_NE(dj::parse_design_input(R"({"A": )" + repeated("[", 100'000)).message().find(
+                "nested 5 levels deep"),
+            std::string::npos);
+  EXPECT_NE(dj::parse_design_input(repeated(R"({"A": )", 100'000)).message().find(
+                "nested 5 levels deep"),
+            std::string::npos);
+}
+
+TEST(design_json_hostile, TheNestingAMatrixNeedsIsStillReadAndExplained) {
+  // three levels (object, matrix, row) are a problem; a fourth is the row's entry being a list
+  const auto r = dj::parse_design_input(
+      R"({"kind": "lqr", "time": "discrete", "A": [[[1]]], "B": [[1]], "Q": [[1]], "R": [[1]]})");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("\"A\"[0][0] must be a number, got a list"), std::string::npos)
+      << r.message();
+}
+
+TEST(design_json_hostile, LongListsManyKeysAndManyValuesAreRefusedEarly) {
+  const auto long_list = dj::parse_design_input(R"({"kind": "lqr", "A": [)" +
+                                                repeated("0, ", 5'000'000) + "0]}");
+  EXPECT_EQ(long_list.message(), "\"A\": a list of more than 64 entries; a matrix has at most 12 "
+                                 "rows of at most 12 numbers");
+  // A million distinct keys: refused at the 33rd (the duplicate check was quadratic: minutes).
+  std::string keys = "{";
+  for (int i = 0; i < 1'000'000; ++i) keys += (i ? ",\"k" : "\"k") + std::to_string(i) + "\":1";
+  keys += "}";
+  EXPECT_EQ(dj::parse_design_input(keys).message(),
+            "an object with more than 32 keys (allowed: kind, time, A, B, E, Q, R, Rd, dt)");
+  // 64 x 64 lists of 64 are within each bound but not within the total
+  const std::string row = "[" + repeated("0,", 63) + "0]";
+  const std::string matrix = "[" + repeated(row + ",", 63) + row + "]";
+  std::string many = "{";
+  for (int i = 0; i < 30; ++i) many += (i ? ",\"m" : "\"m") + std::to_string(i) + "\":" + matrix;
+  many += "}";
+  EXPECT_EQ(dj::parse_design_input(many).message(),
+            "more than 100000 values; a design problem has at most a few hundred numbers");
+  // and a duplicate key is still found (and named), in the root and nested
+  EXPECT_EQ(dj::parse_design_input(R"({"A": [], "A": []})").message(),
+            "duplicate key \"A\" (every key may appear only once)");
+}
+
+TEST(design_json_hostile, TheLargestProblemIsWithinEveryBound) {
+  // 12 states, 4 inputs, 4 disturbances: the largest problem the solvers take.
+  Json j = Json::object();
+  j["kind"] = "game";
+  j["time"] = "discrete";
+  const auto eye = [](int n, double d) {
+    Json m = Json::array();
+    for (int i = 0; i < n; ++i) {
+      Json r = Json::array();
+      for (int k = 0; k < n; ++k) r.push_back(i == k ? d : 0.0);
+      m.push_back(r);
+    }
+    return m;
+  };
+  const auto ones = [](int n, int m, double v) {
+    Json out = Json::array();
+    for (int i = 0; i < n; ++i) out.push_back(Json(std::vector<double>(static_cast<std::size_t>(m), v)));
+    return out;
+  };
+  j["A"] = eye(12, 0.5);
+  j["B"] = ones(12, 4, 1.0);
+  j["E"] = ones(12, 4, 0.1);
+  j["Q"] = eye(12, 1.0);
+  j["R"] = eye(4, 1.0);
+  j["Rd"] = eye(4, 100.0);
+  const auto r = dj::parse_design_input(dj::to_text(j));
+  EXPECT_TRUE(r.ok()) << r.message();
+}
+
+TEST(design_json_hostile, MessagesQuoteLongTokensByTheirStart) {
+  const std::string huge_number = R"({"A": [[)" + std::string(2'000'000, '9') + "]]}";
+  const auto r = dj::parse_design_input(huge_number);
+  ASSERT_FALSE(r.ok());
+  EXPECT_LT(r.message().size(), 1000U) << r.message().substr(0, 200);
+  const auto bad_literal = dj::parse_design_input(R"({"A": )" + std::string(2'000'000, 't') + "}");
+  ASSERT_FALSE(bad_literal.ok());
+  EXPECT_LT(bad_literal.message().size(), 1000U);
+}
+
 }  // namespace

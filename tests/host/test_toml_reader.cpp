@@ -147,5 +147,79 @@ TEST(TomlReader, ALaterCheckIsReportedAtTheValuesPosition) {
   EXPECT_EQ(doc->error().message, "t.toml:3:14: t.v[2]: must be positive");
 }
 
+// ---- what toml++ 3.3 cannot take: refused before it parses ---------------------------------
+
+std::string parts(const std::string& part, std::size_t n) {
+  std::string s = part;
+  for (std::size_t i = 1; i < n; ++i) s += "." + part;
+  return s;
+}
+
+// A dotted key of 300,000 parts (600 KB, under the 1 MiB file limits) overflowed the stack in
+// toml++ (SIGSEGV) when loading a config or a scenario.
+TEST(TomlReaderHostile, DeepDottedKeysAndNestingAreRefusedWithThePosition) {
+  EXPECT_EQ(TomlDocument::parse(parts("a", 300'000) + " = 1\n", "t.toml").message(),
+            "t.toml:1:128: a dotted key of more than 64 parts; nothing in a configuration or a "
+            "scenario is nested that deep");
+  EXPECT_EQ(TomlDocument::parse("x = 1\n[" + parts("a", 300'000) + "]\n", "t.toml").message(),
+            "t.toml:2:129: a dotted key of more than 64 parts; nothing in a configuration or a "
+            "scenario is nested that deep");
+  // quoted parts count too: refused at the 64th dot ("q". is 4 bytes: offset 4 * 63 + 3)
+  EXPECT_EQ(TomlDocument::parse(parts("\"q\"", 100) + " = 1", "t.toml").message().substr(0, 50),
+            "t.toml:1:256: a dotted key of more than 64 parts; ");
+  EXPECT_EQ(TomlDocument::parse("a." + parts("'q'", 99) + " = 1", "t.toml").message().substr(0, 50),
+            "t.toml:1:254: a dotted key of more than 64 parts; ");
+  const Result<TomlDocument> most = TomlDocument::parse(parts("\"q\"", 64) + " = 1", "t.toml");
+  EXPECT_TRUE(most.ok()) << most.message();
+  EXPECT_NE(TomlDocument::parse("a = " + std::string(100'000, '['), "t.toml").message().find(
+                "t.toml:1:69: arrays or inline tables nested more than 64 deep"),
+            std::string::npos);
+  EXPECT_NE(TomlDocument::parse("a = " + std::string(100'000, '{'), "t.toml").message().find(
+                "nested more than 64 deep"),
+            std::string::npos);
+}
+
+TEST(TomlReaderHostile, WhatLooksNestedInsideStringsAndCommentsIsNotCounted) {
+  const std::string dots = parts("a", 200);
+  const std::string text = "[" + parts("k", 64) + "]\n"   // 64 parts: the most there is
+                           "s = \"" + dots + "\"\n"
+                           "l = '" + dots + "'\n"
+                           "m = \"\"\"\n" + dots + "\n[[[[\"\"\"\n"
+                           "n = '''" + dots + "\n[[[[{{{{'''\n"
+                           "# " + dots + " [[[[[[\n"
+                           "f = 1.5\n";
+  const Result<TomlDocument> doc = TomlDocument::parse(text, "t.toml");
+  EXPECT_TRUE(doc.ok()) << doc.message();
+}
+
+// toml++ 3.3 (Debian 12) reaches __builtin_unreachable classifying some non-ASCII characters
+// as whitespace: undefined behaviour, found by tests/fuzz/fuzz_toml.cpp
+// (marzer/tomlplusplus#190, #295). Outside strings and comments they are never valid TOML.
+TEST(TomlReaderHostile, NonAsciiWhereTomlxxMishandlesItIsRefused) {
+  EXPECT_EQ(TomlDocument::parse("\xcc\xaa", "t.toml").message(),
+            "t.toml:1:1: a non-ASCII character outside a string or a comment (TOML allows them "
+            "only in strings and comments)");
+  EXPECT_NE(TomlDocument::parse("x = 1 \xc2\xb0\n", "t.toml").message().find(
+                "t.toml:1:7: a non-ASCII character outside a string"),
+            std::string::npos);
+  EXPECT_NE(TomlDocument::parse("s = \"\"\"\\\n\xc2\xa7\"\"\"\n", "t.toml").message().find(
+                "t.toml:2:1: a non-ASCII character right after a line-ending backslash"),
+            std::string::npos);
+  // where TOML allows them, they are read
+  const Result<TomlDocument> ok = TomlDocument::parse(
+      "\xef\xbb\xbf# r\xc3\xb4le \xc2\xb0\ns = \"\xc2\xb0" "C\"\nl = '\xc2\xa7'\n"
+      "\"cl\xc3\xa9\" = 1\nm = \"\"\"\n\xc2\xa7\"\"\"\n",
+      "t.toml");
+  EXPECT_TRUE(ok.ok()) << ok.message();
+}
+
+TEST(TomlReaderHostile, MessagesQuoteLongKeysAndValuesByTheirStart) {
+  const Read unknown_key = read("[t]\n" + std::string(500'000, 'k') + " = 1\n");
+  EXPECT_LT(unknown_key.error.size(), 400U) << unknown_key.error.substr(0, 200);
+  EXPECT_NE(unknown_key.error.find("(500000 bytes)"), std::string::npos) << unknown_key.error;
+  const Read long_choice = read("[t]\ncolour = \"" + std::string(500'000, 'c') + "\"\n");
+  EXPECT_LT(long_choice.error.size(), 400U) << long_choice.error.substr(0, 200);
+}
+
 }  // namespace
 }  // namespace lqdg::host
