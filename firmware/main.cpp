@@ -85,6 +85,7 @@ int main(int argc, char** argv) {
   }
   const lqdg::host::ConfigFile* cfg = &flight->file;
   const lqdg::LoopSetup<double>& setup = flight->loop;
+  for (const std::string& w : flight->warnings) std::cerr << "lqdg-fw: warning: " << w << "\n";
   lqdg::ControllerKind controller = cfg->config.control.controller;
   if (!o.controller.empty()) {
     if (!lqdg::controller_from_name(o.controller.data(), o.controller.size(), controller)) {

@@ -116,6 +116,7 @@ int run(const Options& o) {
   }
   const lqdg::host::ConfigFile* cfg = &flight->file;
   const lqdg::LoopSetup<double>& setup = flight->loop;
+  for (const std::string& w : flight->warnings) std::cerr << "lqdg-sil: warning: " << w << "\n";
 
   // Scenario: the file (default.toml unless --scenario), then the command line on top.
   const std::string sc_path = o.scenario.empty() ? default_scenario_path() : o.scenario;

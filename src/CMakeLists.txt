@@ -38,11 +38,17 @@ lqdg_eigen_instances(design_instances_double.cpp design_instances_float.cpp)
 add_library(lqdg::design_instances ALIAS lqdg_design_instances)
 target_link_libraries(lqdg_design_instances PUBLIC lqdg::core PRIVATE lqdg_warnings)
 
+# What a design that solves may still do badly (saturated, slow or too fast modes), said by
+# the design report and by every program that flies before it does.
+add_library(lqdg_design_flags STATIC design_flags.cpp)
+target_include_directories(lqdg_design_flags PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_design_flags PUBLIC lqdg::core PRIVATE lqdg_host_io lqdg_warnings)
+
 # The configuration and the designed gains of a program that flies (lqdg-fw, lqdg-sil).
 add_library(lqdg_flight_setup STATIC flight_setup.cpp)
 target_include_directories(lqdg_flight_setup PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lqdg_flight_setup PUBLIC lqdg::config lqdg::design_instances
-                      PRIVATE lqdg_warnings)
+                      lqdg_design_flags PRIVATE lqdg_warnings)
 
 # LCM telemetry (issue 6; docs/telemetry.md): the message types of lcm/*.lcm, generated at
 # build time into <build>/lcm (C++ headers: lqdg::lcm_types; the Java jar for lcm-spy:
@@ -80,7 +86,8 @@ target_link_libraries(lqdg_design_json PUBLIC lqdg::core lqdg::design_instances 
 # The rig report (table and JSON) and the generated gains header (lqdg-design rig).
 add_library(lqdg_design_report STATIC design_report.cpp gains_header.cpp)
 target_include_directories(lqdg_design_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(lqdg_design_report PUBLIC lqdg_design_json PRIVATE lqdg_warnings)
+target_link_libraries(lqdg_design_report PUBLIC lqdg_design_json lqdg_design_flags
+                      PRIVATE lqdg_warnings)
 
 # candump logs -> DroneCAN transfers as JSON (lqdg-candump, its tests, the fuzzer, the VM test).
 add_library(lqdg_candump_decode STATIC candump_decode.cpp)

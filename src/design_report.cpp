@@ -7,6 +7,7 @@
 #include <complex>
 
 #include "lqdg/design/instances.hpp"  // the solvers, instantiated once
+#include "lqdg/host/design_flags.hpp"
 #include "lqdg/host/text_format.hpp"
 
 namespace lqdg::host {
@@ -111,6 +112,9 @@ Json rig_to_json(const RigDesign<double>& d, const RigConfig& cfg, std::string_v
     axes[kAxisNames[ua]] = std::move(ax);
   }
   j["axes"] = std::move(axes);
+  Json flags = Json::array();
+  for (const std::string& f : design_flags(d, cfg)) flags.push_back(f);
+  j["flags"] = std::move(flags);
   return j;
 }
 
@@ -137,6 +141,11 @@ std::string rig_table(const RigDesign<double>& d, const RigConfig& cfg,
     solution_table(out, kControllerNames[0], d.lqdg[ua], true, d.dt, game_states);
     solution_table(out, kControllerNames[1], d.lqir[ua], false, d.dt, game_states);
     solution_table(out, kControllerNames[2], d.lqr[ua], false, d.dt, "[rate, angle]");
+  }
+  const std::vector<std::string> flags = design_flags(d, cfg);
+  if (!flags.empty()) {
+    appendf(out, "\nflags (the designs solve, but would fly badly):\n");
+    for (const std::string& f : flags) out += "  - " + f + "\n";
   }
   const int failed = failed_designs(d);
   if (failed == 0)

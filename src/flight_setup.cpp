@@ -2,6 +2,8 @@
 #include "lqdg/host/flight_setup.hpp"
 
 #include "lqdg/control/loop_instances.hpp"  // make_loop_setup, instantiated once
+#include "lqdg/design/instances.hpp"        // design_rig, instantiated once
+#include "lqdg/host/design_flags.hpp"
 
 namespace lqdg::host {
 
@@ -14,6 +16,7 @@ Result<FlightSetup> load_flight_setup(const std::string& config_path) {
   if (!s.loop.gains_ok) {
     return error(s.file.path + ": no valid gains: " + s.loop.reason.c_str());
   }
+  s.warnings = design_flags(design_rig<double>(s.file.config, false), s.file.config);
   return s;
 }
 

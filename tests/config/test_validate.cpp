@@ -240,12 +240,13 @@ ConfigCheck check_default_with(void (*edit)(RigConfig&)) {
 
 // Each bound of the new tables: the value on the bound (or just inside it) passes, the value
 // just outside fails with its key.
+struct Edge {
+  const char* key;
+  void (*inside)(RigConfig&);
+  void (*outside)(RigConfig&);
+};
+
 TEST(ConfigValidate, BoundariesOfTheNewTables) {
-  struct Edge {
-    const char* key;
-    void (*inside)(RigConfig&);
-    void (*outside)(RigConfig&);
-  };
   const Edge edges[] = {
       {"control.angle_limit_deg[2]", [](RigConfig& r) { r.control.angle_limit_deg[2] = 180.0; },
        [](RigConfig& r) { r.control.angle_limit_deg[2] = std::nextafter(180.0, 1e3); }},
@@ -260,11 +261,19 @@ TEST(ConfigValidate, BoundariesOfTheNewTables) {
        [](RigConfig& r) { r.control.bumpless_tau_s = -1e-9; }},
       {"mixer.omega_min_rpm", [](RigConfig& r) { r.mixer.omega_min_rpm = 0.0; },
        [](RigConfig& r) { r.mixer.omega_min_rpm = -5e-324; }},
+      // (a speed limit at the mean leaves the rotors less torque than the shipped 0.5 N m
+      // integrator share: validate_authority; 0.3 N m is within it)
       {"mixer.omega_min_rpm",
-       [](RigConfig& r) { r.mixer.omega_min_rpm = std::nextafter(r.rig.omega_mean_rpm, 0.0); },
+       [](RigConfig& r) {
+         r.mixer.omega_min_rpm = std::nextafter(r.rig.omega_mean_rpm, 0.0);
+         r.control.integral_limit_nm = {0.3, 0.3, 0.3};
+       },
        [](RigConfig& r) { r.mixer.omega_min_rpm = r.rig.omega_mean_rpm; }},
       {"mixer.omega_max_rpm",
-       [](RigConfig& r) { r.mixer.omega_max_rpm = std::nextafter(r.rig.omega_mean_rpm, 1e9); },
+       [](RigConfig& r) {
+         r.mixer.omega_max_rpm = std::nextafter(r.rig.omega_mean_rpm, 1e9);
+         r.control.integral_limit_nm = {0.3, 0.3, 0.3};
+       },
        [](RigConfig& r) { r.mixer.omega_max_rpm = r.rig.omega_mean_rpm; }},
       {"mixer.collective_shift_max", [](RigConfig& r) { r.mixer.collective_shift_max = 0.0; },
        [](RigConfig& r) { r.mixer.collective_shift_max = -5e-324; }},
@@ -344,6 +353,169 @@ TEST(ConfigValidate, RulesThatTieTablesFollowTheOtherValue) {
                  r.esc.full_scale_rpm = 1.0;
                }).key,
                "esc.full_scale_rpm");
+}
+
+// ---- physically meaningless configurations (issue 15) ---------------------------------------
+
+// Values many orders of magnitude off are refused with their key; the ends are accepted.
+TEST(ConfigValidatePlausible, RigParametersOrdersOfMagnitudeOffAreRefused) {
+  const Edge edges[] = {
+      {"rig.ixx", [](RigConfig& r) { r.rig.ixx = 100.0; },
+       [](RigConfig& r) { r.rig.ixx = std::nextafter(100.0, 1e3); }},
+      {"rig.iyy", [](RigConfig& r) { r.rig.iyy = 28390.0e-6 * 3.0; },
+       [](RigConfig& r) { r.rig.iyy = 30660.0; }},  // grams for kilograms: 1e6 too large
+      {"rig.izz", [](RigConfig& r) { r.rig.izz = 1e-4; },
+       [](RigConfig& r) { r.rig.izz = std::nextafter(1e-6, 0.0); }},
+      {"rig.i_rotor", [](RigConfig& r) { r.rig.i_rotor = std::nextafter(r.rig.ixx, 0.0); },
+       [](RigConfig& r) { r.rig.i_rotor = r.rig.ixx; }},
+      {"rig.thrust_coeff",
+       [](RigConfig& r) {
+         r.rig.thrust_coeff = 1e-10;
+         r.control.integral_limit_nm = {0.0, 0.0, 0.0};  // (the rotors give next to nothing)
+       },
+       [](RigConfig& r) { r.rig.thrust_coeff = std::nextafter(1e-10, 0.0); }},
+      {"rig.thrust_coeff", [](RigConfig& r) { r.rig.thrust_coeff = 1e-4; },
+       [](RigConfig& r) { r.rig.thrust_coeff = 0.0313; }},  // 1000x: a unit slip
+      {"rig.drag_coeff", [](RigConfig& r) { r.rig.drag_coeff = 1e-3; },
+       [](RigConfig& r) { r.rig.drag_coeff = std::nextafter(1e-3, 1.0); }},
+      {"rig.drag_coeff",
+       [](RigConfig& r) {
+         r.rig.drag_coeff = 1e-12;
+         r.control.integral_limit_nm = {0.0, 0.0, 0.0};
+       },
+       [](RigConfig& r) { r.rig.drag_coeff = 3.2e-13; }},
+      {"rig.arm_length",
+       [](RigConfig& r) {
+         r.rig.arm_length = 0.01;
+         r.control.integral_limit_nm = {0.0, 0.0, 0.0};
+       },
+       [](RigConfig& r) { r.rig.arm_length = 0.002; }},  // millimetres read as metres / 100
+      {"rig.arm_length", [](RigConfig& r) { r.rig.arm_length = 1.0; },
+       [](RigConfig& r) { r.rig.arm_length = 200.0; }},  // millimetres for metres
+      {"rig.omega_mean_rpm",
+       [](RigConfig& r) {
+         r.rig.omega_mean_rpm = 100.0;
+         r.mixer.omega_min_rpm = 50.0;
+         r.control.integral_limit_nm = {0.0, 0.0, 0.0};
+       },
+       [](RigConfig& r) { r.rig.omega_mean_rpm = 31.4; }},  // rad/s / 10 for rpm
+      {"rig.omega_mean_rpm",
+       [](RigConfig& r) {
+         r.rig.omega_mean_rpm = 100000.0;
+         r.mixer.omega_max_rpm = r.esc.full_scale_rpm = 100001.0;
+       },
+       [](RigConfig& r) { r.rig.omega_mean_rpm = std::nextafter(100000.0, 1e9); }},
+  };
+  for (const Edge& e : edges) {
+    SCOPED_TRACE(e.key);
+    const ConfigCheck in = check_default_with(e.inside);
+    EXPECT_TRUE(in.ok) << in.key << ": " << in.reason.c_str();
+    const ConfigCheck out = check_default_with(e.outside);
+    EXPECT_FALSE(out.ok);
+    EXPECT_STREQ(out.key, e.key) << out.reason.c_str();
+    EXPECT_NE(std::string(out.reason.c_str()).find("must be"), std::string::npos);
+  }
+}
+
+TEST(ConfigValidatePlausible, LoopPeriodFromTenKilohertzToTenHertzInWholeMicroseconds) {
+  const auto fast = [](RigConfig& r) { r.loop.period_s = 1e-4; };
+  EXPECT_TRUE(check_default_with(fast).ok) << check_default_with(fast).reason.c_str();
+  const ConfigCheck too_fast =
+      check_default_with([](RigConfig& r) { r.loop.period_s = std::nextafter(1e-4, 0.0); });
+  EXPECT_STREQ(too_fast.key, "loop.period_s");
+  EXPECT_NE(std::string(too_fast.reason.c_str()).find("[0.0001, 0.1] s"), std::string::npos)
+      << too_fast.reason.c_str();
+  EXPECT_TRUE(check_default_with([](RigConfig& r) { r.loop.period_s = 0.0025; }).ok);
+  EXPECT_TRUE(check_default_with([](RigConfig& r) { r.loop.period_s = 0.001 + 0.001; }).ok);
+  // 1/300 s is 3333.33 us: the loop's microsecond clock would run another period than designed
+  const ConfigCheck third =
+      check_default_with([](RigConfig& r) { r.loop.period_s = 1.0 / 300.0; });
+  EXPECT_STREQ(third.key, "loop.period_s");
+  EXPECT_NE(std::string(third.reason.c_str()).find("whole number of microseconds"),
+            std::string::npos)
+      << third.reason.c_str();
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.loop.period_s = 0.0020005; }).key,
+               "loop.period_s");
+}
+
+// The torque the rotors can give on one axis, found independently by searching every
+// collective of the band on a fine grid (the function under test takes the best one in closed
+// form).
+double searched_authority(const RigConfig& cfg, int axis) {
+  const double k = 2.0 * 3.14159265358979323846 / 60.0;
+  const double mean2 = std::pow(cfg.rig.omega_mean_rpm * k, 2.0);
+  const double lo2 = std::pow(cfg.mixer.omega_min_rpm * k, 2.0);
+  const double hi2 = std::pow(cfg.mixer.omega_max_rpm * k, 2.0);
+  const double s = cfg.mixer.collective_shift_max;
+  const double c_lo = std::max(lo2, mean2 * (1.0 - s)), c_hi = std::min(hi2, mean2 * (1.0 + s));
+  double best = 0.0;
+  for (int i = 0; i <= 200000; ++i) {
+    const double c = c_lo + (c_hi - c_lo) * i / 200000.0;
+    // the largest symmetric difference a pair can take about c: c + a <= hi2, c - a >= lo2
+    const double a = std::min(hi2 - c, c - lo2);
+    best = std::max(best, a);
+  }
+  // roll/pitch: one pair, torque b d_cg (w2^2 - w4^2) = b d_cg 2a; yaw: all four, d 4a
+  return axis == 2 ? cfg.rig.drag_coeff * 4.0 * best
+                   : cfg.rig.thrust_coeff * cfg.rig.arm_length * 2.0 * best;
+}
+
+TEST(ConfigValidateAuthority, TorqueAuthorityMatchesASearchOverTheCollectiveBand) {
+  RigConfig cfg = default_rig_config();
+  for (double shift : {0.25, 0.05, 0.9}) {
+    for (double hi : {5000.0, 3100.0, 6000.0}) {
+      cfg.mixer.collective_shift_max = shift;
+      cfg.mixer.omega_max_rpm = hi;
+      for (int a = 0; a < kAxisCount; ++a) {
+        SCOPED_TRACE(std::to_string(shift) + " " + std::to_string(hi) + " " + std::to_string(a));
+        const double want = searched_authority(cfg, a);
+        EXPECT_NEAR(axis_torque_authority(cfg, a), want, 2e-5 * want);  // the grid's step
+      }
+    }
+  }
+  // the shipped rig: about 1.4 N m on each axis, so its 0.5 N m integrator share fits
+  const RigConfig d = default_rig_config();
+  EXPECT_GT(axis_torque_authority(d, 0), 1.0);
+  EXPECT_GT(axis_torque_authority(d, 2), 1.0);
+}
+
+TEST(ConfigValidateAuthority, LimitsTheRigCannotReachAreRefused) {
+  // the integrator's share: at most the axis's authority
+  RigConfig cfg = default_rig_config();
+  const double roll = axis_torque_authority(cfg, 0);
+  cfg.control.integral_limit_nm[0] = roll;
+  EXPECT_TRUE(validate(cfg).ok) << validate(cfg).reason.c_str();
+  cfg.control.integral_limit_nm[0] = std::nextafter(roll, 10.0);
+  ConfigCheck c = validate(cfg);
+  EXPECT_STREQ(c.key, "control.integral_limit_nm[0]");
+  EXPECT_NE(std::string(c.reason.c_str()).find("the rotors can give on roll"), std::string::npos)
+      << c.reason.c_str();
+  // a narrow speed range takes the room away: the shipped 0.5 N m no longer fits on yaw
+  cfg = default_rig_config();
+  cfg.mixer.omega_min_rpm = 2900.0;
+  cfg.mixer.omega_max_rpm = 3100.0;
+  EXPECT_LT(axis_torque_authority(cfg, 2), 0.5);
+  c = validate(cfg);
+  EXPECT_STREQ(c.key, "control.integral_limit_nm[0]") << c.reason.c_str();
+  cfg.control.integral_limit_nm = {0.0, 0.0, 0.0};  // integral action off: nothing to bound
+  EXPECT_TRUE(validate(cfg).ok) << validate(cfg).reason.c_str();
+
+  // the setpoint slew: at most the AHRS's rate range
+  cfg = default_rig_config();
+  cfg.control.rate_limit_dps[2] = cfg.can.ahrs_max_rate_dps;
+  EXPECT_TRUE(validate(cfg).ok);
+  cfg.control.rate_limit_dps[2] = std::nextafter(cfg.can.ahrs_max_rate_dps, 1e9);
+  EXPECT_STREQ(validate(cfg).key, "control.rate_limit_dps[2]");
+
+  // the ESC's raw step: at most 1 % of the mixer's speed range (4000 rpm shipped: 40 rpm)
+  cfg = default_rig_config();
+  cfg.esc.full_scale_rpm = 40.0 * kEscRawFullScale;  // 327,640 rpm: exactly 40 rpm per step
+  EXPECT_TRUE(validate(cfg).ok) << validate(cfg).reason.c_str();
+  cfg.esc.full_scale_rpm = std::nextafter(40.0 * kEscRawFullScale, 1e9);
+  c = validate(cfg);
+  EXPECT_STREQ(c.key, "esc.full_scale_rpm");
+  EXPECT_NE(std::string(c.reason.c_str()).find("per raw command step"), std::string::npos)
+      << c.reason.c_str();
 }
 
 TEST(ControllerNames, EveryNameAndNothingElse) {

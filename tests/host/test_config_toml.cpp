@@ -277,8 +277,8 @@ TEST(ConfigToml, RoundTripOfTheDefault) {
 TEST(ConfigToml, RoundTripIsExactForAwkwardNumbers) {
   RigConfig c = default_rig_config();
   c.rig.ixx = 0.1 + 0.2;  // 0.30000000000000004
-  c.rig.iyy = 1e-300;
-  c.rig.izz = 123456789.123456789;
+  c.rig.iyy = 1e-3 / 3.0;                  // 17 digits, above i_rotor
+  c.rig.izz = std::nextafter(100.0, 0.0);  // just inside the plausible range
   c.rig.i_rotor = std::nextafter(4.4398e-5, 1.0);
   c.rig.omega_mean_rpm = 3000.0;  // must come back from "3000.0", not be mistaken
   c.loop.period_s = 0.1;          // boundary value accepted
@@ -762,7 +762,7 @@ TEST(ConfigRefuse, NanAndInfLiterals) {
 
 TEST(ConfigRefuse, OtherValidationFailuresThroughTheLoader) {
   expect_refused(load(with_value(shipped_text(), "loop", "period_s", "0.2")), "loop.period_s",
-                 "(0, 0.1]");
+                 "[0.0001, 0.1]");
   expect_refused(load(with_value(shipped_text(), "loop", "period_s", "0")), "loop.period_s");
   expect_refused(load(with_value(shipped_text(), "design.game.pitch", "q", "[1.0, -0.5, 1.0]")),
                  "design.game.pitch.q[1]", ">= 0");

@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "lqdg/config/defaults.hpp"
+#include "lqdg/config/validate.hpp"
+#include "lqdg/host/design_flags.hpp"
 #include "lqdg/host/design_json.hpp"
 #include "lqdg/host/design_report.hpp"
 #include "lqdg/host/gains_header.hpp"
@@ -779,3 +781,85 @@ TEST(design_json_hostile, MessagesQuoteLongTokensByTheirStart) {
 }
 
 }  // namespace
+
+// ---- design flags: designs that solve but would fly badly (issue 15) ------------------------
+
+namespace design_flags_tests {
+
+std::vector<std::string> flags_of(const lqdg::RigConfig& cfg) {
+  return lqdg::host::design_flags(lqdg::host::design_rig_double(cfg, false), cfg);
+}
+
+bool any_has(const std::vector<std::string>& flags, const std::string& what) {
+  return std::any_of(flags.begin(), flags.end(),
+                     [&](const std::string& f) { return f.find(what) != std::string::npos; });
+}
+
+std::string joined(const std::vector<std::string>& flags) {
+  std::string s;
+  for (const std::string& f : flags) s += f + "\n";
+  return s;
+}
+
+TEST(design_flags, TheShippedRigHasNone) {
+  const lqdg::RigConfig cfg = lqdg::default_rig_config();
+  const auto design = lqdg::host::design_rig_double(cfg, false);
+  EXPECT_TRUE(lqdg::host::design_flags(design, cfg).empty())
+      << joined(lqdg::host::design_flags(design, cfg));
+  const Json j = lqdg::host::rig_to_json(design, cfg, "rig.toml");
+  EXPECT_EQ(j.at("flags"), Json::array());
+  EXPECT_EQ(lqdg::host::rig_table(design, cfg, "rig.toml").find("flags"), std::string::npos);
+}
+
+TEST(design_flags, AnAngleGainBeyondTheRotorsAuthorityIsFlaggedSaturated) {
+  lqdg::RigConfig cfg = lqdg::default_rig_config();
+  cfg.design.lqr[0].q = {1.0, 1e9};  // roll LQR: 1 deg of angle error asks for far too much
+  const auto design = lqdg::host::design_rig_double(cfg, false);
+  ASSERT_TRUE(design.lqr[0].ok());
+  const double per_degree = std::abs(design.lqr[0].K(0, 1)) * 3.14159265358979323846 / 180.0;
+  const double authority = lqdg::axis_torque_authority(cfg, 0);
+  ASSERT_GT(per_degree, authority);  // the premise, from the design itself
+  const std::vector<std::string> flags = lqdg::host::design_flags(design, cfg);
+  EXPECT_TRUE(any_has(flags, "roll lqr: a 1 deg angle error alone demands")) << joined(flags);
+  EXPECT_FALSE(any_has(flags, "pitch")) << joined(flags);
+  // and the report says it, in the table and the JSON
+  EXPECT_NE(lqdg::host::rig_table(design, cfg, "r.toml").find("flags (the designs solve, but would "
+                                                                "fly badly):\n  - roll lqr: "),
+            std::string::npos);
+  const Json j = lqdg::host::rig_to_json(design, cfg, "r.toml");
+  ASSERT_FALSE(j.at("flags").empty());
+  EXPECT_NE(j.at("flags").at(0).get<std::string>().find("roll lqr"), std::string::npos);
+}
+
+TEST(design_flags, ASlowModeIsFlaggedWithItsTimeConstant) {
+  lqdg::RigConfig cfg = lqdg::default_rig_config();
+  cfg.design.lqr[1].q = {1e-6, 1e-6};  // pitch LQR: hardly any weight, barely stabilised
+  cfg.design.lqr[1].r = 100.0;
+  const auto design = lqdg::host::design_rig_double(cfg, false);
+  ASSERT_TRUE(design.lqr[1].ok());
+  double slowest = 1e300;  // the time constant, from the eigenvalues: dt / |ln |z||
+  for (Eigen::Index i = 0; i < design.lqr[1].controller_eigenvalues.size(); ++i) {
+    slowest = std::min(slowest, -std::log(std::abs(design.lqr[1].controller_eigenvalues(i))));
+  }
+  ASSERT_GT(cfg.loop.period_s / slowest, lqdg::host::kSlowModeTimeConstantS);
+  const std::vector<std::string> flags = lqdg::host::design_flags(design, cfg);
+  EXPECT_TRUE(any_has(flags, "pitch lqr: its slowest closed-loop mode has a time constant of "))
+      << joined(flags);
+}
+
+TEST(design_flags, AModeFasterThanTheLoopPeriodIsFlagged) {
+  lqdg::RigConfig cfg = lqdg::default_rig_config();
+  cfg.design.lqr[2].q = {1e4, 1e4};  // yaw LQR: near dead-beat
+  cfg.design.lqr[2].r = 1e-3;
+  const auto design = lqdg::host::design_rig_double(cfg, false);
+  ASSERT_TRUE(design.lqr[2].ok());
+  double fastest = 0.0;  // |ln |z|| per period: above 1, faster than one period
+  for (Eigen::Index i = 0; i < design.lqr[2].controller_eigenvalues.size(); ++i) {
+    fastest = std::max(fastest, -std::log(std::abs(design.lqr[2].controller_eigenvalues(i))));
+  }
+  ASSERT_GT(fastest, 1.0);
+  const std::vector<std::string> flags = lqdg::host::design_flags(design, cfg);
+  EXPECT_TRUE(any_has(flags, "yaw lqr: a closed-loop mode with a time constant of ")) << joined(flags);
+}
+
+}  // namespace design_flags_tests

@@ -3,12 +3,14 @@
 // never throws, so a microcontroller's constexpr configuration gets the same checks as a file.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
 
 #include "lqdg/base/message.hpp"
+#include "lqdg/base/units.hpp"
 #include "lqdg/config/rig_config.hpp"
 
 namespace lqdg {
@@ -101,12 +103,44 @@ inline bool validate_control(ConfigCheck& c, const RigConfig& cfg);
 inline bool validate_mixer(ConfigCheck& c, const RigConfig& cfg);
 inline bool validate_failsafe(ConfigCheck& c, const RigConfig& cfg);
 inline bool validate_can(ConfigCheck& c, const RigConfig& cfg);
+inline bool validate_plausible(ConfigCheck& c, const RigConfig& cfg);
+inline bool validate_authority(ConfigCheck& c, const RigConfig& cfg);
 
 }  // namespace config_detail
 
+/// Full scale of the ESC raw command (uavcan.equipment.esc.RawCommand's int14; control/mixer.hpp
+/// uses the same).
+inline constexpr int kEscRawFullScale = 8191;
+
+/// The largest torque (N m) the rotors can give on `axis` (0 roll, 1 pitch, 2 yaw) alone, with
+/// every rotor within [mixer.omega_min_rpm, mixer.omega_max_rpm] and the collective within
+/// its band (mixer.collective_shift_max): what the mixer (control/mixer.hpp) allocates to a
+/// demand beyond it. Roll and pitch: 2 b d_cg a, yaw: 4 d a, where a is the largest
+/// difference of squared speeds the rotor pair can take about a collective c in the band,
+/// min(Ω_max² − c, c − Ω_min²), at the best c.
+[[nodiscard]] inline double axis_torque_authority(const RigConfig& cfg, int axis) {
+  const double mean = cfg.rig.omega_mean_rpm * kRadPerSPerRpm;
+  const double lo = cfg.mixer.omega_min_rpm * kRadPerSPerRpm;
+  const double hi = cfg.mixer.omega_max_rpm * kRadPerSPerRpm;
+  const double lo2 = lo * lo, hi2 = hi * hi, mean2 = mean * mean;
+  const double shift = cfg.mixer.collective_shift_max;
+  const double band_lo = std::max(lo2, mean2 * (1.0 - shift));
+  const double band_hi = std::min(hi2, mean2 * (1.0 + shift));
+  if (!(band_lo <= band_hi)) return 0.0;
+  const double c = std::clamp(0.5 * (lo2 + hi2), band_lo, band_hi);
+  const double a = std::max(0.0, std::min(hi2 - c, c - lo2));
+  return axis == 2 ? 4.0 * cfg.rig.drag_coeff * a
+                   : 2.0 * cfg.rig.thrust_coeff * cfg.rig.arm_length * a;
+}
+
 /// Checks every value of `cfg`. Never allocates, never throws; the first problem found is
 /// reported with its dotted TOML key. Checks: all values finite; inertias, rotor coefficients,
-/// mean rotor speed and arm length > 0; loop.period_s in (0, 0.1]; game and LQR weights: the
+/// mean rotor speed and arm length > 0 and within physically plausible ranges (a value many
+/// orders of magnitude off is a typo or a wrong unit, not a rig: validate_plausible);
+/// loop.period_s in [1e-4, 0.1] s and a whole number of microseconds (the loop's clock);
+/// the control limits within what the rig can do (validate_authority: the integrator's share
+/// at most the torque the rotors can give, the setpoint slew at most the AHRS's rate range,
+/// the ESC command fine enough for the mixer's speed range); game and LQR weights: the
 /// used diagonal entries of Q >= 0 with at least one > 0, R > 0, R_d > 0. For the game only the
 /// first game_state_count() entries of q are looked at (q[3] is unused with angle_integral).
 /// Whether the design built from these weights has a solution (stabilizability, the game's
@@ -135,10 +169,20 @@ inline bool validate_can(ConfigCheck& c, const RigConfig& cfg);
     return c;
   }
 
+  if (!config_detail::validate_plausible(c, cfg)) return c;
+
   const double dt = cfg.loop.period_s;
-  if (!std::isfinite(dt) || !(dt > 0.0) || !(dt <= 0.1)) {
-    config_detail::fail(c, "loop.period_s", "must be in (0, 0.1] s", dt,
-                        "Set it to the fixed control period, e.g. 0.002 for 500 Hz.");
+  if (!std::isfinite(dt) || !(dt >= 1e-4) || !(dt <= 0.1)) {
+    config_detail::fail(c, "loop.period_s", "must be in [0.0001, 0.1] s (10 kHz to 10 Hz)", dt,
+                        "Set it to the fixed control period, e.g. 0.002 for 500 Hz; a shorter "
+                        "one is more than the rig's bus and the design or the simulation can "
+                        "run in reasonable time.");
+    return c;
+  }
+  if (std::abs(dt * 1e6 - std::round(dt * 1e6)) > 1e-6) {
+    config_detail::fail(c, "loop.period_s", "must be a whole number of microseconds (the loop runs "
+                        "on a microsecond clock; the design would use another period than the "
+                        "loop)", dt, "Round it to the microsecond, e.g. 0.002 or 0.0025.");
     return c;
   }
 
@@ -185,7 +229,8 @@ inline bool validate_can(ConfigCheck& c, const RigConfig& cfg);
     }
   }
   if (!config_detail::validate_control(c, cfg) || !config_detail::validate_mixer(c, cfg) ||
-      !config_detail::validate_failsafe(c, cfg) || !config_detail::validate_can(c, cfg)) {
+      !config_detail::validate_failsafe(c, cfg) || !config_detail::validate_can(c, cfg) ||
+      !config_detail::validate_authority(c, cfg)) {
     return c;
   }
   return c;
@@ -308,6 +353,69 @@ inline bool validate_can(ConfigCheck& c, const RigConfig& cfg) {
     return fail(c, "can.ahrs_time_base", "is not a known time base",
                 static_cast<double>(static_cast<int>(b.ahrs_time_base)),
                 "Use reception or message.");
+  }
+  return true;
+}
+
+/// The rig's physical parameters within ranges that span every attitude rig from a 30 g
+/// micro quadrotor (I ~ 1.5e-5 kg m^2) to a several-metre frame: a value outside is many orders
+/// of magnitude off (a typo, grams for kilograms, rad/s for rpm) and the design would be made
+/// for a rig that does not exist. Positivity and finiteness are checked before.
+inline bool validate_plausible(ConfigCheck& c, const RigConfig& cfg) {
+  const RigParams& p = cfg.rig;
+  constexpr const char* kOff = "Check the unit: a value this far off is not a rig.";
+  const double inertia_min = std::min({p.ixx, p.iyy, p.izz});
+  if (!in_range(c, "rig.ixx", p.ixx, 1e-6, 100.0, false, "kg m^2", kOff) ||
+      !in_range(c, "rig.iyy", p.iyy, 1e-6, 100.0, false, "kg m^2", kOff) ||
+      !in_range(c, "rig.izz", p.izz, 1e-6, 100.0, false, "kg m^2", kOff)) {
+    return false;
+  }
+  if (!(p.i_rotor < inertia_min)) {
+    return fail(c, "rig.i_rotor", "must be below the smallest rig inertia (one rotor cannot be "
+                "harder to turn than the whole rig) (kg m^2)", p.i_rotor,
+                "Set it to one rotor's inertia with its propeller (paper: 4.4398e-5).");
+  }
+  return in_range(c, "rig.thrust_coeff", p.thrust_coeff, 1e-10, 1e-2, false, "N s^2/rad^2",
+                  kOff) &&
+         in_range(c, "rig.drag_coeff", p.drag_coeff, 1e-12, 1e-3, false, "N m s^2/rad^2", kOff) &&
+         in_range(c, "rig.omega_mean_rpm", p.omega_mean_rpm, 100.0, 100000.0, false, "rpm",
+                  kOff) &&
+         in_range(c, "rig.arm_length", p.arm_length, 0.01, 10.0, false, "m", kOff);
+}
+
+/// The configured limits within what the rig can do: a limit the rig can never reach would
+/// never act, and the ESC command must be fine enough for the speeds the mixer commands.
+inline bool validate_authority(ConfigCheck& c, const RigConfig& cfg) {
+  char key[sizeof(ConfigCheck::key)];
+  char what[160];
+  for (int a = 0; a < kAxisCount; ++a) {
+    const auto i = static_cast<std::size_t>(a);
+    const double authority = axis_torque_authority(cfg, a);
+    if (!(cfg.control.integral_limit_nm[i] <= authority)) {
+      std::snprintf(key, sizeof key, "control.integral_limit_nm[%zu]", i);
+      std::snprintf(what, sizeof what,
+                    "must be at most the %.4g N m the rotors can give on %s within the mixer's "
+                    "speed limits (a bound above it never binds)",
+                    authority, kAxisNames[i]);
+      return fail(c, key, what, cfg.control.integral_limit_nm[i],
+                  "Lower it, or give the rotors more room (mixer.omega_min_rpm, omega_max_rpm).");
+    }
+    if (!(cfg.control.rate_limit_dps[i] <= cfg.can.ahrs_max_rate_dps)) {
+      std::snprintf(key, sizeof key, "control.rate_limit_dps[%zu]", i);
+      return fail(c, key, "must be at most can.ahrs_max_rate_dps (a slew that fast would be "
+                  "refused as a broken AHRS sample) (deg/s)",
+                  cfg.control.rate_limit_dps[i], "Set the setpoint slew, e.g. 20.");
+    }
+  }
+  const double step_rpm = cfg.esc.full_scale_rpm / kEscRawFullScale;
+  const double span_rpm = cfg.mixer.omega_max_rpm - cfg.mixer.omega_min_rpm;
+  if (!(step_rpm <= 0.01 * span_rpm)) {
+    std::snprintf(what, sizeof what,
+                  "gives %.4g rpm per raw command step, more than 1 %% of the mixer's speed range "
+                  "(%.4g rpm): the commands would be rounded away (rpm)",
+                  step_rpm, span_rpm);
+    return fail(c, "esc.full_scale_rpm", what, cfg.esc.full_scale_rpm,
+                "Set the calibrated rotor speed at raw command 8191.");
   }
   return true;
 }

@@ -19,6 +19,8 @@
 
 namespace lqdg {
 
+static_assert(kEscRawMax == kEscRawFullScale, "validate() checks the mixer's raw command scale");
+
 namespace setup_detail {
 
 template <typename Sol>

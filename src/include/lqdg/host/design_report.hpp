@@ -24,12 +24,12 @@ namespace lqdg::host {
 [[nodiscard]] double rd_min_of(const RigDesign<double>& d, const RigConfig& cfg, int a);
 
 /// {"config", "dt", "ok", "axes": {"roll": {"lqdg": .., "lqir": .., "lqr": .., "rd", "rd_min",
-///  "rd_margin"}, ..}}; rd_min = rd_scale_min * rd (null when not computed), rd_margin =
-/// rd / rd_min - 1.
+///  "rd_margin"}, ..}, "flags": [..]}; rd_min = rd_scale_min * rd (null when not computed),
+/// rd_margin = rd / rd_min - 1; flags: design_flags() (design_flags.hpp).
 [[nodiscard]] design_json::Json rig_to_json(const RigDesign<double>& d, const RigConfig& cfg,
                                             std::string_view config_path);
 
-/// The human-readable table of `lqdg-design rig`.
+/// The human-readable table of `lqdg-design rig`, with the design's flags at the end.
 [[nodiscard]] std::string rig_table(const RigDesign<double>& d, const RigConfig& cfg,
                                     std::string_view config_path);
 

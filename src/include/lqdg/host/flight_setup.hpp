@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "lqdg/control/loop.hpp"
 #include "lqdg/host/config_toml.hpp"
@@ -14,6 +15,8 @@ namespace lqdg::host {
 struct FlightSetup {
   ConfigFile file;          ///< the configuration and the path it came from
   LoopSetup<double> loop;   ///< gains_ok is true
+  /// The design's flags (design_flags.hpp): printed as warnings before the loop starts.
+  std::vector<std::string> warnings;
 };
 
 /// Loads `config_path` (the default file when empty) and designs the loop's gains; the reason
