@@ -56,7 +56,7 @@ check "a transfer across two files" test "$(lines_of "$out" 'esc.Status')" -eq 1
 
 "$BIN" "$WORK/does-not-exist.log" >/dev/null 2>"$WORK/err"; rc=$?
 check "missing file: exit 1" test "$rc" -eq 1
-check "missing file: named on stderr" grep -qF 'cannot open' "$WORK/err"
+check "missing file: named on stderr" grep -qF 'does-not-exist.log: cannot read candump log: no such file' "$WORK/err"
 
 # Binary junk and a very long line: no crash, errors only.
 head -c 20000 /dev/urandom >"$WORK/junk.bin"

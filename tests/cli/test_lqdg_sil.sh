@@ -50,11 +50,18 @@ check "only lqdg.csv" bash -c 'test -s "$1/lqdg.csv" && test ! -e "$1/lqr.csv" &
 check "setpoint column follows --setpoint" \
   bash -c 'awk -F, "NR == 2002 { exit !(\$14 > 0.0523 && \$14 < 0.0524) }" "$1"' _ "$WORK/one/lqdg.csv"
 
+# Each shipped scenario flies whole (12 s simulated, well under a second of wall time).
 for s in setpoint-steps sine-disturbance random-disturbance; do
-  "$BIN" "${nolcm[@]}" --scenario "$(dirname "$0")/../../sil/scenarios/$s.toml" --duration 2 \
+  "$BIN" "${nolcm[@]}" --scenario "$(dirname "$0")/../../sil/scenarios/$s.toml" \
     --controller lqdg --no-plots -q --out "$WORK/$s"; rc=$?
   check "shipped scenario $s flies" test "$rc" -eq 0
 done
+# Cut short so that an event would never be flown: refused with the event and the reason.
+"$BIN" "${nolcm[@]}" --scenario "$(dirname "$0")/../../sil/scenarios/random-disturbance.toml" \
+  --duration 2 --controller lqdg --no-plots -q --out "$WORK/cut" 2>"$WORK/cut.err"; rc=$?
+check "an event after --duration: exit 2" test "$rc" -eq 2
+check "an event after --duration: named" \
+  grep -qF 'disturbance[3].t_s: starts at 6 s, not before the end of the flight' "$WORK/cut.err"
 
 # Errors: exit 2 with the reason.
 "$BIN" "${nolcm[@]}" --initial tilt:5 --out "$WORK/x" >/dev/null 2>"$WORK/err"; rc=$?

@@ -65,6 +65,8 @@ endfunction()
 lqdg_fuzz_target(fuzz_dronecan_rx dronecan_rx)
 lqdg_fuzz_target(fuzz_candump candump ${candump_src})
 lqdg_fuzz_target(fuzz_design_json design_json ${design_json_src})
+# it instantiates the problem check's Eigen code: GCC's false positives, as in src/
+lqdg_eigen_instances(design_reader_instances.cpp)
 lqdg_fuzz_target(fuzz_toml toml ${toml_src})
 target_compile_definitions(${LQDG_FUZZ_LAST} PRIVATE TOML_HEADER_ONLY=1
   LQDG_INSTALL_SYSCONFDIR="/etc" LQDG_INSTALL_DATADIR="/usr/share")

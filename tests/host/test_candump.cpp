@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "lqdg/host/candump_decode.hpp"
+#include "support/peak_rss.hpp"
 
 namespace {
 
@@ -392,6 +393,40 @@ TEST(Candump, LongAndBinaryLinesAreQuotedShortAndDumpable) {
   for (const ojson& o : out) {
     EXPECT_NO_THROW((void)o.dump(-1, ' ', false, ojson::error_handler_t::replace));
   }
+}
+
+// The second severe case: one receiver per interface name, kept forever (a 5 MB log
+// of 100,000 distinct names took 2.6 GB). Receivers are now made for the first
+// max_interfaces names only; the frames of any other are too_many_interfaces errors.
+TEST(CandumpHostile, ADistinctInterfaceOnEveryLineKeepsMemoryBoundedByTheOption) {
+  const long before = lqdg::test::peak_rss_kib();
+  cd::Decoder dec;  // default: 16 interfaces
+  std::uint64_t transfers = 0, errors = 0;
+  constexpr int kLines = 100'000;
+  for (int i = 0; i < kLines; ++i) {
+    const ojson out = dec.feed("(1.0) if" + std::to_string(i) + " 1404060A#E80F407B82E80FC3");
+    for (const ojson& o : out) (o.contains("error") ? errors : transfers) += 1;
+  }
+  const long grew = lqdg::test::peak_rss_kib() - before;
+  const cd::Summary sum = dec.summary();
+  EXPECT_EQ(sum.transfers, cd::kDefaultMaxInterfaces);
+  EXPECT_EQ(transfers, cd::kDefaultMaxInterfaces);
+  EXPECT_EQ(sum.by_error.at(cd::kTooManyInterfaces), kLines - cd::kDefaultMaxInterfaces);
+  EXPECT_EQ(errors, kLines - cd::kDefaultMaxInterfaces);
+  // 16 receivers are well under a MiB; 100,000 of them were gigabytes
+  EXPECT_LT(grew, 32 * 1024) << "peak RSS grew by " << grew << " KiB";
+  RecordProperty("peak_rss_growth_kib", static_cast<int>(grew));
+
+  // the option is the bound: 256 interfaces decoded when asked for
+  cd::Options opt;
+  opt.max_interfaces = cd::kMaxInterfaces;
+  opt.errors = false;
+  cd::Decoder wide(opt);
+  for (int i = 0; i < 1000; ++i) {
+    (void)wide.feed("(1.0) if" + std::to_string(i) + " 1404060A#E80F407B82E80FC3");
+  }
+  EXPECT_EQ(wide.summary().transfers, cd::kMaxInterfaces);
+  EXPECT_EQ(wide.summary().by_error.at(cd::kTooManyInterfaces), 1000 - cd::kMaxInterfaces);
 }
 
 }  // namespace

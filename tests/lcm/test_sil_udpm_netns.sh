@@ -14,6 +14,10 @@ WORK=${3:?scratch directory}
 URL='udpm://239.255.76.67:7667?ttl=0'
 mkdir -p "$WORK"
 rm -f "$WORK/ready"
+# One second of level hold: the default scenario's events come later and a flight cut before
+# them is refused (they would never be flown).
+printf '[scenario]\nname = "level"\ndescription = "level hold: the LCM test flight"\nduration_s = 1.0\n' \
+  >"$WORK/level.toml"
 if ! command -v unshare >/dev/null || ! command -v ip >/dev/null; then
   echo "SKIPPED: needs unshare (util-linux) and ip (iproute2)"; exit 77
 fi
@@ -29,7 +33,7 @@ export PEER SIL WORK URL
   sub=$!
   for _ in $(seq 200); do [ -e "$WORK/ready" ] && break; sleep 0.05; done
   [ -e "$WORK/ready" ] || { echo "listener never ready"; kill $sub; exit 91; }
-  "$SIL" --realtime --controller lqdg --duration 1 --no-plots -q --lcm-url "$URL" \
+  "$SIL" --realtime --controller lqdg --scenario "$WORK/level.toml" --no-plots -q --lcm-url "$URL" \
       --out "$WORK/sil" >"$WORK/sil.out" 2>&1
   sil_rc=$?
   wait $sub

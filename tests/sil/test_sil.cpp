@@ -273,6 +273,9 @@ TEST(SilFlight, SetpointStepsSettleOnTheNonlinearPlant) {
 TEST(SilFlight, DeterministicForASeedAndNoiseChangesWithIt) {
   Scenario sc = scenario_file("random-disturbance.toml");
   sc.duration_s = 2.0;
+  // the random torques only: the roll impulse at 6 s would be after the end (refused)
+  ASSERT_EQ(sc.disturbances.size(), 4U);
+  sc.disturbances.pop_back();
   const RunResult a = run_scenario(config(), setup(), sc, ControllerKind::lqdg);
   const RunResult b = run_scenario(config(), setup(), sc, ControllerKind::lqdg);
   ASSERT_TRUE(a.ok && b.ok) << a.failure << b.failure;
