@@ -17,6 +17,12 @@
 #include "lqdg/host/candump_decode.hpp"
 #include "support/peak_rss.hpp"
 
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define LQDG_TEST_UNDER_ASAN 1
+#endif
+#endif
+
 namespace {
 
 using json = nlohmann::json;
@@ -413,9 +419,13 @@ TEST(CandumpHostile, ADistinctInterfaceOnEveryLineKeepsMemoryBoundedByTheOption)
   EXPECT_EQ(transfers, cd::kDefaultMaxInterfaces);
   EXPECT_EQ(sum.by_error.at(cd::kTooManyInterfaces), kLines - cd::kDefaultMaxInterfaces);
   EXPECT_EQ(errors, kLines - cd::kDefaultMaxInterfaces);
-  // 16 receivers are well under a MiB; 100,000 of them were gigabytes
-  EXPECT_LT(grew, 32 * 1024) << "peak RSS grew by " << grew << " KiB";
+  // 16 receivers are well under a MiB; 100,000 of them were gigabytes. Under ASan the peak
+  // measures the sanitizer (its quarantine keeps up to 256 MiB of freed blocks, here the
+  // 100,000 lines' JSON): there the counts above are the check.
   RecordProperty("peak_rss_growth_kib", static_cast<int>(grew));
+#if !defined(__SANITIZE_ADDRESS__) && !defined(LQDG_TEST_UNDER_ASAN)
+  EXPECT_LT(grew, 32 * 1024) << "peak RSS grew by " << grew << " KiB";
+#endif
 
   // the option is the bound: 256 interfaces decoded when asked for
   cd::Options opt;
