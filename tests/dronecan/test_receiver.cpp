@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <random>
 #include <span>
 #include <string>
@@ -18,6 +19,7 @@
 #include "lqdg/dronecan/receiver.hpp"
 #include "support/dronecan_frames.hpp"
 #include "support/dronecan_vectors.hpp"
+#include "support/peak_rss.hpp"
 
 namespace {
 
@@ -419,6 +421,34 @@ TEST(DroneCanReceiver, MonitorTakesServicesToEveryNodeAndKeepsThemApart) {
   const std::uint32_t anon = (8U << 24) | (0x155U << 10) | (1U << 8);  // source 0
   EXPECT_EQ(node.accept(100, anon, data, 1).error, dc::RxError::wrong_source);
   EXPECT_EQ(monitor.accept(100, anon, data, 1).error, dc::RxError::unknown_type);
+}
+
+// A hostile bus for the receiver's state: half a million start frames of multi-frame transfers
+// that never end, from every source node with every transfer ID, in the monitor mode that
+// lqdg-candump uses (one session per type, source and destination). The receiver's tables are
+// fixed by its template parameters: it evicts, it never grows.
+TEST(DroneCanReceiverHostile, StartsThatNeverEndKeepMemoryFixedByTheTables) {
+  using Rx = dc::Receiver<64, dc::kMaxPayload, 8>;  // lqdg-candump's receiver
+  auto rx = std::make_unique<Rx>(Rx::Monitor{});
+  ASSERT_TRUE(rx->subscribe(dc::EscStatusMessage::kType));
+  ASSERT_TRUE(rx->subscribe(dc::AhrsSolution::kType));
+  const long before = lqdg::test::peak_rss_kib();
+  std::mt19937 rng(15);
+  constexpr std::uint32_t kFrames = 500'000;
+  std::uint8_t data[8];
+  for (std::uint32_t i = 0; i < kFrames; ++i) {
+    const std::uint32_t type = (i & 1U) != 0U ? 0x040AU : 0x03E8U;  // esc.Status, ahrs.Solution
+    const auto source = static_cast<std::uint32_t>(1U + rng() % 127U);
+    for (std::uint8_t& b : data) b = static_cast<std::uint8_t>(rng());
+    data[7] = static_cast<std::uint8_t>(0x80U | (rng() & 0x1FU));  // start, no end
+    (void)rx->accept(1000U + i, 0x14000000U | (type << 8U) | source, data, sizeof data);
+  }
+  const long grew = lqdg::test::peak_rss_kib() - before;
+  EXPECT_EQ(rx->counters().frames, kFrames);
+  EXPECT_EQ(rx->counters().transfers, 0U);
+  EXPECT_GT(rx->counters().evicted + rx->counters().abandoned, kFrames / 2);
+  EXPECT_LT(grew, 1024) << "peak RSS grew by " << grew << " KiB";
+  RecordProperty("peak_rss_growth_kib", static_cast<int>(grew));
 }
 
 }  // namespace
