@@ -17,6 +17,13 @@ target_link_libraries(lqdg_host_io PUBLIC tomlplusplus::tomlplusplus PRIVATE lqd
 set_source_files_properties(install_paths.cpp PROPERTIES COMPILE_DEFINITIONS
   "LQDG_INSTALL_SYSCONFDIR=\"${CMAKE_INSTALL_FULL_SYSCONFDIR}\";LQDG_INSTALL_DATADIR=\"${CMAKE_INSTALL_FULL_DATADIR}\"")
 
+# The programs' shared command-line conventions (CLI11): finite-number flags with their range
+# in --help, one parse-and-exit with exit code 2 for a usage error, bounded quoting.
+find_package(CLI11 REQUIRED)
+add_library(lqdg_cli STATIC cli.cpp)
+target_include_directories(lqdg_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_cli PUBLIC CLI11::CLI11 PRIVATE lqdg_host_io lqdg_warnings)
+
 # TOML rig configuration loader: config/rig.toml -> lqdg::RigConfig (validated).
 add_library(lqdg_config STATIC config_toml.cpp)
 add_library(lqdg::config ALIAS lqdg_config)
@@ -31,11 +38,17 @@ lqdg_eigen_instances(design_instances_double.cpp design_instances_float.cpp)
 add_library(lqdg::design_instances ALIAS lqdg_design_instances)
 target_link_libraries(lqdg_design_instances PUBLIC lqdg::core PRIVATE lqdg_warnings)
 
+# What a design that solves may still do badly (saturated, slow or too fast modes), said by
+# the design report and by every program that flies before it does.
+add_library(lqdg_design_flags STATIC design_flags.cpp)
+target_include_directories(lqdg_design_flags PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_design_flags PUBLIC lqdg::core PRIVATE lqdg_host_io lqdg_warnings)
+
 # The configuration and the designed gains of a program that flies (lqdg-fw, lqdg-sil).
 add_library(lqdg_flight_setup STATIC flight_setup.cpp)
 target_include_directories(lqdg_flight_setup PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lqdg_flight_setup PUBLIC lqdg::config lqdg::design_instances
-                      PRIVATE lqdg_warnings)
+                      lqdg_design_flags PRIVATE lqdg_warnings)
 
 # LCM telemetry (issue 6; docs/telemetry.md): the message types of lcm/*.lcm, generated at
 # build time into <build>/lcm (C++ headers: lqdg::lcm_types; the Java jar for lcm-spy:
@@ -65,7 +78,7 @@ target_include_directories(lqdg_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lqdg_rt PUBLIC lqdg_socketcan Threads::Threads PRIVATE lqdg_warnings)
 
 # JSON <-> design problem/solution (lqdg-design solve/gamma; tests and the fuzzers link it too).
-add_library(lqdg_design_json STATIC design_json.cpp)
+add_library(lqdg_design_json STATIC design_json.cpp design_json_solve.cpp)
 target_include_directories(lqdg_design_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lqdg_design_json PUBLIC lqdg::core lqdg::design_instances lqdg_host_io
                       nlohmann_json::nlohmann_json PRIVATE lqdg_warnings)
@@ -73,7 +86,8 @@ target_link_libraries(lqdg_design_json PUBLIC lqdg::core lqdg::design_instances 
 # The rig report (table and JSON) and the generated gains header (lqdg-design rig).
 add_library(lqdg_design_report STATIC design_report.cpp gains_header.cpp)
 target_include_directories(lqdg_design_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(lqdg_design_report PUBLIC lqdg_design_json PRIVATE lqdg_warnings)
+target_link_libraries(lqdg_design_report PUBLIC lqdg_design_json lqdg_design_flags
+                      PRIVATE lqdg_warnings)
 
 # candump logs -> DroneCAN transfers as JSON (lqdg-candump, its tests, the fuzzer, the VM test).
 add_library(lqdg_candump_decode STATIC candump_decode.cpp)

@@ -1,6 +1,8 @@
 // The strict TOML reader (lqdg/host/toml_reader.hpp): one error format for every TOML input.
 #include "lqdg/host/toml_reader.hpp"
 
+#include "lqdg/host/text_format.hpp"
+
 #include <exception>
 #include <limits>
 #include <type_traits>
@@ -36,6 +38,151 @@ std::string dotted(std::string_view prefix, std::string_view name) {
   return s;
 }
 
+/// Where and why `text` cannot be given to toml++ 3.3, found by a lexical scan before it sees
+/// it: a dotted key (`a.b.c = 1`, `[a.b.c]`) of more than kMaxKeyParts parts, or arrays and
+/// inline tables nested more than kMaxBrackets deep (toml++ builds and destroys nested tables
+/// recursively, so a key of 300,000 parts, 600 KB, overflowed the stack; it limits nested
+/// values, 256, but not dotted keys); and the non-ASCII characters that toml++ 3.3 meets with
+/// undefined behaviour (see below).
+struct Nesting {
+  std::size_t offset = 0;
+  const char* reason = nullptr;
+};
+constexpr int kMaxKeyParts = 64;
+constexpr int kMaxBrackets = 64;
+
+Nesting nesting_problem(std::string_view text) {
+  enum class In : std::uint8_t { normal, comment, basic, literal, ml_basic, ml_literal };
+  In in = In::normal;
+  int dots = 0, brackets = 0;
+  bool after_part = false, after_dot = false, in_bare = false;
+  const auto bare = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+           c == '_' || c == '-';
+  };
+  const auto starts = [&](std::size_t i, const char* three) {
+    return text.substr(i, 3) == std::string_view(three, 3);
+  };
+  const auto part_done = [&]() {  // a key part (bare or quoted) just ended
+    if (!after_dot) dots = 0;
+    after_dot = false;
+    after_part = true;
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    switch (in) {
+      case In::comment:
+        if (c == '\n') in = In::normal;
+        continue;
+      case In::basic:
+        if (c == '\\') {
+          ++i;
+        } else if (c == '"' || c == '\n') {
+          in = In::normal;
+          part_done();
+        }
+        continue;
+      case In::literal:
+        if (c == '\'' || c == '\n') {
+          in = In::normal;
+          part_done();
+        }
+        continue;
+      case In::ml_basic:
+        if (c == '\\') {
+          // toml++ 3.3 (Debian 12) classifies the character after a backslash, and the first
+          // one after a line-ending backslash's line break, with a function that reaches
+          // __builtin_unreachable for many non-ASCII characters (marzer/tomlplusplus#190):
+          // undefined behaviour, found by tests/fuzz/fuzz_toml.cpp. Refused here instead.
+          std::size_t j = i + 1;
+          while (j < text.size() && (text[j] == ' ' || text[j] == '\t' || text[j] == '\r' ||
+                                     text[j] == '\n')) {
+            ++j;
+          }
+          if (j < text.size() && static_cast<unsigned char>(text[j]) >= 0x80U) {
+            return {j, j == i + 1 ? "a backslash before a non-ASCII character in a multi-line "
+                                    "string (not a TOML escape)"
+                                  : "a non-ASCII character right after a line-ending backslash "
+                                    "in a multi-line string, which this system's TOML library "
+                                    "(toml++ 3.3) mishandles; begin the continued text with an "
+                                    "ASCII character"};
+          }
+          ++i;
+        } else if (starts(i, "\"\"\"")) {
+          in = In::normal;
+          i += 2;
+          part_done();
+        }
+        continue;
+      case In::ml_literal:
+        if (starts(i, "'''")) {
+          in = In::normal;
+          i += 2;
+          part_done();
+        }
+        continue;
+      case In::normal: break;
+    }
+    if (static_cast<unsigned char>(c) >= 0x80U && !(i == 0 && text.substr(0, 3) == "\xEF\xBB\xBF")) {
+      // Never valid TOML 1.0 (bare keys are ASCII), and toml++ 3.3 reaches undefined
+      // behaviour classifying some of them as whitespace or not (marzer/tomlplusplus#295).
+      return {i, "a non-ASCII character outside a string or a comment (TOML allows them only "
+                 "in strings and comments)"};
+    }
+    if (i == 0 && text.substr(0, 3) == "\xEF\xBB\xBF") {  // a UTF-8 byte order mark
+      i += 2;
+      continue;
+    }
+    if (bare(c)) {
+      if (!in_bare) {
+        in_bare = true;
+        if (!after_dot) dots = 0;
+        after_dot = false;
+        after_part = false;
+      }
+      continue;
+    }
+    if (in_bare) {
+      in_bare = false;
+      after_part = true;
+    }
+    if (c == ' ' || c == '\t') continue;
+    if (c == '.' && after_part) {
+      after_part = false;
+      after_dot = true;
+      if (++dots >= kMaxKeyParts) {
+        return {i, "a dotted key of more than 64 parts; nothing in a configuration or a "
+                   "scenario is nested that deep"};
+      }
+      continue;
+    }
+    const bool key_continues = after_dot;  // a quoted part may follow a dot: "a"."b"
+    after_part = after_dot = false;
+    if (c == '"' || c == '\'') {
+      after_dot = key_continues;
+    } else {
+      dots = 0;
+    }
+    if (c == '#') {
+      in = In::comment;
+    } else if (c == '"') {
+      in = starts(i, "\"\"\"") ? In::ml_basic : In::basic;
+      if (in == In::ml_basic) i += 2;
+    } else if (c == '\'') {
+      in = starts(i, "'''") ? In::ml_literal : In::literal;
+      if (in == In::ml_literal) i += 2;
+    } else if (c == '[' || c == '{') {
+      if (++brackets > kMaxBrackets) {
+        return {i, "arrays or inline tables nested more than 64 deep; nothing in a "
+                   "configuration or a scenario is nested that deep"};
+      }
+    } else if ((c == ']' || c == '}') && brackets > 0) {
+      --brackets;
+    }
+  }
+  return {};
+}
+
 /// How a table is named in a message: "[rig]", "[disturbance[2]]", "the top level".
 std::string section_of(std::string_view key) {
   return key.empty() ? std::string("the top level") : "[" + std::string(key) + "]";
@@ -57,6 +204,19 @@ std::string list_of(std::span<const char* const> names, bool quoted) {
 // ---- TomlDocument -----------------------------------------------------------------------------
 
 Result<TomlDocument> TomlDocument::parse(std::string_view text, std::string_view source_name) {
+  if (const Nesting n = nesting_problem(text); n.reason != nullptr) {
+    std::size_t line = 1, col = 1;
+    for (std::size_t i = 0; i < n.offset; ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        col = 1;
+      } else {
+        ++col;
+      }
+    }
+    return lqdg::host::error(std::string(source_name) + ":" + std::to_string(line) + ":" +
+                             std::to_string(col) + ": " + n.reason);
+  }
   try {
     auto root = std::make_unique<toml::table>(toml::parse(text, source_name));
     return TomlDocument(std::string(source_name), std::move(root));
@@ -64,7 +224,7 @@ Result<TomlDocument> TomlDocument::parse(std::string_view text, std::string_view
     TomlDocument tmp(std::string(source_name), nullptr);
     std::string msg = tmp.location(&e.source());
     msg += ": TOML syntax error: ";
-    msg.append(e.description());
+    msg += bounded_message(e.description());  // (it may quote a long token)
     return lqdg::host::error(std::move(msg));
   } catch (const std::exception& e) {
     return lqdg::host::error(std::string(source_name) + ": cannot parse: " + e.what());
@@ -138,7 +298,7 @@ bool TomlTable::only(std::initializer_list<std::string_view> allowed) {
       valid.append(a);
     }
     const bool is_table = v.is_table() || v.is_array_of_tables();
-    return doc_->fail(&k.source(), key_of(k.str()),
+    return doc_->fail(&k.source(), key_of(quoted_prefix(k.str())),
                       std::string(is_table ? "unknown table" : "unknown key") + " (valid in " +
                           section_of(key_) + ": " + valid + ")");
   }
@@ -320,7 +480,8 @@ bool TomlTable::choice(std::string_view name, std::span<const char* const> names
     }
   }
   return doc_->fail(&n->source(), key,
-                    "unknown " + std::string(noun) + " '" + s->get() + "'; valid values are " +
+                    "unknown " + std::string(noun) + " '" + quoted_prefix(s->get()) +
+                        "'; valid values are " +
                         valid);
 }
 
@@ -356,7 +517,8 @@ bool TomlTable::choices(std::string_view name, std::span<const char* const> name
     if (found == names.size()) {
       return doc_->fail(&e.source(), ki,
                         "expected one of " + valid + ", got " +
-                            (s != nullptr ? "'" + s->get() + "'" : std::string(type_name(e.type()))));
+                            (s != nullptr ? "'" + quoted_prefix(s->get()) + "'"
+                                          : std::string(type_name(e.type()))));
     }
     each(found);
   }

@@ -107,7 +107,7 @@ TEST(SilScenario, CommandLineForms) {
   const auto long_bad = parse_setpoint(std::string(100000, 'x'));
   EXPECT_FALSE(long_bad.ok());
   EXPECT_LT(long_bad.message().size(), 300U) << long_bad.message().substr(0, 300);
-  EXPECT_NE(long_bad.message().find("(100000 characters)"), std::string::npos);
+  EXPECT_NE(long_bad.message().find("(100000 bytes)"), std::string::npos);
 }
 
 /// The error of loading `text` as x.toml ("" if it loads).
@@ -273,6 +273,9 @@ TEST(SilFlight, SetpointStepsSettleOnTheNonlinearPlant) {
 TEST(SilFlight, DeterministicForASeedAndNoiseChangesWithIt) {
   Scenario sc = scenario_file("random-disturbance.toml");
   sc.duration_s = 2.0;
+  // the random torques only: the roll impulse at 6 s would be after the end (refused)
+  ASSERT_EQ(sc.disturbances.size(), 4U);
+  sc.disturbances.pop_back();
   const RunResult a = run_scenario(config(), setup(), sc, ControllerKind::lqdg);
   const RunResult b = run_scenario(config(), setup(), sc, ControllerKind::lqdg);
   ASSERT_TRUE(a.ok && b.ok) << a.failure << b.failure;
