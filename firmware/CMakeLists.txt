@@ -9,10 +9,10 @@ add_executable(lqdg-fw main.cpp runner.cpp console.cpp sim_rig_driver.cpp)
 target_include_directories(lqdg-fw PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(lqdg-fw PRIVATE lqdg_flight_setup lqdg::design_instances lqdg::socketcan
                       lqdg::telemetry_lcm lqdg_command_lcm lqdg_rt lqdg_sil_host lqdg_build_info
-                      CLI11::CLI11 lqdg_warnings)
+                      lqdg_cli CLI11::CLI11 lqdg_warnings)
 set_target_properties(lqdg-fw PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-# Installed (cmake --install, and the Debian package: debian/, docs/firmware.md "On the
+# Installed (cmake --install, and the Debian package: tools/scripts/make-deb.sh, docs/firmware.md "On the
 # board"): the program, the rig configuration as <sysconfdir>/lqdg/rig.toml (where
 # src/install_paths.cpp looks: /etc/lqdg/rig.toml with the prefix /usr), the systemd units with
 # the installed paths filled in. The unit directory is Debian 12's /lib/systemd/system for the
