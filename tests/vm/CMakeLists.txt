@@ -83,3 +83,21 @@ add_test(NAME vm_run_skips
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_vm_run_skips.sh
                  ${CMAKE_CURRENT_SOURCE_DIR}/vm-run.sh ${CMAKE_CURRENT_BINARY_DIR}/vm_run_skips)
 set_tests_properties(vm_run_skips PROPERTIES LABELS "cli" TIMEOUT 120)
+
+# The rig's board in the bench, for timing (tests/vm/board-vm.sh): Debian's arm64 PREEMPT_RT
+# kernel under qemu-system-aarch64 (TCG), the arm64 package's lqdg-fw --sim-rig beside
+# cyclictest (tools/board-check) for 30 s. Cross builds only (the aarch64 preset), label
+# board_vm, excluded from that preset's test run: minutes of emulated CPU, and its figures are
+# for docs/firmware.md, not a pass/fail of the code. Run it with
+#   ctest --test-dir build/aarch64 -L board_vm --output-on-failure
+if(CMAKE_CROSSCOMPILING AND LQDG_TARGET_SYSROOT AND TARGET lqdg-fw)
+  add_test(NAME board_vm_timing
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/board-vm.sh
+                   --cache ${PROJECT_BINARY_DIR}/board-vm-cache --sysroot ${LQDG_TARGET_SYSROOT}
+                   --build ${PROJECT_BINARY_DIR} --duration 30
+                   --log ${CMAKE_CURRENT_BINARY_DIR}/board_vm_timing.log --timeout 1500)
+  # exit 1 is "measured, the loop's p99 over 1.1x cyclictest's": a figure, reported as a
+  # failure so that it is seen.
+  set_tests_properties(board_vm_timing PROPERTIES LABELS "board_vm" SKIP_RETURN_CODE 77
+                       TIMEOUT 1800 RUN_SERIAL TRUE)
+endif()
