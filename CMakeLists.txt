@@ -116,6 +116,11 @@ add_subdirectory(sil)
 if(LQDG_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # A cross build (the aarch64 preset) compares the core's digest with this host's, as the
+  # aarch64-core preset does (ctest cross_core_digest).
+  if(CMAKE_CROSSCOMPILING)
+    add_subdirectory(tests/cross)
+  endif()
 endif()
 if(LQDG_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
