@@ -79,10 +79,12 @@ endif()
 
 # The build tree mirrors the install layout next to bin/, so the programs find what they ship
 # relative to themselves (src/install_paths.cpp) whether run from here or installed:
-# etc/lqdg/rig.toml and share/lqdg/{plot_sil.py,scenarios} are links into the source tree.
+# etc/lqdg/rig.toml and share/lqdg/{plot_sil.py,plot_sweep.py,scenarios} are links into the
+# source tree.
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/etc/lqdg ${CMAKE_BINARY_DIR}/share/lqdg)
 foreach(link IN ITEMS "etc/lqdg/rig.toml|config/rig.toml"
                       "share/lqdg/plot_sil.py|tools/python/plot_sil.py"
+                      "share/lqdg/plot_sweep.py|tools/python/plot_sweep.py"
                       "share/lqdg/scenarios|sil/scenarios")
   string(REPLACE "|" ";" pair "${link}")
   list(GET pair 0 to)

@@ -12,7 +12,8 @@ target_link_libraries(lqdg_sil INTERFACE lqdg::core)
 # scenario flight of the flight stack against it (simulation.cpp), scenario files and outputs.
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-add_library(lqdg_sil_host STATIC sim_rig.cpp simulation.cpp scenario.cpp outputs.cpp)
+find_package(Threads REQUIRED)
+add_library(lqdg_sil_host STATIC sim_rig.cpp simulation.cpp scenario.cpp outputs.cpp sweep.cpp)
 target_link_libraries(lqdg_sil_host PUBLIC lqdg::sil lqdg_host_io nlohmann_json::nlohmann_json
                       PRIVATE lqdg_warnings)
 
@@ -27,6 +28,13 @@ else()
   target_compile_definitions(lqdg-sil PRIVATE LQDG_SIL_WITH_LCM=0)
 endif()
 set_target_properties(lqdg-sil PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# lqdg-sweep: Monte Carlo sweeps of lqdg-sil's flights over drawn rig parameters, across threads
+# and shards (sweep.cpp; docs/robustness.md). In sil/ because it is the simulator run many times.
+add_executable(lqdg-sweep lqdg_sweep.cpp)
+target_link_libraries(lqdg-sweep PRIVATE lqdg_sil_host lqdg_flight_setup lqdg::design_instances
+                      CLI11::CLI11 Threads::Threads lqdg_warnings)
+set_target_properties(lqdg-sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # lqdg-rig-sim: the simulated rig as DroneCAN devices on a SocketCAN interface, for lqdg-fw
 # (the VM test bench flies the two against each other on vcan0).

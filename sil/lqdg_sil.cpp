@@ -23,6 +23,7 @@
 #include "sil/outputs.hpp"
 #include "sil/scenario.hpp"
 #include "sil/simulation.hpp"
+#include "sil/sweep.hpp"
 #if LQDG_SIL_WITH_LCM
 #include "lqdg/host/telemetry_lcm.hpp"
 #endif
@@ -47,6 +48,8 @@ struct Options {
   double duration = 0.0;
   std::vector<std::string> initial, setpoints, disturbances;
   std::int64_t seed = -1;
+  std::int64_t sweep_seed = -1, draw = -1;  // replay draw `draw` of an lqdg-sweep with that seed
+  std::string sweep_file;
   std::string out = "sil-out";
   bool fast = false, realtime = false, no_plots = false, no_lcm = false, quiet = false;
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
@@ -152,6 +155,26 @@ int run(const Options& o) {
       return 2;
     }
     sc.disturbances.push_back(*d);
+  }
+  if ((o.draw >= 0) != (o.sweep_seed >= 0)) {
+    std::cerr << "lqdg-sil: --draw and --sweep-seed go together (the replay of an lqdg-sweep "
+                 "flight)\n";
+    return 2;
+  }
+  if (o.draw >= 0) {
+    lqdg::sil::SweepDistributions dist;
+    lqdg::sil::SweepSpec spec;
+    if (!o.sweep_file.empty()) {
+      if (const auto r = lqdg::sil::load_sweep_file(o.sweep_file, dist, spec); !r) {
+        std::cerr << "lqdg-sil: " << r.message() << "\n";
+        return 2;
+      }
+    }
+    sc = lqdg::sil::apply_draw(sc, lqdg::sil::make_draw(dist, sc, static_cast<std::uint64_t>(o.sweep_seed),
+                                                        static_cast<std::uint64_t>(o.draw)));
+  } else if (!o.sweep_file.empty()) {
+    std::cerr << "lqdg-sil: --sweep needs --draw and --sweep-seed\n";
+    return 2;
   }
   if (const auto v = lqdg::sil::validate_scenario(sc); !v) {
     std::cerr << "lqdg-sil: scenario " << sc_path << ": " << v.message() << "\n";
@@ -279,6 +302,13 @@ int main(int argc, char** argv) {
                  "(repeatable)");
   app.add_option("--seed", o.seed, "random seed (sensor noise, random disturbances)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--sweep-seed", o.sweep_seed,
+                 "with --draw: replay draw --draw of an lqdg-sweep run with this --seed (its rig, "
+                 "sensor, disturbances and noise seed; applied after the options above)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--draw", o.draw, "the draw index to replay (lqdg-sweep's worst flights list it)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--sweep", o.sweep_file, "the lqdg-sweep --sweep file of that run, if it had one");
   app.add_option("--out", o.out, "output directory (default sil-out)");
   auto* fast = app.add_flag("--fast", o.fast, "as fast as the machine goes (the default)");
   app.add_flag("--realtime", o.realtime, "pace to the wall clock (to watch in lcm-spy)")

@@ -32,13 +32,19 @@ struct AxisTrace {
   std::vector<double> setpoint;   ///< rad
   std::vector<double> torque;     ///< allocated torque (N m)
   std::vector<std::uint8_t> saturated;
+  /// The loop's slewed reference (rad); empty: taken to jump with the setpoint.
+  std::vector<double> reference;
 };
 
 struct MetricOptions {
   double band_rel = 0.02;      ///< settling band: 2 % of the step ...
   double band_min_rad = 0.002; ///< ... but not tighter than this (0.11°; sensor noise)
   double min_step_rad = 0.0087;///< steps smaller than 0.5° have no settling time / overshoot
+  /// The first disturbance on any axis: the peak deviation is measured from here on.
   double first_disturbance_s = std::numeric_limits<double>::infinity();
+  /// The first disturbance on this axis: it ends the window of a step that precedes it.
+  /// NaN: the same as first_disturbance_s.
+  double axis_disturbance_s = std::numeric_limits<double>::quiet_NaN();
   double steady_window_s = 1.0;///< steady-state error: mean over the run's last second
   bool wrap = false;           ///< yaw: errors wrapped to [-pi, pi]
 };
@@ -48,12 +54,69 @@ inline double wrap_pi(double a) {
   return a;
 }
 
+/// One setpoint step as the reference trajectory shows it (docs/sil.md, Metrics).
+struct StepWindow {
+  std::size_t start = 0;     ///< the step command (a setpoint change, or the release)
+  std::size_t slew_end = 0;  ///< the first sample at which the reference has arrived
+  std::size_t end = 0;       ///< exclusive: the next step on this axis, a disturbance on it, or the end
+  double travel = 0.0;       ///< the reference's signed travel (rad, unwrapped)
+  bool arrived = false;      ///< the reference reached the target inside the window
+};
+
+/// The steps of a trace: one at the start (the release, from the initial attitude) and one
+/// at every setpoint change before `close_s` (a disturbance on this axis).
+inline std::vector<StepWindow> step_windows(const AxisTrace& tr, const MetricOptions& o) {
+  std::vector<StepWindow> out;
+  const std::size_t n = tr.t.size();
+  const bool have_ref = tr.reference.size() == n;
+  const double close_s = std::isnan(o.axis_disturbance_s) ? o.first_disturbance_s : o.axis_disturbance_s;
+  std::vector<std::size_t> starts{0};
+  for (std::size_t i = 1; i < n && tr.t[i] < close_s; ++i)
+    if (tr.setpoint[i] != tr.setpoint[i - 1]) starts.push_back(i);
+  auto diff = [&](double a, double b) { return o.wrap ? wrap_pi(a - b) : a - b; };
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    StepWindow w;
+    w.start = starts[k];
+    w.end = k + 1 < starts.size() ? starts[k + 1] : n;
+    for (std::size_t i = w.start; i < w.end; ++i) {
+      if (tr.t[i] >= close_s) {
+        w.end = i;
+        break;
+      }
+    }
+    if (!have_ref) {  // the reference jumps with the setpoint: the step is the initial error
+      w.travel = diff(tr.setpoint[w.start], tr.angle[w.start]);
+      w.slew_end = w.start;
+      w.arrived = w.end > w.start;
+      out.push_back(w);
+      continue;
+    }
+    // The reference's travel, unwrapped step by step, until it stops moving.
+    double travel = diff(tr.reference[w.start], tr.angle[w.start]);
+    std::size_t i = w.start;
+    while (i + 1 < w.end && tr.reference[i + 1] != tr.reference[i]) {
+      travel += diff(tr.reference[i + 1], tr.reference[i]);
+      ++i;
+    }
+    w.travel = travel;
+    w.slew_end = i;
+    w.arrived = i + 1 < w.end;
+    out.push_back(w);
+  }
+  return out;
+}
+
 inline AxisMetrics compute_metrics(const AxisTrace& tr, const MetricOptions& o) {
   AxisMetrics m;
   const std::size_t n = tr.t.size();
   if (n < 2) return m;
   auto err = [&](std::size_t i) {
     const double e = tr.setpoint[i] - tr.angle[i];
+    return o.wrap ? wrap_pi(e) : e;
+  };
+  const bool have_ref = tr.reference.size() == n;
+  auto ref_err = [&](std::size_t i) {  // against what the loop tracks
+    const double e = (have_ref ? tr.reference[i] : tr.setpoint[i]) - tr.angle[i];
     return o.wrap ? wrap_pi(e) : e;
   };
   // Integrals (trapezoid) and saturation share over the whole run.
@@ -67,44 +130,49 @@ inline AxisMetrics compute_metrics(const AxisTrace& tr, const MetricOptions& o) 
   }
   m.saturation_fraction = static_cast<double>(sat) / static_cast<double>(n);
 
-  // The step: from the last setpoint change before the first disturbance (or t = 0) to the
-  // first disturbance (or the end).
-  std::size_t start = 0;
-  for (std::size_t i = 1; i < n && tr.t[i] < o.first_disturbance_s; ++i) {
-    if (tr.setpoint[i] != tr.setpoint[i - 1]) start = i;
-  }
-  std::size_t end = n;  // exclusive
-  for (std::size_t i = start; i < n; ++i) {
-    if (tr.t[i] >= o.first_disturbance_s) {
-      end = i;
-      break;
-    }
-  }
-  const double e0 = err(start);
-  const double step = std::abs(e0);
-  if (step >= o.min_step_rad && end > start + 1) {
+  // Steps: judged against the target the reference reaches, on the angle unwrapped along the
+  // way (a 180° yaw step then has a direction: the reference's). Settling: the time from the
+  // step command until the angle stays inside the band for the rest of the window, counted
+  // only once the reference has arrived (the slew itself is no failure to settle). The worst
+  // step of the run is reported.
+  bool any_step = false, all_settled = true;
+  double worst_settle = 0.0, worst_over = 0.0;
+  for (const StepWindow& w : step_windows(tr, o)) {
+    const double step = std::abs(w.travel);
+    if (step < o.min_step_rad || w.end <= w.start + 1) continue;
+    any_step = true;
     const double band = std::max(o.band_rel * step, o.band_min_rad);
-    const double dir = e0 > 0 ? 1.0 : -1.0;  // the error starts on this side of zero
-    double over = 0.0;
-    std::size_t last_out = start;
-    for (std::size_t i = start; i < end; ++i) {
-      const double e = err(i);
-      over = std::max(over, -dir * e);  // beyond the setpoint
+    const double dir = w.travel > 0 ? 1.0 : -1.0;
+    // The angle's progress along the travel, unwrapped from the start.
+    double progress = 0.0, over = 0.0;
+    std::size_t last_out = w.start;
+    for (std::size_t i = w.start; i < w.end; ++i) {
+      if (i > w.start) progress += o.wrap ? wrap_pi(tr.angle[i] - tr.angle[i - 1]) : tr.angle[i] - tr.angle[i - 1];
+      const double e = w.travel - progress;  // remaining error to the target
+      over = std::max(over, -dir * e);
       if (std::abs(e) > band) last_out = i;
     }
-    m.overshoot_pct = 100.0 * over / step;
-    if (last_out + 1 < end) {
-      m.settled = true;
-      m.settling_time_s = tr.t[last_out + 1] - tr.t[start];
+    worst_over = std::max(worst_over, 100.0 * over / step);
+    if (w.arrived && last_out + 1 < w.end) {
+      worst_settle = std::max(worst_settle, tr.t[last_out + 1] - tr.t[w.start]);
+    } else {
+      all_settled = false;
     }
   }
-  // Peak deviation after the first disturbance starts.
+  if (any_step) {
+    m.overshoot_pct = worst_over;
+    if (all_settled) {
+      m.settled = true;
+      m.settling_time_s = worst_settle;
+    }
+  }
+  // Peak deviation from the reference after the first disturbance starts.
   if (std::isfinite(o.first_disturbance_s)) {
     double peak = 0.0;
     bool any = false;
     for (std::size_t i = 0; i < n; ++i) {
       if (tr.t[i] < o.first_disturbance_s) continue;
-      peak = std::max(peak, std::abs(err(i)));
+      peak = std::max(peak, std::abs(ref_err(i)));
       any = true;
     }
     if (any) m.peak_deviation_rad = peak;

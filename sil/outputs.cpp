@@ -26,9 +26,11 @@ void put(std::string& s, double v) {
   s += buf;
 }
 
-double first_disturbance(const Scenario& sc) {
+/// The first disturbance's start, on any axis (axis < 0) or on `axis`.
+double first_disturbance(const Scenario& sc, int axis = -1) {
   double t = std::numeric_limits<double>::infinity();
-  for (const ScenarioDisturbance& d : sc.disturbances) t = std::min(t, d.t_s);
+  for (const ScenarioDisturbance& d : sc.disturbances)
+    if (axis < 0 || d.axis == axis) t = std::min(t, d.t_s);
   return t;
 }
 
@@ -109,11 +111,13 @@ AxisMetrics axis_metrics(const Scenario& sc, const RunResult& r, int axis) {
     tr.t.push_back(x.t);
     tr.angle.push_back(x.angle[a]);
     tr.setpoint.push_back(x.setpoint[a]);
+    tr.reference.push_back(x.reference[a]);
     tr.torque.push_back(x.torque[a]);
     tr.saturated.push_back(static_cast<std::uint8_t>((x.saturated >> axis) & 1U));
   }
   MetricOptions o;
   o.first_disturbance_s = first_disturbance(sc);
+  o.axis_disturbance_s = first_disturbance(sc, axis);
   o.wrap = axis == 2;
   return compute_metrics(tr, o);
 }

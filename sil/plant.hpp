@@ -24,6 +24,11 @@
 // the reaction of the motor torque that accelerates the rotors, −I_rotor Ω_r' about body z.
 // With it, body + rotor angular momentum is conserved while the rotors change speed (b = d = 0).
 //
+// Optional (PlantParams::cg_offset_m, 0 by default: the paper's rig is balanced): the centre of
+// gravity a distance h below the gimbal centre along body +z (FRD: down), so gravity pulls it
+// back like a pendulum: τ_cg = m g h (−sinφ cosθ, −sinθ, 0) in the body frame (r × F with
+// r = h e_z and F = m g Rᵀ e_z). m is PlantParams::mass_kg.
+//
 // Kinematics (ZYX): φ' = p + (q sinφ + r cosφ) tanθ, θ' = q cosφ − r sinφ,
 // ψ' = (q sinφ + r cosφ)/cosθ. They are singular at θ = ±90°, which the rig's gimbal cannot
 // reach. cosθ is replaced by ±max(|cosθ|, min_cos_pitch) (sign kept), so the derivatives stay
@@ -62,6 +67,7 @@ using Mat3 = std::array<std::array<double, 3>, 3>;  ///< row-major, m[row][col]
 
 /// Spin direction of rotors 1..4 about body +z (see the file comment).
 inline constexpr std::array<double, kRotorCount> kRotorSpin{-1.0, 1.0, -1.0, 1.0};
+inline constexpr double kGravity = 9.80665;  ///< m/s², standard gravity
 
 struct PlantParams {
   RigParams rig{};                                  ///< inertias, b, d, arm length, Ω_mean
@@ -73,6 +79,8 @@ struct PlantParams {
   int substeps = 4;                                 ///< RK4 steps per step() call (>= 1)
   double min_cos_pitch = 1e-3;                      ///< kinematics clamp (see file comment)
   bool rotor_reaction = false;                      ///< add −I_rotor Ω_r' to the yaw torque
+  double cg_offset_m = 0.0;                         ///< CG below the gimbal centre (m); 0: none
+  double mass_kg = 0.0;                             ///< the mass the pendulum torque acts on
 
   /// The rig of `cfg` with the defaults above; omega_max = esc.full_scale_rpm (the speed the
   /// ESC reaches at full command, 6000 rpm by default).
@@ -83,6 +91,11 @@ struct PlantParams {
     return p;
   }
   [[nodiscard]] double omega_mean() const { return rig.omega_mean_rpm * kRadPerSPerRpm; }
+  /// The mass the rotors carry at Ω_mean, 4 b Ω_mean² / g (the rig's own mass is not in the
+  /// configuration): the default of mass_kg for the pendulum torque.
+  [[nodiscard]] double hover_mass_kg() const {
+    return 4.0 * rig.thrust_coeff * omega_mean() * omega_mean() / kGravity;
+  }
   [[nodiscard]] Vec3 inertia() const { return {rig.ixx, rig.iyy, rig.izz}; }
 };
 
@@ -229,13 +242,18 @@ class Plant {
     double yaw_reaction = 0.0;
     if (p_.rotor_reaction) yaw_reaction = -r.i_rotor * gyro_speed(w_dot);
     const double pr = rate[0], qr = rate[1], rr = rate[2];
+    const double sf = std::sin(euler[0]), cf = std::cos(euler[0]);
+    const double st = std::sin(euler[1]), ct_raw = std::cos(euler[1]);
     BodyDerivative d;
     d.rate_dot[0] = ((r.iyy - r.izz) * qr * rr - qr * h + u[0] + fr[0] + disturbance_nm[0]) / r.ixx;
     d.rate_dot[1] = ((r.izz - r.ixx) * pr * rr + pr * h + u[1] + fr[1] + disturbance_nm[1]) / r.iyy;
     d.rate_dot[2] =
         ((r.ixx - r.iyy) * pr * qr + u[2] + yaw_reaction + fr[2] + disturbance_nm[2]) / r.izz;
-    const double sf = std::sin(euler[0]), cf = std::cos(euler[0]);
-    const double st = std::sin(euler[1]), ct_raw = std::cos(euler[1]);
+    if (p_.cg_offset_m != 0.0) {  // the pendulum torque (file comment)
+      const double mgh = p_.mass_kg * kGravity * p_.cg_offset_m;
+      d.rate_dot[0] -= mgh * sf * ct_raw / r.ixx;
+      d.rate_dot[1] -= mgh * st / r.iyy;
+    }
     const double ct = std::copysign(std::max(std::abs(ct_raw), p_.min_cos_pitch), ct_raw);
     const double a = qr * sf + rr * cf;
     d.euler_dot[0] = pr + a * st / ct;

@@ -110,7 +110,18 @@ bool load(TomlTable root, Scenario& sc) {
     return false;
   }
   TomlTable plant = root.table("plant", kOpt);
-  return plant.only({"rotor_tau_s", "substeps", "viscous_nm_s", "coulomb_nm"}) &&
+  return plant.only({"rotor_tau_s", "substeps", "viscous_nm_s", "coulomb_nm", "rotor_reaction",
+                     "cg_offset_m", "mass_kg", "inertia_scale", "thrust_coeff_scale",
+                     "drag_coeff_scale", "esc_full_scale_scale"}) &&
+         plant.boolean("rotor_reaction", sc.plant.rotor_reaction, kOpt,
+                       "the rotors' acceleration reaction torque on yaw") &&
+         plant.number("cg_offset_m", sc.plant.cg_offset_m, kOpt, "m below the gimbal centre") &&
+         plant.number("mass_kg", sc.plant.mass_kg, kOpt, "kg; 0: 4 b Omega_mean^2 / g") &&
+         plant.numbers("inertia_scale", sc.plant.inertia_scale, kOpt, "[roll, pitch, yaw]",
+                       "a factor on the configured inertia") &&
+         plant.number("thrust_coeff_scale", sc.plant.thrust_coeff_scale, kOpt, "a factor") &&
+         plant.number("drag_coeff_scale", sc.plant.drag_coeff_scale, kOpt, "a factor") &&
+         plant.number("esc_full_scale_scale", sc.plant.esc_full_scale_scale, kOpt, "a factor") &&
          plant.number("rotor_tau_s", sc.plant.rotor_tau_s, kOpt, "s") &&
          plant.integer("substeps", sc.plant.substeps, kOpt, "RK4 steps per period, 1..1000") &&
          plant.numbers("viscous_nm_s", sc.plant.viscous_nm_s, kOpt, "[roll, pitch, yaw]",
@@ -298,6 +309,23 @@ ScenarioCheck check_scenario(const Scenario& sc) {
   }
   if (sc.plant.substeps < 1 || sc.plant.substeps > 1000) {
     return bad("plant.substeps", "must be in [1, 1000]");
+  }
+  const auto factor_ok = [](double f) { return std::isfinite(f) && f >= 0.1 && f <= 10.0; };
+  for (std::size_t a = 0; a < 3; ++a) {
+    if (!factor_ok(sc.plant.inertia_scale[a])) {
+      return bad("plant.inertia_scale", "factors must be in [0.1, 10]");
+    }
+  }
+  if (!factor_ok(sc.plant.thrust_coeff_scale)) return bad("plant.thrust_coeff_scale", "must be in [0.1, 10]");
+  if (!factor_ok(sc.plant.drag_coeff_scale)) return bad("plant.drag_coeff_scale", "must be in [0.1, 10]");
+  if (!factor_ok(sc.plant.esc_full_scale_scale)) {
+    return bad("plant.esc_full_scale_scale", "must be in [0.1, 10]");
+  }
+  if (!std::isfinite(sc.plant.cg_offset_m) || std::abs(sc.plant.cg_offset_m) > 0.1) {
+    return bad("plant.cg_offset_m", "must be in [-0.1, 0.1] m");
+  }
+  if (!std::isfinite(sc.plant.mass_kg) || sc.plant.mass_kg < 0.0 || sc.plant.mass_kg > 100.0) {
+    return bad("plant.mass_kg", "must be in [0, 100] kg (0: the hover mass)");
   }
   for (std::size_t a = 0; a < 3; ++a) {
     if (!std::isfinite(sc.plant.viscous_nm_s[a]) || sc.plant.viscous_nm_s[a] < 0.0) {

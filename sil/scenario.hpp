@@ -55,6 +55,15 @@ struct PlantSpec {
   int substeps = 4;           ///< RK4 steps per control period
   std::array<double, 3> viscous_nm_s{0.0, 0.0, 0.0};  ///< bearing friction, N m s/rad
   std::array<double, 3> coulomb_nm{0.0, 0.0, 0.0};    ///< bearing friction, N m
+  bool rotor_reaction = false;  ///< the yaw reaction of the rotors' acceleration (plant.hpp)
+  double cg_offset_m = 0.0;     ///< centre of gravity below the gimbal centre (m): pendulum torque
+  double mass_kg = 0.0;         ///< the mass it acts on; 0: the hover mass 4 b Ω_mean² / g
+  // How the real rig differs from the configuration the gains were designed for (lqdg-sweep
+  // draws these; 1 = as configured).
+  std::array<double, 3> inertia_scale{1.0, 1.0, 1.0};  ///< × rig.ixx, iyy, izz
+  double thrust_coeff_scale = 1.0;                     ///< × rig.thrust_coeff
+  double drag_coeff_scale = 1.0;                       ///< × rig.drag_coeff
+  double esc_full_scale_scale = 1.0;                   ///< × esc.full_scale_rpm (the ESCs' real one)
 };
 
 struct Scenario {

@@ -53,6 +53,17 @@ SimRigParams rig_params(const RigConfig& cfg, const Scenario& sc) {
   p.plant.substeps = sc.plant.substeps;
   p.plant.viscous_nms_per_rad = sc.plant.viscous_nm_s;
   p.plant.coulomb_nm = sc.plant.coulomb_nm;
+  p.plant.rotor_reaction = sc.plant.rotor_reaction;
+  // The rig as it really is (1 = as configured): the plant's physics, not the loop's model.
+  p.plant.rig.ixx *= sc.plant.inertia_scale[0];
+  p.plant.rig.iyy *= sc.plant.inertia_scale[1];
+  p.plant.rig.izz *= sc.plant.inertia_scale[2];
+  p.plant.rig.thrust_coeff *= sc.plant.thrust_coeff_scale;
+  p.plant.rig.drag_coeff *= sc.plant.drag_coeff_scale;
+  p.plant.cg_offset_m = sc.plant.cg_offset_m;
+  p.plant.mass_kg = sc.plant.mass_kg > 0.0 ? sc.plant.mass_kg : p.plant.hover_mass_kg();
+  p.escs.full_scale_rad_s *= sc.plant.esc_full_scale_scale;  // the ESCs' real calibration
+  p.plant.omega_max *= sc.plant.esc_full_scale_scale;
   p.initial = state_from_deg(sc.initial_deg, sc.initial_rate_dps);
 
   p.ahrs.rate_hz = sc.sensor.rate_hz;

@@ -70,10 +70,17 @@ target_include_directories(lqdg_design_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(lqdg_design_json PUBLIC lqdg::core lqdg::design_instances lqdg_host_io
                       nlohmann_json::nlohmann_json PRIVATE lqdg_warnings)
 
+# What the implemented loop guarantees: exact discrete H-infinity norms, the LQIR-DG
+# certificate and the margins at the plant input (docs/robustness.md; lqdg-design rig, lqdg-sweep).
+add_library(lqdg_robustness STATIC robustness.cpp)
+lqdg_eigen_instances(robustness.cpp)
+target_include_directories(lqdg_robustness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_robustness PUBLIC lqdg::core lqdg::design_instances PRIVATE lqdg_warnings)
+
 # The rig report (table and JSON) and the generated gains header (lqdg-design rig).
 add_library(lqdg_design_report STATIC design_report.cpp gains_header.cpp)
 target_include_directories(lqdg_design_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(lqdg_design_report PUBLIC lqdg_design_json PRIVATE lqdg_warnings)
+target_link_libraries(lqdg_design_report PUBLIC lqdg_design_json lqdg_robustness PRIVATE lqdg_warnings)
 
 # candump logs -> DroneCAN transfers as JSON (lqdg-candump, its tests, the fuzzer, the VM test).
 add_library(lqdg_candump_decode STATIC candump_decode.cpp)

@@ -39,12 +39,16 @@ bool load_rig(TomlTable root, RigParams& p) {
 
 bool load_design(TomlTable root, DesignConfig& d) {
   TomlTable design = root.table("design", kReq);
-  std::size_t aug = 0;
-  if (!design.only({"augmentation", "game", "lqr"}) ||
-      !design.choice("augmentation", kAugmentationNames, aug, kReq, "augmentation")) {
+  std::size_t aug = 0, model = 0;
+  if (!design.only({"augmentation", "model", "rotor_tau_s", "sensor_latency_s", "game", "lqr"}) ||
+      !design.choice("augmentation", kAugmentationNames, aug, kReq, "augmentation") ||
+      !design.choice("model", kDesignModelNames, model, kReq, "design model") ||
+      !design.number("rotor_tau_s", d.rotor_tau_s, kReq, "s") ||
+      !design.number("sensor_latency_s", d.sensor_latency_s, kReq, "s")) {
     return false;
   }
   d.augmentation = kAugmentations[aug];
+  d.model = static_cast<DesignModel>(model);
   const bool paper = d.augmentation == Augmentation::paper_4state;
   const std::size_t n_game = paper ? 4U : 3U;
   const std::string_view game_layout =
@@ -225,6 +229,11 @@ std::string to_toml(const RigConfig& cfg) {
   s += "augmentation = \"";
   s += paper ? kAugmentationNames[1] : kAugmentationNames[0];
   s += "\"\n";
+  s += "model = \"";
+  s += kDesignModelNames[static_cast<std::size_t>(d.model)];
+  s += "\"\n";
+  s += "rotor_tau_s = " + number_text(d.rotor_tau_s) + "\n";
+  s += "sensor_latency_s = " + number_text(d.sensor_latency_s) + "\n";
   const auto n_game = static_cast<std::size_t>(d.game_state_count());
   for (std::size_t a = 0; a < kAxisNames.size(); ++a) {
     const GameAxisWeights& g = d.game[a];

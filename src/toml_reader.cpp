@@ -295,6 +295,22 @@ bool TomlTable::string(std::string_view name, std::string& out, Need need,
   return true;
 }
 
+bool TomlTable::boolean(std::string_view name, bool& out, Need need, std::string_view what) {
+  if (!ok()) return false;
+  const toml::node* n = nullptr;
+  if (!lookup(name, need, "true", n)) return false;
+  if (n == nullptr) return true;
+  doc_->remember(key_of(name), n->source());
+  const auto* b = n->as_boolean();
+  if (b == nullptr) {
+    return doc_->fail(&n->source(), key_of(name),
+                      "expected true or false (" + std::string(what) + "), got " +
+                          std::string(type_name(n->type())));
+  }
+  out = b->get();
+  return true;
+}
+
 bool TomlTable::choice(std::string_view name, std::span<const char* const> names,
                        std::size_t& index, Need need, std::string_view noun) {
   if (!ok()) return false;

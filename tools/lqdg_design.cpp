@@ -67,9 +67,18 @@ constexpr const char* kRigHelp = R"(Designs the three axes (roll, pitch, yaw) of
 for the three controllers: lqdg (the LQIR-DG game on [rate, angle, int(angle_ref - angle)]),
 lqir (LQR on the same model) and lqr (the LQR paper's baseline on [rate, angle]), and
 prints per axis and controller: status, K (and Kd for lqdg), closed-loop poles (|z| and
-s = ln(z)/dt), the saddle margin and the smallest admissible R_d.
-Exit status 2 if the config cannot be loaded or any design failed (everything is still
-printed; --emit-header then refuses to write the header).)";
+s = ln(z)/dt), the saddle margin and the smallest admissible R_d; with design.model =
+"delay_aware" (the default) also the designs on the model with the rotor lag and the loop
+delay, which the loop flies.
+Then what the flown gains guarantee, per axis and controller, on the loop with the
+configuration's rotor lag (design.rotor_tau_s) and delay (one period + design.sensor_latency_s)
+and on the design model: the exact H-infinity norm from the disturbance torque to the game's
+performance output z = [Q^1/2 x; R^1/2 u] and to the angle (rad/N m) with the peak frequency,
+the gain margins up and down (dB), the phase margin (deg), the delay margin (ms) and the
+symmetric disk margin at the plant input; and the LQIR-DG certificate ||d->z|| <= sqrt(R_d)
+on the design model (docs/robustness.md).
+Exit status 2 if the config cannot be loaded, any design failed or a certificate is violated
+(everything is still printed; --emit-header then refuses to write the header).)";
 
 /// Reads all of `path` ("-" = stdin), at most kMaxInputBytes.
 bool read_input(const std::string& path, std::string& text, std::string& error) {
@@ -135,12 +144,17 @@ int run_rig(const RigOptions& o) {
   }
   const std::string& path = cfg->path;
   const lqdg::RigDesign<double> design = lqdg::host::design_rig_double(cfg->config, !o.no_gamma);
+  const lqdg::host::RigRobustness rob = lqdg::host::rig_robustness(cfg->config);
   if (o.json)
-    std::cout << dj::to_text(lqdg::host::rig_to_json(design, cfg->config, path)) << '\n';
+    std::cout << dj::to_text(lqdg::host::rig_to_json(design, cfg->config, path, &rob)) << '\n';
   else
-    std::cout << lqdg::host::rig_table(design, cfg->config, path);
+    std::cout << lqdg::host::rig_table(design, cfg->config, path, &rob);
   std::cout << std::flush;
   int rc = design.ok() ? 0 : kExitFailure;
+  if (design.ok() && !rob.all_certified()) {
+    std::cerr << "lqdg-design rig: " << lqdg::host::certificate_failures(rob);
+    rc = kExitFailure;
+  }
   if (!o.header.empty()) {
     const lqdg::host::Result<std::string> text =
         lqdg::host::rig_gains_header(design, cfg->config, path);

@@ -28,8 +28,11 @@ namespace lqdg {
   c.rig = RigParams{};  // Table 2 values are the member defaults
   c.loop.period_s = 0.002;
   c.design.augmentation = Augmentation::angle_integral;
+  c.design.model = DesignModel::delay_aware;
+  c.design.rotor_tau_s = 0.02;
+  c.design.sensor_latency_s = 0.001;
   for (std::size_t a = 0; a < static_cast<std::size_t>(kAxisCount); ++a) {
-    c.design.game[a] = GameAxisWeights{{4.0, 400.0, 2500.0, 0.0}, 4.0, 8.0};
+    c.design.game[a] = GameAxisWeights{{4.0, 400.0, 2500.0, 0.0}, 4.0, 16.0};
     c.design.lqr[a] = LqrAxisWeights{{4.0, 400.0}, 4.0};
   }
   c.control = ControlConfig{};

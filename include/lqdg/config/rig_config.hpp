@@ -44,6 +44,14 @@ enum class Augmentation : std::uint8_t {
 
 inline constexpr int kMaxAxisStates = 4;
 
+/// Which plant the gains are designed on (design/delay_model.hpp, docs/design-math.md §9).
+enum class DesignModel : std::uint8_t {
+  double_integrator,  ///< [rate, angle, (∫err)]: torque acts at once, no delay
+  delay_aware,        ///< + the rotor lag and the loop delay: [.., torque, command history]
+};
+inline constexpr std::array<const char*, 2> kDesignModelNames{"double_integrator",
+                                                               "delay_aware"};
+
 /// Weights of one axis' LQIR-DG game: J = Σ x'Qx + u'Ru − d'R_d d, Q = diag(q).
 struct GameAxisWeights {
   std::array<double, kMaxAxisStates> q{};  ///< diagonal of Q; the first state_count() used
@@ -66,6 +74,9 @@ struct LoopConfig {
 
 struct DesignConfig {
   Augmentation augmentation = Augmentation::angle_integral;
+  DesignModel model = DesignModel::delay_aware;
+  double rotor_tau_s = 0.02;       ///< rotor lag the delay-aware model assumes (s)
+  double sensor_latency_s = 0.001; ///< AHRS latency it adds to one control period (s)
   std::array<GameAxisWeights, kAxisCount> game{};
   std::array<LqrAxisWeights, kAxisCount> lqr{};
 

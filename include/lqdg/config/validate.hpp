@@ -150,6 +150,28 @@ inline bool validate_can(ConfigCheck& c, const RigConfig& cfg);
                         "Use angle_integral or paper_4state.");
     return c;
   }
+  if (d.model != DesignModel::double_integrator && d.model != DesignModel::delay_aware) {
+    config_detail::fail(c, "design.model", "is not a known design model",
+                        static_cast<double>(static_cast<int>(d.model)),
+                        "Use delay_aware or double_integrator.");
+    return c;
+  }
+  // The delay-aware model carries the rotor lag and ceil((period + latency)/period) commands:
+  // at most 8 (design/delay_model.hpp, kMaxDelaySteps).
+  if (!(d.rotor_tau_s > 0.0) || !(d.rotor_tau_s <= 0.5)) {
+    config_detail::fail(c, "design.rotor_tau_s", "must be in (0, 0.5] s", d.rotor_tau_s,
+                        "Set the rotors' first-order time constant (measured, or 0.02 as "
+                        "estimated for this rig).");
+    return c;
+  }
+  if (!(d.sensor_latency_s >= 0.0) || !(d.sensor_latency_s <= 7.0 * dt)) {
+    config_detail::fail(c, "design.sensor_latency_s",
+                        "must be in [0, 7 x loop.period_s] s (the delay-aware model holds at "
+                        "most 8 periods of delay)",
+                        d.sensor_latency_s,
+                        "Set the AHRS latency: measurement to its first frame on the bus.");
+    return c;
+  }
   static constexpr const char* kIntegralStates[] = {"rate", "angle",
                                                     "integral of (angle_ref - angle)"};
   static constexpr const char* kPaperStates[] = {"rate", "angle", "integral of rate",

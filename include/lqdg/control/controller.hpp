@@ -31,20 +31,32 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "lqdg/base/units.hpp"
 #include "lqdg/config/rig_config.hpp"
 
 namespace lqdg {
 
-/// Gains of one axis for the three controllers, and the integrator row of the design model.
+/// Gain entries per controller: [e_rate, e_angle, z, T̂, h_1 .. h_8] (delay_model.hpp).
+inline constexpr int kAxisGainCount = 12;
+inline constexpr int kMaxHistory = kAxisGainCount - 4;
+
+/// Gains of one axis for the three controllers, and the rows of the design model the
+/// controller propagates (the integrator; with the delay-aware design, the torque estimate).
+/// Layout of each gain: [e_rate, e_angle, z, T̂, h_1, ..., h_m]; the double-integrator design
+/// has zeros past e_angle (lqr) or z (lqdg, lqir) and no history (torque.steps = 0).
 template <typename S>
 struct AxisGains {
-  std::array<S, 3> lqdg{};  ///< LQIR-DG game gain on [e_rate, e_angle, z]
-  std::array<S, 3> lqir{};  ///< LQR gain on the same state
-  std::array<S, 2> lqr{};   ///< LQR baseline on [e_rate, e_angle]
+  std::array<S, kAxisGainCount> lqdg{};  ///< LQIR-DG game gain
+  std::array<S, kAxisGainCount> lqir{};  ///< LQR gain on the same state
+  std::array<S, kAxisGainCount> lqr{};   ///< LQR baseline (no integrator: entry 2 is 0)
   S i_rate = S(0);          ///< ∂z+/∂e_rate
   S i_angle = S(0);         ///< ∂z+/∂e_angle
+  int history = 0;          ///< m: commands remembered (0: double-integrator design)
+  S torque_a = S(0);        ///< T̂+ = torque_a T̂ + torque_recent u_{k−m+1} + torque_old u_{k−m}
+  S torque_recent = S(0);
+  S torque_old = S(0);
   constexpr bool operator==(const AxisGains&) const = default;
 };
 
@@ -97,6 +109,9 @@ class AxisController {
     offset_ = S(0);
     e_rate_ = S(0);
     e_angle_ = S(0);
+    torque_hat_ = S(0);
+    history_ = {};
+    u_last_ = S(0);
   }
 
   /// One control step: shapes the reference towards `setpoint`, switches to `kind`
@@ -114,13 +129,27 @@ class AxisController {
     ref_next_ = limits_.wraps ? wrap_near(ref_ + step) : ref_ + step;
 
     if (kind != active_) switch_to(kind, law(active_) + offset_);
-    return law(active_) + offset_;
+    u_last_ = law(active_) + offset_;
+    return u_last_;
   }
 
   /// Ends the step, once the mixer has allocated the torque: advances the integrator unless
   /// that would deepen a saturation the mixer reported for this axis, clamps it, decays the
-  /// switch offset, and moves the reference on.
-  void integrate(bool saturated_positive, bool saturated_negative) {
+  /// switch offset, and moves the reference on. With the delay-aware design it also advances
+  /// the torque estimate and the command history with `allocated` (N m, the torque the mixer
+  /// gave this axis; NaN: the demand update() returned).
+  void integrate(bool saturated_positive, bool saturated_negative,
+                 S allocated = std::numeric_limits<S>::quiet_NaN()) {
+    const int m = gains_.history;
+    if (m > 0) {
+      const S u = std::isfinite(allocated) ? allocated : u_last_;
+      const auto um = static_cast<std::size_t>(m);
+      const S recent = m >= 2 ? history_[um - 2] : u;
+      torque_hat_ = gains_.torque_a * torque_hat_ + gains_.torque_recent * recent +
+                    gains_.torque_old * history_[um - 1];
+      for (std::size_t i = um - 1; i > 0; --i) history_[i] = history_[i - 1];
+      history_[0] = u;
+    }
     if (integrates(active_)) {
       const S kz = gain_z(active_);
       const S dz = gains_.i_rate * e_rate_ + gains_.i_angle * e_angle_;
@@ -142,6 +171,10 @@ class AxisController {
   [[nodiscard]] S error_angle() const { return e_angle_; }
   [[nodiscard]] S error_rate() const { return e_rate_; }
   [[nodiscard]] const AxisGains<S>& gains() const { return gains_; }
+  /// The applied-torque estimate T̂ (N m; 0 without the delay-aware design).
+  [[nodiscard]] S torque_estimate() const { return torque_hat_; }
+  /// u_{k−i} for i = 1 .. history (N m).
+  [[nodiscard]] S past_command(int i) const { return history_[static_cast<std::size_t>(i - 1)]; }
 
   /// Largest |z| the integrator bound allows for controller `k` (0 if it has no integrator).
   [[nodiscard]] S z_limit(ControllerKind k) const {
@@ -154,18 +187,32 @@ class AxisController {
     return k == ControllerKind::lqdg ? gains_.lqdg[2]
                                      : (k == ControllerKind::lqir ? gains_.lqir[2] : S(0));
   }
+  /// Every term of the law but the integrator's: the errors, and with the delay-aware design
+  /// the torque estimate and the command history (shared by the three controllers).
   [[nodiscard]] S proportional(ControllerKind k) const {
+    const std::array<S, kAxisGainCount>* g = nullptr;
     switch (k) {
       case ControllerKind::lqdg:
-        return -(gains_.lqdg[0] * e_rate_ + gains_.lqdg[1] * e_angle_);
-      case ControllerKind::lqir:
-        return -(gains_.lqir[0] * e_rate_ + gains_.lqir[1] * e_angle_);
-      case ControllerKind::lqr:
-        return -(gains_.lqr[0] * e_rate_ + gains_.lqr[1] * e_angle_);
-      case ControllerKind::none:
+        g = &gains_.lqdg;
         break;
+      case ControllerKind::lqir:
+        g = &gains_.lqir;
+        break;
+      case ControllerKind::lqr:
+        g = &gains_.lqr;
+        break;
+      case ControllerKind::none:
+        return S(0);
     }
-    return S(0);
+    if (g == nullptr) return S(0);
+    const std::array<S, kAxisGainCount>& k_ = *g;
+    S u = -(k_[0] * e_rate_ + k_[1] * e_angle_);
+    const int m = gains_.history;
+    if (m > 0) {
+      u -= k_[3] * torque_hat_;
+      for (std::size_t i = 0; i < static_cast<std::size_t>(m); ++i) u -= k_[4 + i] * history_[i];
+    }
+    return u;
   }
   [[nodiscard]] S law(ControllerKind k) const { return proportional(k) - gain_z(k) * z_; }
 
@@ -192,6 +239,9 @@ class AxisController {
   S ref_ = S(0), ref_next_ = S(0), rate_ref_ = S(0);
   S z_ = S(0), offset_ = S(0);
   S e_rate_ = S(0), e_angle_ = S(0);
+  S torque_hat_ = S(0);                    ///< T̂, the applied-torque estimate
+  std::array<S, kMaxHistory> history_{};   ///< h_1 = u_{k−1}, ..., h_m = u_{k−m}
+  S u_last_ = S(0);                        ///< this step's demand (for integrate())
 };
 
 }  // namespace lqdg

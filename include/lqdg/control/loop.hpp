@@ -308,7 +308,7 @@ class ControlLoop {
     const MixerOutput<S> mix = allocate(setup_.mixer, u);
     for (int a = 0; a < kAxisCount; ++a) {
       const auto i = static_cast<std::size_t>(a);
-      axes_[i].integrate(mix.saturation.positive(a), mix.saturation.negative(a));
+      axes_[i].integrate(mix.saturation.positive(a), mix.saturation.negative(a), mix.torque[i]);
       t.integrator[i] = axes_[i].integrator();
     }
     return mix;

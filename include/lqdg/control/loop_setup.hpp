@@ -69,17 +69,42 @@ LoopSetup<S> make_loop_setup(const RigConfig& cfg) {
     ok = setup_detail::record_design(d.lqdg[a], axis, "LQIR-DG", s.reason) &&
          setup_detail::record_design(d.lqir[a], axis, "LQIR", s.reason) &&
          setup_detail::record_design(d.lqr[a], axis, "LQR", s.reason);
+    if (ok && d.model == DesignModel::delay_aware) {
+      const DelayAxisDesign& da = d.delay[static_cast<std::size_t>(a)];
+      ok = setup_detail::record_design(da.lqdg, axis, "delay-aware LQIR-DG", s.reason) &&
+           setup_detail::record_design(da.lqir, axis, "delay-aware LQIR", s.reason) &&
+           setup_detail::record_design(da.lqr, axis, "delay-aware LQR", s.reason);
+    }
   }
   if (!ok) return s;  // every gain stays zero
 
   for (int a = 0; a < kAxisCount; ++a) {
     const auto i = static_cast<std::size_t>(a);
     AxisGains<S>& g = s.gains[i];
-    for (int j = 0; j < 3; ++j) {
-      g.lqdg[static_cast<std::size_t>(j)] = d.lqdg[a].K(0, j);
-      g.lqir[static_cast<std::size_t>(j)] = d.lqir[a].K(0, j);
+    if (d.model == DesignModel::delay_aware) {
+      // [rate, angle, z, T, h..] for the integrating designs, [rate, angle, T, h..] for LQR:
+      // the LQR gain moves up one place past the integrator's (empty) entry.
+      const DelayAxisDesign& da = d.delay[i];
+      const auto n = static_cast<std::size_t>(da.lqdg.K.cols());
+      for (std::size_t j = 0; j < n && j < g.lqdg.size(); ++j) {
+        g.lqdg[j] = static_cast<S>(da.lqdg.K(0, static_cast<Eigen::Index>(j)));
+        g.lqir[j] = static_cast<S>(da.lqir.K(0, static_cast<Eigen::Index>(j)));
+      }
+      const auto nl = static_cast<std::size_t>(da.lqr.K.cols());
+      for (std::size_t j = 0; j < nl && j + 1 < g.lqr.size(); ++j)
+        g.lqr[j < 2 ? j : j + 1] = static_cast<S>(da.lqr.K(0, static_cast<Eigen::Index>(j)));
+      g.history = da.row.steps;
+      g.torque_a = static_cast<S>(da.row.a);
+      g.torque_recent = static_cast<S>(da.row.b_recent);
+      g.torque_old = static_cast<S>(da.row.b_old);
+    } else {
+      for (int j = 0; j < 3; ++j) {
+        g.lqdg[static_cast<std::size_t>(j)] = d.lqdg[a].K(0, j);
+        g.lqir[static_cast<std::size_t>(j)] = d.lqir[a].K(0, j);
+      }
+      g.lqr[0] = d.lqr[a].K(0, 0);
+      g.lqr[1] = d.lqr[a].K(0, 1);
     }
-    g.lqr = {d.lqr[a].K(0, 0), d.lqr[a].K(0, 1)};
     // The integrator row of the model the gains were designed for.
     const auto model = axis_game_model3<S>(static_cast<S>(cfg.rig.inertia(static_cast<Axis>(a))),
                                            cfg.design.game[i]);

@@ -18,6 +18,7 @@
 #include <array>
 
 #include "lqdg/config/rig_config.hpp"
+#include "lqdg/design/delay_model.hpp"
 #include "lqdg/design/riccati.hpp"
 
 namespace lqdg {
@@ -102,22 +103,89 @@ RiccatiSolution<S, N, M, D> design_discrete(const RiccatiProblem<S, N, M, D>& co
   return solve_discrete(discrete, opt);
 }
 
+/// The delay-aware designs of one axis (delay_model.hpp), always solved in double: the
+/// 6- to 12-state problems are badly scaled for single precision, and they run once at start-up.
+struct DelayAxisDesign {
+  RiccatiSolution<double, Dyn, Dyn, Dyn> lqdg;  ///< game on [rate, angle, z, T, h..]
+  RiccatiSolution<double, Dyn, Dyn, Dyn> lqir;  ///< LQR on the same model
+  RiccatiSolution<double, Dyn, Dyn, Dyn> lqr;   ///< LQR on [rate, angle, T, h..]
+  TorqueRow<double> row;                        ///< the controller's torque estimate
+  /// Smallest admissible R_d of the game on this model (NaN if not computed).
+  double rd_min = std::numeric_limits<double>::quiet_NaN();
+};
+
 /// The designed gains of all three axes for the three controllers.
 template <typename S>
 struct RigDesign {
   std::array<RiccatiSolution<S, 3, 1, 1>, kAxisCount> lqdg;  ///< LQIR-DG game, 3 states
   std::array<RiccatiSolution<S, 3, 1, 0>, kAxisCount> lqir;  ///< LQR on the 3-state model
   std::array<RiccatiSolution<S, 2, 1, 0>, kAxisCount> lqr;   ///< LQR baseline, 2 states
-  /// Smallest admissible scale of each axis' R_d at the loop period (NaN if not computed).
+  /// Smallest admissible scale of each axis' R_d at the loop period (NaN if not computed);
+  /// of the double-integrator game.
   std::array<S, kAxisCount> rd_scale_min{};
   S dt = S(0);
+  /// The model the loop flies (cfg.design.model); the double-integrator designs above are
+  /// always made (the reports compare the two), the delay-aware ones below only for
+  /// DesignModel::delay_aware.
+  DesignModel model = DesignModel::double_integrator;
+  std::array<DelayAxisDesign, kAxisCount> delay{};
+  double loop_delay_s = 0.0;  ///< the delay-aware model's T_d = period + sensor latency
 
   [[nodiscard]] bool ok() const {
-    for (int a = 0; a < kAxisCount; ++a)
+    for (int a = 0; a < kAxisCount; ++a) {
       if (!lqdg[a].ok() || !lqir[a].ok() || !lqr[a].ok()) return false;
+      if (model == DesignModel::delay_aware &&
+          (!delay[a].lqdg.ok() || !delay[a].lqir.ok() || !delay[a].lqr.ok()))
+        return false;
+    }
     return true;
   }
 };
+
+/// The delay-aware designs of one axis of `cfg` (LQIR-DG, LQIR, LQR), with the smallest
+/// admissible R_d if `with_rd_min`.
+inline DelayAxisDesign design_delay_axis(const RigConfig& cfg, int a, bool with_rd_min) {
+  DelayAxisDesign out;
+  const auto ua = static_cast<std::size_t>(a);
+  const GameAxisWeights& gw = cfg.design.game[ua];
+  const LqrAxisWeights& lw = cfg.design.lqr[ua];
+  DelayAxis<double> ax;
+  ax.inertia = cfg.rig.inertia(static_cast<Axis>(a));
+  ax.tau = cfg.design.rotor_tau_s;
+  ax.dt = cfg.loop.period_s;
+  ax.delay = cfg.loop.period_s + cfg.design.sensor_latency_s;
+  RiccatiProblem<double, Dyn, Dyn, Dyn> game, lqir, lqr;
+  TorqueRow<double> row;
+  const auto refuse = [&](RiccatiSolution<double, Dyn, Dyn, Dyn>& s) {
+    s.status = Status::invalid_input;
+    s.message.set("the delay-aware model cannot be built (rotor_tau_s = %g s, delay %g s at "
+                  "period %g s; at most %d periods of delay)",
+                  ax.tau, ax.delay, ax.dt, kMaxDelaySteps);
+  };
+  ax.integral = true;
+  if (!delay_aware_problem(ax, gw.q.data(), gw.r, gw.rd, true, game, row) ||
+      !delay_aware_problem(ax, gw.q.data(), gw.r, gw.rd, false, lqir, row)) {
+    refuse(out.lqdg);
+    refuse(out.lqir);
+    refuse(out.lqr);
+    return out;
+  }
+  ax.integral = false;
+  TorqueRow<double> row_lqr;
+  if (!delay_aware_problem(ax, lw.q.data(), lw.r, 1.0, false, lqr, row_lqr)) {
+    refuse(out.lqr);
+  } else {
+    out.lqr = solve_discrete(lqr);
+  }
+  out.row = row;
+  out.lqdg = solve_discrete(game);
+  out.lqir = solve_discrete(lqir);
+  if (with_rd_min) {
+    const auto sc = min_disturbance_scale(game, TimeDomain::discrete);
+    if (sc.status == Status::ok) out.rd_min = sc.s_min * gw.rd;
+  }
+  return out;
+}
 
 /// Designs every axis of `cfg` at its loop period. With `with_scale_min` the smallest
 /// admissible R_d scale is found as well (about 20 extra solves per axis).
@@ -126,6 +194,12 @@ RigDesign<S> design_rig(const RigConfig& cfg, bool with_scale_min = false) {
   RigDesign<S> out;
   out.dt = static_cast<S>(cfg.loop.period_s);
   const auto& d = cfg.design;
+  out.model = d.model;
+  out.loop_delay_s = cfg.loop.period_s + d.sensor_latency_s;
+  if (d.model == DesignModel::delay_aware && d.augmentation == Augmentation::angle_integral) {
+    for (int a = 0; a < kAxisCount; ++a)
+      out.delay[static_cast<std::size_t>(a)] = design_delay_axis(cfg, a, with_scale_min);
+  }
   for (int a = 0; a < kAxisCount; ++a) {
     const auto axis = static_cast<Axis>(a);
     const S inertia = static_cast<S>(cfg.rig.inertia(axis));

@@ -9,6 +9,7 @@
 #include "lqdg/config/rig_config.hpp"
 #include "lqdg/design/axis_design.hpp"
 #include "lqdg/host/design_json.hpp"
+#include "lqdg/host/robustness.hpp"
 
 namespace lqdg::host {
 
@@ -26,12 +27,22 @@ namespace lqdg::host {
 /// {"config", "dt", "ok", "axes": {"roll": {"lqdg": .., "lqir": .., "lqr": .., "rd", "rd_min",
 ///  "rd_margin"}, ..}}; rd_min = rd_scale_min * rd (null when not computed), rd_margin =
 /// rd / rd_min - 1.
+/// With `rob`, each axis also gets "robustness": {"real": {"lqdg": {..}, ..}, "design": {..},
+/// "bound", "certified"} and the top level "certified" and the loop models.
 [[nodiscard]] design_json::Json rig_to_json(const RigDesign<double>& d, const RigConfig& cfg,
-                                            std::string_view config_path);
+                                            std::string_view config_path,
+                                            const RigRobustness* rob = nullptr);
+
+/// make_loop_setup<double>(cfg) analysed by analyse_rig (the configuration's delays).
+[[nodiscard]] RigRobustness rig_robustness(const RigConfig& cfg);
+
+/// Every LQIR-DG certificate that fails, one line each ("" if all hold).
+[[nodiscard]] std::string certificate_failures(const RigRobustness& rob);
 
 /// The human-readable table of `lqdg-design rig`.
 [[nodiscard]] std::string rig_table(const RigDesign<double>& d, const RigConfig& cfg,
-                                    std::string_view config_path);
+                                    std::string_view config_path,
+                                    const RigRobustness* rob = nullptr);
 
 /// `s` made safe for one line of a report or a // comment: control characters become '?'.
 [[nodiscard]] std::string one_line(std::string_view s);

@@ -109,6 +109,8 @@ class TomlTable {
   bool integer(std::string_view name, std::int64_t& out, Need need, std::string_view what);
   /// An integer >= 0.
   bool integer(std::string_view name, std::uint64_t& out, Need need, std::string_view what);
+  /// A TOML boolean (true / false).
+  bool boolean(std::string_view name, bool& out, Need need, std::string_view what);
   bool string(std::string_view name, std::string& out, Need need, std::string_view what);
   /// A string that is one of `names`; its index goes to `index`. `noun` names the kind of value.
   bool choice(std::string_view name, std::span<const char* const> names, std::size_t& index,
