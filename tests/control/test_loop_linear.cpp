@@ -32,8 +32,17 @@ const Json& reference() {
   return j;
 }
 
+/// The configuration tests/data/loop_reference.json was made for: the shipped weights designed
+/// on the double integrator with R_d = 8 (make_loop_reference.py applies the same overrides).
+RigConfig di_config() {
+  RigConfig c = default_rig_config();
+  c.design.model = DesignModel::double_integrator;
+  for (auto& g : c.design.game) g.rd = 8.0;
+  return c;
+}
+
 const LoopSetup<double>& setup() {
-  static const LoopSetup<double> s = make_loop_setup<double>(default_rig_config());
+  static const LoopSetup<double> s = make_loop_setup<double>(di_config());
   return s;
 }
 

@@ -13,3 +13,6 @@ lqdg_add_test(test_command_lcm SOURCES test_command_lcm.cpp LIBS lqdg_command_lc
 lqdg_add_test(test_config_toml SOURCES test_config_toml.cpp LIBS lqdg::config)
 lqdg_add_test(test_text_file SOURCES test_text_file.cpp LIBS lqdg_host_io)
 lqdg_add_test(test_toml_reader SOURCES test_toml_reader.cpp LIBS lqdg_host_io)
+# The H-infinity norms, margins and LQIR-DG certificate (src/robustness.cpp) against
+# tests/data/robustness_reference.json (scipy, SLICOT, python-control).
+lqdg_add_test(test_robustness SOURCES test_robustness.cpp LIBS lqdg_design_report lqdg::config)

@@ -12,4 +12,7 @@ endforeach()
 if(TARGET lqdg-sil)
   lqdg_add_test(test_sil SOURCES test_sil.cpp
                 LIBS lqdg_sil_host lqdg::config lqdg::design_instances LABELS sil)
+  # lqdg-sweep's library: determinism across threads, shards merged = one run, the statistics.
+  lqdg_add_test(test_sweep SOURCES test_sweep.cpp
+                LIBS lqdg_sil_host lqdg::config lqdg::design_instances LABELS sil)
 endif()

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -217,6 +218,83 @@ TEST(SilMetrics, NoStepMeansNoSettlingOrOvershoot) {
   // a step that never settles
   AxisTrace slow = exponential(0.2, 50.0, 1e-3, 5.0);
   EXPECT_FALSE(compute_metrics(slow, MetricOptions{}).settling_time_s.has_value());
+}
+
+/// A setpoint step at t = 0 to `target` whose reference slews at `v` rad/s, followed by an angle
+/// with a first-order lag `tau` behind the reference (exact solution, sampled every dt).
+AxisTrace slewed_step(double target, double v, double tau, double dt, double T, bool wrap) {
+  AxisTrace tr;
+  const double tr_end = std::abs(target) / v, dir = target > 0 ? 1.0 : -1.0;
+  const auto y_ramp = [&](double t) { return v * (t - tau + tau * std::exp(-t / tau)); };
+  for (double t = 0; t <= T + 1e-12; t += dt) {
+    double ref = 0.0, y = 0.0;
+    if (t < tr_end) {
+      ref = v * t;
+      y = y_ramp(t);
+    } else {
+      ref = std::abs(target);
+      const double y0 = y_ramp(tr_end);
+      y = ref - (ref - y0) * std::exp(-(t - tr_end) / tau);
+    }
+    tr.t.push_back(t);
+    const double r = dir * ref, a = dir * y;
+    tr.reference.push_back(wrap ? std::remainder(r, 2 * kPi) : r);
+    tr.angle.push_back(a);  // the plant's angle is never wrapped
+    tr.setpoint.push_back(wrap ? std::remainder(target, 2 * kPi) : target);
+    tr.torque.push_back(0.0);
+    tr.saturated.push_back(0);
+  }
+  return tr;
+}
+
+TEST(SilMetrics, SlewedStepIsJudgedFromTheReferenceNotCutByAnotherAxis) {
+  const double target = 0.5, v = 0.35, tau = 0.1, dt = 1e-4;
+  const AxisTrace tr = slewed_step(target, v, tau, dt, 5.0, false);
+  MetricOptions o;
+  o.first_disturbance_s = 0.5;  // a disturbance on another axis while this one still slews
+  o.axis_disturbance_s = std::numeric_limits<double>::infinity();
+  const AxisMetrics m = compute_metrics(tr, o);
+  // Settling: e(t) = (target - y(T_r)) e^{-(t - T_r)/tau} reaches 2 % of the step.
+  const double tr_end = target / v;
+  const double y0 = v * (tr_end - tau + tau * std::exp(-tr_end / tau));
+  const double want = tr_end + tau * std::log((target - y0) / (0.02 * target));
+  ASSERT_TRUE(m.settling_time_s.has_value());
+  EXPECT_NEAR(*m.settling_time_s, want, 2 * dt);
+  ASSERT_TRUE(m.overshoot_pct.has_value());
+  EXPECT_NEAR(*m.overshoot_pct, 0.0, 1e-9);
+  // The peak deviation is from the reference (the ramp's lag v tau (1 - e^{-t/tau})), not the
+  // distance to the final setpoint while slewing.
+  ASSERT_TRUE(m.peak_deviation_rad.has_value());
+  EXPECT_NEAR(*m.peak_deviation_rad, v * tau * (1 - std::exp(-tr_end / tau)), 1e-6);
+}
+
+TEST(SilMetrics, ExactHalfTurnYawStepDoesNotOvershoot) {
+  // Setpoint 180 deg; the loop slews the reference the negative way (to -180); the yaw angle
+  // follows without ever passing it. The error against the wrapped setpoint flips sign at once
+  // (+pi - (-0.01) wraps to -pi + 0.01): judged that way it was "100 % overshoot".
+  const double dt = 1e-4, tau = 0.1, v = 0.35;
+  const AxisTrace tr = slewed_step(-kPi, v, tau, dt, 12.0, true);
+  AxisTrace flipped = tr;
+  for (double& s : flipped.setpoint) s = kPi;  // the operator asked for +180
+  MetricOptions o;
+  o.wrap = true;
+  const AxisMetrics m = compute_metrics(flipped, o);
+  ASSERT_TRUE(m.overshoot_pct.has_value());
+  EXPECT_LT(*m.overshoot_pct, 1e-9);
+  ASSERT_TRUE(m.settling_time_s.has_value());
+  const double tr_end = kPi / v;
+  const double y0 = v * (tr_end - tau + tau * std::exp(-tr_end / tau));
+  EXPECT_NEAR(*m.settling_time_s, tr_end + tau * std::log((kPi - y0) / (0.02 * kPi)), 2 * dt);
+}
+
+TEST(SilMetrics, ADisturbanceOnTheSameAxisDuringTheSlewLeavesTheStepUnjudged) {
+  const AxisTrace tr = slewed_step(0.5, 0.35, 0.1, 1e-3, 5.0, false);
+  MetricOptions o;
+  o.first_disturbance_s = 0.5;
+  o.axis_disturbance_s = 0.5;
+  const AxisMetrics m = compute_metrics(tr, o);
+  EXPECT_FALSE(m.settling_time_s.has_value());  // the reference had not arrived
+  EXPECT_FALSE(m.settled);
 }
 
 // ----------------------------------------------------------------------------------------------

@@ -106,6 +106,11 @@ def step_metrics(angle, dt, target, start_index):
 
 def main():
     cfg = tomllib.loads((ROOT / "config" / "rig.toml").read_text())
+    # The double-integrator design of the shipped weights with R_d = 8 (the default before the
+    # delay-aware design; tests/control/test_loop_linear.cpp flies that configuration, the
+    # delay-aware one is checked against tools/python/make_robustness_reference.py).
+    for axis in ("roll", "pitch", "yaw"):
+        cfg["design"]["game"][axis]["rd"] = 8.0
     dt = cfg["loop"]["period_s"]
     inertia = {"roll": cfg["rig"]["ixx"], "pitch": cfg["rig"]["iyy"], "yaw": cfg["rig"]["izz"]}
     ctl = cfg["control"]
