@@ -45,6 +45,10 @@ struct MetricOptions {
   /// The first disturbance on this axis: it ends the window of a step that precedes it.
   /// NaN: the same as first_disturbance_s.
   double axis_disturbance_s = std::numeric_limits<double>::quiet_NaN();
+  /// Setpoint changes of the other axes (s, ascending): one that comes after a step's reference has
+  /// arrived ends its window (that manoeuvre's coupling is a disturbance to this axis, not this
+  /// step's response); one during the slew does not (the slew is no failure to settle).
+  std::vector<double> other_steps_s;
   double steady_window_s = 1.0;///< steady-state error: mean over the run's last second
   bool wrap = false;           ///< yaw: errors wrapped to [-pi, pi]
 };
@@ -101,6 +105,15 @@ inline std::vector<StepWindow> step_windows(const AxisTrace& tr, const MetricOpt
     w.travel = travel;
     w.slew_end = i;
     w.arrived = i + 1 < w.end;
+    if (w.arrived) {
+      for (const double ts : o.other_steps_s) {
+        if (!(ts > tr.t[w.slew_end])) continue;
+        std::size_t j = w.slew_end + 1;
+        while (j < w.end && tr.t[j] < ts) ++j;
+        w.end = j;
+        break;
+      }
+    }
     out.push_back(w);
   }
   return out;

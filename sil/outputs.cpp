@@ -118,6 +118,14 @@ AxisMetrics axis_metrics(const Scenario& sc, const RunResult& r, int axis) {
   MetricOptions o;
   o.first_disturbance_s = first_disturbance(sc);
   o.axis_disturbance_s = first_disturbance(sc, axis);
+  for (std::size_t i = 1; i < r.rows.size(); ++i) {
+    for (std::size_t b = 0; b < 3; ++b) {
+      if (b != a && r.rows[i].setpoint[b] != r.rows[i - 1].setpoint[b]) {
+        o.other_steps_s.push_back(r.rows[i].t);
+        break;
+      }
+    }
+  }
   o.wrap = axis == 2;
   return compute_metrics(tr, o);
 }

@@ -158,7 +158,9 @@ std::vector<std::string> controller_names(const std::vector<ControllerKind>& v) 
 
 /// The first draw index of shard i of N over D draws.
 std::uint64_t shard_begin(std::uint64_t draws, std::uint64_t i, std::uint64_t n) {
-  return static_cast<std::uint64_t>((static_cast<unsigned __int128>(draws) * i) / n);
+  // floor(draws * i / n) without overflow: draws = q n + r, so it is q i + floor(r i / n)
+  // (r, i < n; lqdg-sweep refuses more than 100,000 shards).
+  return draws / n * i + (draws % n) * i / n;
 }
 
 }  // namespace

@@ -54,11 +54,17 @@ struct SweepSpec {
   double peak_rad = 0.0;        ///< |peak deviation| below this; 0: not judged
 };
 
+/// The controllers a sweep flies unless told otherwise.
+inline constexpr std::array<ControllerKind, 3> kSweepControllers{
+    ControllerKind::lqdg, ControllerKind::lqir, ControllerKind::lqr};
+
 struct SweepOptions {
   std::uint64_t draws = 1000;
   std::uint64_t seed = 1;
-  std::vector<ControllerKind> controllers{ControllerKind::lqdg, ControllerKind::lqir,
-                                          ControllerKind::lqr};
+  // From a static array rather than an initializer list: GCC 12 at -O2 reports the list's
+  // backing array as maybe-uninitialized where the options are default-constructed.
+  std::vector<ControllerKind> controllers =
+      std::vector<ControllerKind>(kSweepControllers.begin(), kSweepControllers.end());
   unsigned threads = 0;  ///< 0: every core
   std::uint64_t shard = 0, shards = 1;
   int worst = 5;         ///< worst flights listed per controller

@@ -126,11 +126,16 @@ std::string db_text(double v) {
   return s;
 }
 
-std::string num_text(double v, const char* fmt = "%.2f") {
+/// v with `digits` decimals (general: significant digits, %g).
+std::string num_text(double v, int digits, bool general = false) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   if (std::isnan(v)) return "-";
   std::string s;
-  appendf(s, fmt, v);
+  if (general) {
+    appendf(s, "%.*g", digits, v);
+  } else {
+    appendf(s, "%.*f", digits, v);
+  }
   return s;
 }
 
@@ -140,20 +145,20 @@ void robustness_rows(std::string& out, const std::array<AxisRobustness, 3>& rows
           "");
   for (std::size_t c = 0; c < rows.size(); ++c) {
     const AxisRobustness& r = rows[c];
-    std::string perf = r.perf.stable ? num_text(r.perf.value, "%.6f") + " (" +
-                                           num_text(r.perf.freq_hz, "%.3g") + ")"
+    std::string perf = r.perf.stable ? num_text(r.perf.value, 6) + " (" +
+                                           num_text(r.perf.freq_hz, 3, true) + ")"
                                      : std::string("unstable");
-    std::string ang = r.angle.stable ? num_text(r.angle.value, "%.6g") + " (" +
-                                           num_text(r.angle.freq_hz, "%.3g") + ")"
+    std::string ang = r.angle.stable ? num_text(r.angle.value, 6, true) + " (" +
+                                           num_text(r.angle.freq_hz, 3, true) + ")"
                                      : std::string("unstable");
     const LoopMargins& m = r.margins;
-    std::string disk = m.stable ? num_text(m.disk_alpha, "%.3f") + " (" + num_text(m.disk_gm_db, "%.1f") +
-                                      "/" + num_text(m.disk_pm_deg, "%.1f") + ")"
+    std::string disk = m.stable ? num_text(m.disk_alpha, 3) + " (" + num_text(m.disk_gm_db, 1) +
+                                      "/" + num_text(m.disk_pm_deg, 1) + ")"
                                 : std::string("unstable");
     appendf(out, "    %-5s %-22s %-24s %7s %7s %7s %7s %14s\n",
             kControllerNames[c], perf.c_str(), ang.c_str(), db_text(m.gm_up_db).c_str(),
-            db_text(m.gm_down_db).c_str(), num_text(m.pm_deg, "%.1f").c_str(),
-            num_text(m.delay_margin_ms, "%.2f").c_str(), disk.c_str());
+            db_text(m.gm_down_db).c_str(), num_text(m.pm_deg, 1).c_str(),
+            num_text(m.delay_margin_ms, 2).c_str(), disk.c_str());
   }
 }
 
@@ -312,7 +317,7 @@ std::string rig_table(const RigDesign<double>& d, const RigConfig& cfg,
       const HinfNorm& h = rob->design[ua][0].perf;
       appendf(out, "  LQIR-DG certificate ||d->z||inf <= sqrt(R_d) = %.6f on the design model: %s\n",
               rob->bound[ua],
-              rob->certified[ua] ? (std::string("holds (") + num_text(h.value, "%.6f") + ")").c_str()
+              rob->certified[ua] ? (std::string("holds (") + num_text(h.value, 6) + ")").c_str()
                                  : "VIOLATED");
     }
   }

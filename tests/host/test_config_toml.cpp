@@ -125,8 +125,11 @@ TEST(ConfigFile, ShippedFileLoadsWithTheDefaults) {
   EXPECT_EQ(c.loop.period_s, 0.002);
   EXPECT_EQ(c.design.augmentation, Augmentation::angle_integral);
   EXPECT_EQ(c.design.game_state_count(), 3);
+  EXPECT_EQ(c.design.model, DesignModel::delay_aware);
+  EXPECT_EQ(c.design.rotor_tau_s, 0.02);
+  EXPECT_EQ(c.design.sensor_latency_s, 0.001);
   // Bryson's rule, the same on every axis: rate 0.5 rad/s, angle 0.05 rad, integral 0.02 rad s,
-  // torque 0.5 N m; R_d = 2R.
+  // torque 0.5 N m; R_d = 4R (twice the smallest admissible R_d of the delay-aware model).
   const double q[3] = {1.0 / (0.5 * 0.5), 1.0 / (0.05 * 0.05), 1.0 / (0.02 * 0.02)};
   const double r_bryson = 1.0 / (0.5 * 0.5);
   for (std::size_t a = 0; a < 3; ++a) {
@@ -138,8 +141,8 @@ TEST(ConfigFile, ShippedFileLoadsWithTheDefaults) {
     EXPECT_EQ(c.design.game[a].q[3], 0.0);
     EXPECT_EQ(c.design.game[a].r, 4.0);
     EXPECT_NEAR(c.design.game[a].r, r_bryson, 1e-12);
-    EXPECT_EQ(c.design.game[a].rd, 2.0 * c.design.game[a].r);
-    EXPECT_EQ(c.design.game[a].rd, 8.0);
+    EXPECT_EQ(c.design.game[a].rd, 4.0 * c.design.game[a].r);
+    EXPECT_EQ(c.design.game[a].rd, 16.0);
     // The LQR baseline: the first two game weights, the same R.
     EXPECT_EQ(c.design.lqr[a].q[0], c.design.game[a].q[0]);
     EXPECT_EQ(c.design.lqr[a].q[1], c.design.game[a].q[1]);
@@ -467,6 +470,9 @@ constexpr KeyCase kEveryKey[] = {
     {"rig", "arm_length"},
     {"loop", "period_s"},
     {"design", "augmentation"},
+    {"design", "model"},
+    {"design", "rotor_tau_s"},
+    {"design", "sensor_latency_s"},
     {"design.game.roll", "q"},
     {"design.game.roll", "r"},
     {"design.game.roll", "rd"},
@@ -586,6 +592,18 @@ TEST(ConfigRefuse, WrongTypes) {
                  "design.augmentation", "string");
   expect_refused(load(with_value(shipped_text(), "design.game.yaw", "rd", "{ value = 1.0 }")),
                  "design.game.yaw.rd", "table");
+  expect_refused(load(with_value(shipped_text(), "design", "model", "\"pade\"")),
+                 "design.model", "delay_aware");
+  expect_refused(load(with_value(shipped_text(), "design", "rotor_tau_s", "\"20 ms\"")),
+                 "design.rotor_tau_s", "string");
+  expect_refused(load(with_value(shipped_text(), "design", "rotor_tau_s", "0.0")),
+                 "design.rotor_tau_s", "(0, 0.5]");
+  expect_refused(load(with_value(shipped_text(), "design", "rotor_tau_s", "0.6")),
+                 "design.rotor_tau_s", "(0, 0.5]");
+  expect_refused(load(with_value(shipped_text(), "design", "sensor_latency_s", "-0.001")),
+                 "design.sensor_latency_s", "[0, 7 x loop.period_s]");
+  expect_refused(load(with_value(shipped_text(), "design", "sensor_latency_s", "0.0141")),
+                 "design.sensor_latency_s", "[0, 7 x loop.period_s]");
   expect_refused(load("rig = 1\n"), "rig", "table");
 
   // The new tables.

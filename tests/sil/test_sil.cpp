@@ -272,7 +272,9 @@ TEST(SilMetrics, ExactHalfTurnYawStepDoesNotOvershoot) {
   // Setpoint 180 deg; the loop slews the reference the negative way (to -180); the yaw angle
   // follows without ever passing it. The error against the wrapped setpoint flips sign at once
   // (+pi - (-0.01) wraps to -pi + 0.01): judged that way it was "100 % overshoot".
-  const double dt = 1e-4, tau = 0.1, v = 0.35;
+  // tau = 0.3 s: the ramp's lag v tau (0.105 rad) exceeds the 2 % band (0.063 rad), so the
+  // angle settles after the reference arrives and the closed form below holds.
+  const double dt = 1e-4, tau = 0.3, v = 0.35;
   const AxisTrace tr = slewed_step(-kPi, v, tau, dt, 12.0, true);
   AxisTrace flipped = tr;
   for (double& s : flipped.setpoint) s = kPi;  // the operator asked for +180
@@ -285,6 +287,28 @@ TEST(SilMetrics, ExactHalfTurnYawStepDoesNotOvershoot) {
   const double tr_end = kPi / v;
   const double y0 = v * (tr_end - tau + tau * std::exp(-tr_end / tau));
   EXPECT_NEAR(*m.settling_time_s, tr_end + tau * std::log((kPi - y0) / (0.02 * kPi)), 2 * dt);
+}
+
+TEST(SilMetrics, AnotherAxisStepAfterArrivalEndsTheWindowOneDuringTheSlewDoesNot) {
+  // A 0.5 rad step; at t = 3 s (settled) another axis steps and its coupling pushes this one
+  // out of the band (a 20 mrad bump from 3.2 s to 3.4 s).
+  const double target = 0.5, v = 0.35, tau = 0.1, dt = 1e-4;
+  AxisTrace tr = slewed_step(target, v, tau, dt, 5.0, false);
+  for (std::size_t i = 0; i < tr.t.size(); ++i)
+    if (tr.t[i] >= 3.2 && tr.t[i] < 3.4) tr.angle[i] += 0.02;
+  const double tr_end = target / v;
+  const double y0 = v * (tr_end - tau + tau * std::exp(-tr_end / tau));
+  const double want = tr_end + tau * std::log((target - y0) / (0.02 * target));
+  MetricOptions o;
+  const AxisMetrics bumped = compute_metrics(tr, o);  // nothing ends the window: the bump counts
+  ASSERT_TRUE(bumped.settling_time_s.has_value());
+  EXPECT_NEAR(*bumped.settling_time_s, 3.4, 2 * dt);
+  o.other_steps_s = {0.5, 3.0};  // 0.5 s: during the slew, ignored; 3.0 s: ends the window
+  const AxisMetrics m = compute_metrics(tr, o);
+  ASSERT_TRUE(m.settling_time_s.has_value());
+  EXPECT_NEAR(*m.settling_time_s, want, 2 * dt);
+  o.other_steps_s = {0.5};  // only the one during the slew: the bump counts again
+  EXPECT_NEAR(*compute_metrics(tr, o).settling_time_s, 3.4, 2 * dt);
 }
 
 TEST(SilMetrics, ADisturbanceOnTheSameAxisDuringTheSlewLeavesTheStepUnjudged) {
