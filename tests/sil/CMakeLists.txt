@@ -16,3 +16,12 @@ if(TARGET lqdg-sil)
   lqdg_add_test(test_sweep SOURCES test_sweep.cpp
                 LIBS lqdg_sil_host lqdg::config lqdg::design_instances LABELS sil)
 endif()
+# The 1,000-draw sweep of docs/robustness.md (sweep_long.sh; label long, several minutes on two
+# cores): not in CI. cmake --preset ci -DLQDG_LONG_TESTS=ON && ctest --preset ci -L long
+option(LQDG_LONG_TESTS "register the long tests (label long): the 1,000-draw sweep" OFF)
+if(LQDG_LONG_TESTS AND TARGET lqdg-sweep)
+  add_test(NAME sweep_long
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_long.sh $<TARGET_FILE:lqdg-sweep>
+                   ${CMAKE_CURRENT_BINARY_DIR}/sweep_long)
+  set_tests_properties(sweep_long PROPERTIES LABELS "long;sil" TIMEOUT 3600)
+endif()
