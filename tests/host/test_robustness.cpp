@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <utility>
 #include <nlohmann/json.hpp>
 
 #include "lqdg/config/defaults.hpp"
@@ -176,8 +177,15 @@ TEST(RigRobustness, MatchesScipyAndPythonControl) {
           EXPECT_LT(rel(r.angle.value, ha.at("norm").get<double>()), 1e-6);
           worst_norm = std::max({worst_norm, rel(r.perf.value, hz.at("norm").get<double>()),
                                  rel(r.angle.value, ha.at("norm").get<double>())});
-          EXPECT_LT(rel(r.perf.freq_hz, hz.at("peak_hz").get<double>()), 1e-3)
-              << r.perf.freq_hz << " vs " << hz.at("peak_hz").get<double>();
+          // The peak frequency: the reference's to 1e-3, or, where the peak is flat, inside the
+          // band in which the reference's sigma_max stays within 1e-6 of the norm.
+          for (const auto& [got, h] : {std::pair{r.perf.freq_hz, &hz}, std::pair{r.angle.freq_hz, &ha}}) {
+            const double want_hz = h->at("peak_hz").get<double>();
+            const double lo = h->at("peak_band_hz").at(0).get<double>();
+            const double hi = h->at("peak_band_hz").at(1).get<double>();
+            EXPECT_TRUE(rel(got, want_hz) < 1e-3 || (got >= lo * (1 - 1e-3) && got <= hi * (1 + 1e-3)))
+                << got << " Hz vs " << want_hz << " Hz, flat band [" << lo << ", " << hi << "]";
+          }
           const Json& m = want.at("margins");
           const auto near = [&](double got, const char* key, double tol) {
             if (m.at(key).is_null()) {

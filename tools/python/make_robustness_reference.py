@@ -11,6 +11,8 @@ norms and margins are computed by other methods:
   (4,000 log-spaced points up to π plus 2,000 linear ones), the best point refined by
   scipy.optimize.minimize_scalar (bounded, xatol 1e-13); cross-checked against SLICOT AB13DD
   (control.norm(sys, 'inf', method='slycot')) to 1e-6 relative, or the case is refused.
+  The band of frequencies around the peak where sigma_max is within 1e-6 of the norm is stored
+  too: a flat peak's frequency is ill-determined, and the test accepts any peak inside it.
 * Gain and phase margins of the discrete return ratio L = -C(z) P(z) at the plant input
   (a python-control StateSpace, evaluated by it): every phase and gain crossing on a 20,000-point
   log grid solved by scipy.optimize.brentq; the upper gain margin is the smallest crossing
@@ -221,6 +223,23 @@ def hinf(A, B, C, D, dt):
                                options=dict(xatol=1e-13, maxiter=500))
         if -r.fun > best_v:
             best_v, best_t = -r.fun, r.x
+    # Where the peak is flat its frequency is ill-determined: the band around it in which
+    # sigma_max stays within 1e-6 of the norm (grid points inside it, edges solved by brentq).
+    thr = best_v * (1 - 1e-6)
+    ts = np.sort(np.concatenate([grid, [best_t]]))
+    vs = np.array([sig(t) for t in ts])
+    k = int(np.searchsorted(ts, best_t))
+    lo_i = k
+    while lo_i > 0 and vs[lo_i - 1] >= thr:
+        lo_i -= 1
+    hi_i = k
+    while hi_i + 1 < len(ts) and vs[hi_i + 1] >= thr:
+        hi_i += 1
+    f = lambda t: sig(t) - thr
+    band_lo = so.brentq(f, ts[lo_i - 1], ts[lo_i], xtol=1e-14) if lo_i > 0 and f(ts[lo_i]) > 0 else ts[lo_i]
+    band_hi = so.brentq(f, ts[hi_i], ts[hi_i + 1], xtol=1e-14) if hi_i + 1 < len(ts) and f(ts[hi_i]) > 0 else ts[hi_i]
+    to_hz = 1 / (2 * np.pi * dt)
+    band = dict(peak_band_hz=[band_lo * to_hz, band_hi * to_hz])
     sysd = ct.ss(A, B, C, D, dt)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -229,10 +248,11 @@ def hinf(A, B, C, D, dt):
         # python-control refuses poles within its tolerance of the unit circle (the paper's yaw
         # weights leave one at |z| = 0.999993); the sweep alone stands for those.
         assert rho > 0.9999, f"AB13DD: infinite norm for a stable system (spectral radius {rho})"
-        return dict(norm=best_v, peak_hz=best_t / (2 * np.pi * dt), ab13dd=None, sweep_vs_ab13dd=None)
+        return dict(norm=best_v, peak_hz=best_t / (2 * np.pi * dt), ab13dd=None, sweep_vs_ab13dd=None,
+                    **band)
     rel = abs(ab13 - best_v) / best_v
     assert rel < 1e-6, f"sweep {best_v} and AB13DD {ab13} disagree ({rel:.2e})"
-    return dict(norm=best_v, peak_hz=best_t / (2 * np.pi * dt), ab13dd=ab13, sweep_vs_ab13dd=rel)
+    return dict(norm=best_v, peak_hz=best_t / (2 * np.pi * dt), ab13dd=ab13, sweep_vs_ab13dd=rel, **band)
 
 
 def margins(Ap, Bp, Cp, Ak, Bk, Ck, Dk, dt):
@@ -257,12 +277,12 @@ def margins(Ap, Bp, Cp, Ak, Bk, Ck, Dk, dt):
     for i in range(len(grid) - 1):
         a, b = grid[i], grid[i + 1]
         if (vals[i].imag < 0) != (vals[i + 1].imag < 0):
-            t = so.brentq(lambda x: Lz(x).imag, a, b, xtol=1e-15, rtol=4e-16)
+            t = so.brentq(lambda x: Lz(x).imag, a, b, xtol=1e-15, rtol=1e-15)
             v = Lz(t)
             if v.real < 0:
                 gms.append(-1 / v.real)
         if (abs(vals[i]) < 1) != (abs(vals[i + 1]) < 1):
-            t = so.brentq(lambda x: abs(Lz(x)) - 1, a, b, xtol=1e-15, rtol=4e-16)
+            t = so.brentq(lambda x: abs(Lz(x)) - 1, a, b, xtol=1e-15, rtol=1e-15)
             ph = math.degrees(np.angle(Lz(t)))
             pm = ph - 180 if 180 + ph > 180 else 180 + ph
             pms.append(pm)
@@ -280,7 +300,9 @@ def margins(Ap, Bp, Cp, Ak, Bk, Ck, Dk, dt):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         gm, pm, sm, wpc, wgc, wms = ct.stability_margins(L)
-    out["python_control_stability_margins"] = dict(gm=float(gm), pm=float(pm))
+    # JSON has no infinity: an unbounded margin is stored as null.
+    out["python_control_stability_margins"] = {
+        k: (float(v) if np.isfinite(v) else None) for k, v in (("gm", gm), ("pm", pm))}
     omega = np.logspace(-6, math.log10(math.pi / dt * (1 - 1e-9)), 30000)
     dm, dgm, dpm = ct.disk_margins(L, omega, skew=0.0)
     out["disk_margin_alpha"] = float(dm)
@@ -366,7 +388,7 @@ def main():
                              control=ct.__version__),
                cases=cases)
     dst = ROOT / "tests/data/robustness_reference.json"
-    dst.write_text(json.dumps(out, indent=1, default=float) + "\n")
+    dst.write_text(json.dumps(out, indent=1, default=float, allow_nan=False) + "\n")
     print(f"wrote {dst}", file=sys.stderr)
 
 
