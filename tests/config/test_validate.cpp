@@ -27,8 +27,10 @@ constexpr RigConfig kConstexprConfig = [] {
 }();
 static_assert(kConstexprConfig.design.game_state_count() == 3);
 static_assert(default_rig_config().design.game[0].q[1] == 400.0);
+// R_d = 4R: about twice the smallest admissible R_d of the delay-aware model (config/rig.toml).
 static_assert(default_rig_config().design.game[1].rd ==
-              2.0 * default_rig_config().design.game[1].r);
+              4.0 * default_rig_config().design.game[1].r);
+static_assert(default_rig_config().design.model == DesignModel::delay_aware);
 static_assert(default_rig_config().control.controller == ControllerKind::lqdg);
 
 TEST(ConfigValidate, ConstexprConfigsPass) {

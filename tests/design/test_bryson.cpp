@@ -24,7 +24,7 @@ TEST(Bryson, LqrPapersRule) {
   for (const auto& g : c.design.game) {
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(g.q[static_cast<std::size_t>(i)], q[static_cast<std::size_t>(i)], 1e-9);
     EXPECT_DOUBLE_EQ(g.r, bryson_weight(0.5));
-    EXPECT_DOUBLE_EQ(g.rd, 2 * g.r);
+    EXPECT_DOUBLE_EQ(g.rd, 4 * g.r);  // twice the delay-aware model's smallest admissible R_d
   }
   // A weight made from a bad limit is refused by validate(), not used.
   RigConfig bad = c;

@@ -640,8 +640,8 @@ TEST(design_json_rig, JsonTableAndHeaderOfTheDefaultRig) {
               2e-4 * roll_s_min * 1.2577);
   expect_matrix_near(pj.at("axes").at("roll").at("lqdg").at("K"),
                      find_case("rig_roll_game_dt0.002").at("K"), 1e-7, "roll lqdg K");
-  // The shipped weights give R_d = 2 R with the bound near R (E = B, small dt).
-  EXPECT_NEAR(j.at("axes").at("roll").at("rd").get<double>(), 8.0, 0.0);
+  // The shipped R_d = 4 R; on the double integrator the bound is near R (E = B, small dt).
+  EXPECT_NEAR(j.at("axes").at("roll").at("rd").get<double>(), 16.0, 0.0);
   EXPECT_GT(j.at("axes").at("roll").at("rd_min").get<double>(), 4.0);
   EXPECT_LT(j.at("axes").at("roll").at("rd_min").get<double>(), 4.3);
 

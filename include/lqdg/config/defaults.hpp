@@ -13,9 +13,9 @@ namespace lqdg {
 ///
 /// Weights: Bryson's rule (the LQR paper's starting point, design/bryson.hpp), Q_ii = 1/x_i,max²,
 /// R = 1/u_max², with the same limits on every axis: rate 0.5 rad/s, angle 0.05 rad,
-/// ∫(angle_ref − angle) 0.02 rad s, torque 0.5 N m, so q = [4, 400, 2500], R = 4. R_d = 2R = 8,
-/// about twice the smallest admissible R_d at 2 ms (4.09–4.12, lqdg-design gamma); the roll
-/// game keeps its saddle point up to a period of about 20 ms. The LQR baseline takes the first
+/// ∫(angle_ref − angle) 0.02 rad s, torque 0.5 N m, so q = [4, 400, 2500], R = 4. R_d = 4R = 16,
+/// about twice the smallest admissible R_d of the delay-aware model at 2 ms with 20 ms rotors
+/// and 1 ms AHRS latency (6.9–8.4; 4.09–4.12 on the double integrator; lqdg-design rig). The LQR baseline takes the first
 /// two weights and the same R. With the 20 deg/s setpoint slew a 10 deg step settles in
 /// 0.57–0.70 s with 2.5–5.1 % overshoot depending on axis and controller
 /// (tests/control/test_loop_linear.cpp against tools/python/make_loop_reference.py;
