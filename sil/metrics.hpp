@@ -102,7 +102,9 @@ inline std::vector<StepWindow> step_windows(const AxisTrace& tr, const MetricOpt
       travel += diff(tr.reference[i + 1], tr.reference[i]);
       ++i;
     }
-    w.travel = travel;
+    // Without wrapping the reference ends at the setpoint: the travel is exactly the initial
+    // error (the same bits as the error the loop was judged on before the windows existed).
+    w.travel = o.wrap ? travel : tr.setpoint[w.start] - tr.angle[w.start];
     w.slew_end = i;
     w.arrived = i + 1 < w.end;
     if (w.arrived) {
@@ -156,12 +158,13 @@ inline AxisMetrics compute_metrics(const AxisTrace& tr, const MetricOptions& o) 
     any_step = true;
     const double band = std::max(o.band_rel * step, o.band_min_rad);
     const double dir = w.travel > 0 ? 1.0 : -1.0;
-    // The angle's progress along the travel, unwrapped from the start.
+    // The remaining error to the target: yaw follows the angle's progress along the travel,
+    // unwrapped from the start; the other axes need no unwrapping.
     double progress = 0.0, over = 0.0;
     std::size_t last_out = w.start;
     for (std::size_t i = w.start; i < w.end; ++i) {
-      if (i > w.start) progress += o.wrap ? wrap_pi(tr.angle[i] - tr.angle[i - 1]) : tr.angle[i] - tr.angle[i - 1];
-      const double e = w.travel - progress;  // remaining error to the target
+      if (o.wrap && i > w.start) progress += wrap_pi(tr.angle[i] - tr.angle[i - 1]);
+      const double e = o.wrap ? w.travel - progress : tr.setpoint[w.start] - tr.angle[i];
       over = std::max(over, -dir * e);
       if (std::abs(e) > band) last_out = i;
     }
