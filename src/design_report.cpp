@@ -8,6 +8,7 @@
 
 #include "lqdg/control/loop_instances.hpp"
 #include "lqdg/design/instances.hpp"  // the solvers, instantiated once
+#include "lqdg/host/design_flags.hpp"
 #include "lqdg/host/text_format.hpp"
 
 namespace lqdg::host {
@@ -261,6 +262,9 @@ Json rig_to_json(const RigDesign<double>& d, const RigConfig& cfg, std::string_v
     axes[kAxisNames[ua]] = std::move(ax);
   }
   j["axes"] = std::move(axes);
+  Json flags = Json::array();
+  for (const std::string& f : design_flags(d, cfg)) flags.push_back(f);
+  j["flags"] = std::move(flags);
   return j;
 }
 
@@ -320,6 +324,11 @@ std::string rig_table(const RigDesign<double>& d, const RigConfig& cfg,
               rob->certified[ua] ? (std::string("holds (") + num_text(h.value, 6) + ")").c_str()
                                  : "VIOLATED");
     }
+  }
+  const std::vector<std::string> flags = design_flags(d, cfg);
+  if (!flags.empty()) {
+    appendf(out, "\nflags (the designs solve, but would fly badly):\n");
+    for (const std::string& f : flags) out += "  - " + f + "\n";
   }
   const int failed = failed_designs(d);
   if (failed == 0)
