@@ -33,7 +33,7 @@ set_target_properties(lqdg-sil PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINAR
 # and shards (sweep.cpp; docs/robustness.md). In sil/ because it is the simulator run many times.
 add_executable(lqdg-sweep lqdg_sweep.cpp)
 target_link_libraries(lqdg-sweep PRIVATE lqdg_sil_host lqdg_flight_setup lqdg::design_instances
-                      CLI11::CLI11 Threads::Threads lqdg_warnings)
+                      lqdg_cli Threads::Threads lqdg_warnings)
 set_target_properties(lqdg-sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # lqdg-rig-sim: the simulated rig as DroneCAN devices on a SocketCAN interface, for lqdg-fw

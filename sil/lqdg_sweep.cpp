@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -17,9 +18,11 @@
 #include <nlohmann/json.hpp>
 
 #include "lqdg/control/loop_instances.hpp"
+#include "lqdg/host/cli.hpp"
 #include "lqdg/host/flight_setup.hpp"
 #include "lqdg/host/install_paths.hpp"
 #include "lqdg/host/text_file.hpp"
+#include "lqdg/host/text_format.hpp"
 #include "sil/scenario.hpp"
 #include "sil/sweep.hpp"
 
@@ -171,7 +174,7 @@ int run_merge(const Options& o) {
 int run_sweep(const Options& o) {
   std::uint64_t shard = 0, shards = 1;
   if (!o.shard.empty() && !parse_shard(o.shard, shard, shards)) {
-    std::cerr << "lqdg-sweep: --shard " << lqdg::sil::quoted_prefix(o.shard)
+    std::cerr << "lqdg-sweep: --shard " << lqdg::host::quoted_prefix(o.shard)
               << ": expected i/N with 0 <= i < N <= 100000, e.g. 0/4\n";
     return 2;
   }
@@ -215,7 +218,7 @@ int run_sweep(const Options& o) {
     while (std::getline(ss, name, ',')) {
       const auto k = lqdg::sil::controller_of(name);
       if (!k || *k == ControllerKind::none) {
-        std::cerr << "lqdg-sweep: --controller " << lqdg::sil::quoted_prefix(o.controller)
+        std::cerr << "lqdg-sweep: --controller " << lqdg::host::quoted_prefix(o.controller)
                   << ": expected a comma list of lqdg, lqir, lqr\n";
         return 2;
       }
@@ -297,12 +300,7 @@ int main(int argc, char** argv) {
   merge->add_option("--out", o.out, "output directory (default sweep-out)");
   merge->add_flag("--no-plots", o.no_plots, "do not make the PNG plots");
   merge->add_flag("-q,--quiet", o.quiet, "print only errors");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
+  if (const std::optional<int> rc = lqdg::host::cli::parse(app, argc, argv)) return *rc;
   if (merge->parsed()) return run_merge(o);
   return run_sweep(o);
 }

@@ -420,8 +420,14 @@ TEST(ConfigValidatePlausible, RigParametersOrdersOfMagnitudeOffAreRefused) {
 }
 
 TEST(ConfigValidatePlausible, LoopPeriodFromTenKilohertzToTenHertzInWholeMicroseconds) {
-  const auto fast = [](RigConfig& r) { r.loop.period_s = 1e-4; };
+  // At 10 kHz the delay-aware model's 8 periods of delay hold 0.8 ms: the AHRS latency must fit.
+  const auto fast = [](RigConfig& r) {
+    r.loop.period_s = 1e-4;
+    r.design.sensor_latency_s = 7e-4;
+  };
   EXPECT_TRUE(check_default_with(fast).ok) << check_default_with(fast).reason.c_str();
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.loop.period_s = 1e-4; }).key,
+               "design.sensor_latency_s");  // the shipped 1 ms is more than 7 periods there
   const ConfigCheck too_fast =
       check_default_with([](RigConfig& r) { r.loop.period_s = std::nextafter(1e-4, 0.0); });
   EXPECT_STREQ(too_fast.key, "loop.period_s");

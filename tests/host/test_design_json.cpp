@@ -628,6 +628,7 @@ TEST(design_json_rig, JsonTableAndHeaderOfTheDefaultRig) {
   // (config/paper-table1.toml): designed with those, the rig JSON carries the reference's
   // smallest admissible R_d and roll game gain at 2 ms.
   lqdg::RigConfig paper = cfg;
+  paper.design.model = lqdg::DesignModel::double_integrator;  // as config/paper-table1.toml
   paper.design.game[0] = {{7.91, 631.86, 214.28, 0.0}, 1.0, 1.2577};
   paper.design.game[1] = {{9853.09, 0.13, 873.93, 0.0}, 1.0, 55.0};
   paper.design.game[2] = {{1.81e-4, 4.53e-4, 1.7e-5, 0.0}, 1.0, 1.2577};
