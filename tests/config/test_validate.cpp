@@ -27,8 +27,10 @@ constexpr RigConfig kConstexprConfig = [] {
 }();
 static_assert(kConstexprConfig.design.game_state_count() == 3);
 static_assert(default_rig_config().design.game[0].q[1] == 400.0);
+// R_d = 4R: about twice the smallest admissible R_d of the delay-aware model (config/rig.toml).
 static_assert(default_rig_config().design.game[1].rd ==
-              2.0 * default_rig_config().design.game[1].r);
+              4.0 * default_rig_config().design.game[1].r);
+static_assert(default_rig_config().design.model == DesignModel::delay_aware);
 static_assert(default_rig_config().control.controller == ControllerKind::lqdg);
 
 TEST(ConfigValidate, ConstexprConfigsPass) {
@@ -418,8 +420,14 @@ TEST(ConfigValidatePlausible, RigParametersOrdersOfMagnitudeOffAreRefused) {
 }
 
 TEST(ConfigValidatePlausible, LoopPeriodFromTenKilohertzToTenHertzInWholeMicroseconds) {
-  const auto fast = [](RigConfig& r) { r.loop.period_s = 1e-4; };
+  // At 10 kHz the delay-aware model's 8 periods of delay hold 0.8 ms: the AHRS latency must fit.
+  const auto fast = [](RigConfig& r) {
+    r.loop.period_s = 1e-4;
+    r.design.sensor_latency_s = 7e-4;
+  };
   EXPECT_TRUE(check_default_with(fast).ok) << check_default_with(fast).reason.c_str();
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.loop.period_s = 1e-4; }).key,
+               "design.sensor_latency_s");  // the shipped 1 ms is more than 7 periods there
   const ConfigCheck too_fast =
       check_default_with([](RigConfig& r) { r.loop.period_s = std::nextafter(1e-4, 0.0); });
   EXPECT_STREQ(too_fast.key, "loop.period_s");

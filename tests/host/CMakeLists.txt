@@ -15,3 +15,6 @@ lqdg_add_test(test_text_file SOURCES test_text_file.cpp LIBS lqdg_host_io Thread
 lqdg_add_test(test_text_format SOURCES test_text_format.cpp LIBS lqdg_host_io)
 lqdg_add_test(test_cli SOURCES test_cli.cpp LIBS lqdg_cli)
 lqdg_add_test(test_toml_reader SOURCES test_toml_reader.cpp LIBS lqdg_host_io)
+# The H-infinity norms, margins and LQIR-DG certificate (src/robustness.cpp) against
+# tests/data/robustness_reference.json (scipy, SLICOT, python-control).
+lqdg_add_test(test_robustness SOURCES test_robustness.cpp LIBS lqdg_design_report lqdg::config)

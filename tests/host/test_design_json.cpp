@@ -628,6 +628,7 @@ TEST(design_json_rig, JsonTableAndHeaderOfTheDefaultRig) {
   // (config/paper-table1.toml): designed with those, the rig JSON carries the reference's
   // smallest admissible R_d and roll game gain at 2 ms.
   lqdg::RigConfig paper = cfg;
+  paper.design.model = lqdg::DesignModel::double_integrator;  // as config/paper-table1.toml
   paper.design.game[0] = {{7.91, 631.86, 214.28, 0.0}, 1.0, 1.2577};
   paper.design.game[1] = {{9853.09, 0.13, 873.93, 0.0}, 1.0, 55.0};
   paper.design.game[2] = {{1.81e-4, 4.53e-4, 1.7e-5, 0.0}, 1.0, 1.2577};
@@ -642,8 +643,8 @@ TEST(design_json_rig, JsonTableAndHeaderOfTheDefaultRig) {
               2e-4 * roll_s_min * 1.2577);
   expect_matrix_near(pj.at("axes").at("roll").at("lqdg").at("K"),
                      find_case("rig_roll_game_dt0.002").at("K"), 1e-7, "roll lqdg K");
-  // The shipped weights give R_d = 2 R with the bound near R (E = B, small dt).
-  EXPECT_NEAR(j.at("axes").at("roll").at("rd").get<double>(), 8.0, 0.0);
+  // The shipped R_d = 4 R; on the double integrator the bound is near R (E = B, small dt).
+  EXPECT_NEAR(j.at("axes").at("roll").at("rd").get<double>(), 16.0, 0.0);
   EXPECT_GT(j.at("axes").at("roll").at("rd_min").get<double>(), 4.0);
   EXPECT_LT(j.at("axes").at("roll").at("rd_min").get<double>(), 4.3);
 
