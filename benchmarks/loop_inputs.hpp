@@ -26,6 +26,7 @@ struct ArmedLoop {
       for (auto& e : in.esc) e.seen = true;
       in.command.controller = ControllerKind::lqdg;
       in.command.setpoint = {S(k < kInputRing / 2 ? 0.1 : -0.1), S(0.05), S(3.1)};
+      in.command.heartbeat = true;  // the operator watchdog fed every step
       in.ahrs.valid = true;
       for (int a = 0; a < kAxisCount; ++a) {
         in.ahrs.angle[static_cast<std::size_t>(a)] = static_cast<S>(0.02 * std::sin(0.05 * k) + noise(rng));
@@ -34,11 +35,14 @@ struct ArmedLoop {
       in.ahrs.angle[2] = static_cast<S>(3.1 + noise(rng));
     }
     // Arm and ramp up on healthy inputs so that every measured step is an ARMED step.
+    // The arm's step sees the rig at rest (failsafe.rest_rate_dps), as a real arm does.
     for (int k = 0; loop.state() != LoopState::armed && k < 100000; ++k) {
-      LoopInputs<S>& in = next();
-      in.command.request = k == 0 ? Request::arm : Request::none;
+      LoopInputs<S> in = next();
+      if (k == 1) {
+        in.command.request = Request::arm;
+        in.ahrs.rate = {};
+      }
       loop.step(in, out);
-      in.command.request = Request::none;
     }
   }
 

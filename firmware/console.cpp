@@ -21,19 +21,35 @@ void print_event(const LogEvent& e, std::uint64_t t0) {
   }
 }
 
-void print_status(const Snapshot& s) {
+const char* to_string(CommandMode m) {
+  switch (m) {
+    case CommandMode::off: return "off";
+    case CommandMode::authenticated: return "authenticated";
+    case CommandMode::no_key: return "no_key";
+    case CommandMode::insecure: return "insecure";
+  }
+  return "unknown";
+}
+
+void print_status(const Snapshot& s, const host::LcmCommandCounters& cc, CommandMode mode) {
+  const char* tag = mode == CommandMode::insecure ? " INSECURE COMMANDS (not authenticated)"
+                    : mode == CommandMode::no_key ? " NO KEY (every command refused)"
+                                                  : "";
   std::fprintf(stderr,
                "lqdg-fw: %8.3f s  %-8s %-4s roll %+7.2f pitch %+7.2f yaw %+7.2f deg  ahrs age "
-               "%5.1f ms | can rx %llu tx %llu aborted %llu %s | overruns %llu\n",
+               "%5.1f ms | can rx %llu tx %llu aborted %llu %s | overruns %llu | cmds %llu ok "
+               "%llu refused%s\n",
                s.t_s, to_string(s.state), to_string(s.controller), s.angle[0] * kDegPerRad,
                s.angle[1] * kDegPerRad, s.angle[2] * kDegPerRad, s.ahrs_age_s * 1e3,
                static_cast<unsigned long long>(s.can.rx_frames),
                static_cast<unsigned long long>(s.tx.frames_written),
                static_cast<unsigned long long>(s.tx.transfers_aborted), host::to_string(s.bus),
-               static_cast<unsigned long long>(s.overruns));
+               static_cast<unsigned long long>(s.overruns),
+               static_cast<unsigned long long>(cc.accepted),
+               static_cast<unsigned long long>(cc.refused), tag);
 }
 
-void print_summary(const Snapshot& s, const host::LcmCommandCounters& cc,
+void print_summary(const Snapshot& s, const host::LcmCommandCounters& cc, CommandMode mode,
                    std::uint64_t tel_dropped) {
   const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
   std::printf(
@@ -43,15 +59,14 @@ void print_summary(const Snapshot& s, const host::LcmCommandCounters& cc,
       "\"outages\": %llu, \"reopens\": %llu, \"frames_written\": %llu, \"transfers_sent\": %llu, "
       "\"transfers_aborted\": %llu, \"busy_refusals\": %llu, \"esc_commands_replaced\": %u, "
       "\"bus\": \"%s\"}, \"tx_refusals\": %llu, \"rx_budget_hits\": %llu, "
-      "\"commands\": {\"received\": %llu, \"invalid\": %llu, \"applied\": %llu}, "
-      "\"telemetry_dropped\": %llu}\n",
+      "\"command_mode\": \"%s\", \"commands\": %s, \"telemetry_dropped\": %llu}\n",
       s.t_s, u(s.steps), u(s.overruns), u(s.max_late_us), to_string(s.state),
       s.armed_once ? "true" : "false", s.angle[0] * kDegPerRad, s.angle[1] * kDegPerRad,
       s.angle[2] * kDegPerRad, u(s.can.rx_frames), u(s.can.rx_kernel_drops),
       u(s.can.error_frames), u(s.can.outages), u(s.can.reopens), u(s.tx.frames_written),
       u(s.tx.transfers_sent), u(s.tx.transfers_aborted), u(s.tx.busy_refusals), s.esc_replaced,
       host::to_string(s.bus), u(s.flight.tx_refusals), u(s.flight.rx_budget_hits),
-      u(cc.received), u(cc.invalid), u(cc.applied), u(tel_dropped));
+      to_string(mode), host::counters_json(cc).c_str(), u(tel_dropped));
 }
 
 }  // namespace lqdg::firmware

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 
+#include "lqdg/base/units.hpp"
 #include "lqdg/dronecan/settings.hpp"
 
 namespace lqdg::firmware {
@@ -17,6 +18,7 @@ void DecimatingSink::publish(const Telemetry<double>& r) {
 Firmware::Firmware(const Options& o, const RigConfig& cfg, const LoopSetup<double>& setup,
                    const std::atomic<bool>& stop)
     : o_(o),
+      cfg_(cfg),
       stop_(stop),
       period_us_(setup.period_us),
       stack_(setup, dronecan::node_settings<double>(cfg), host::monotonic_us()),
@@ -28,7 +30,20 @@ host::Result<void> Firmware::open() {
     if (!tel) return tel.error();
     tel_ = std::move(*tel);
     sink_ = std::make_unique<DecimatingSink>(*tel_, o_.telemetry_every);
-    auto cmds = host::LcmCommands::open(o_.lcm_url, host::LcmCommands::kDefaultPrefix);
+    host::CommandReaderOptions c;
+    c.url = o_.lcm_url;
+    c.prefix = host::LcmCommands::kDefaultPrefix;
+    c.verifier.insecure = o_.insecure_commands;
+    c.verifier.keys = o_.keys;
+    c.verifier.time_window_s = cfg_.commands.time_window_s;
+    for (std::size_t a = 0; a < 3; ++a) {
+      c.verifier.angle_limit_rad[a] = cfg_.control.angle_limit_deg[a] * kRadPerDeg;
+    }
+    c.verifier.start_wall_us = host::wall_clock_us();
+    // No key, no state worth keeping: every command is refused (no_key) or none is checked.
+    if (!o_.insecure_commands && !o_.keys.empty()) c.counter_file = o_.counter_file;
+    c.max_rate_hz = cfg_.commands.max_rate_hz;
+    auto cmds = host::LcmCommands::open(std::move(c));
     if (!cmds) return cmds.error();
     cmds_ = std::move(*cmds);
   }
@@ -56,7 +71,9 @@ void Firmware::run() {
     const std::uint64_t now = timer.wait();
     if (cmds_) (void)cmds_->poll(cmd);
     // --arm-after: ask once, and again every 0.5 s while the loop refuses (AHRS or ESCs not
-    // there yet), until it has armed once.
+    // there yet), until it has armed once. A bench test has no operator: the firmware feeds
+    // its own operator watchdog (main prints that at start).
+    if (o_.arm_after >= 0.0) cmd.heartbeat = true;
     if (!armed_once_ && now >= next_arm_try && !stopping) {
       cmd.request = Request::arm;
       next_arm_try = now + 500'000;
@@ -70,6 +87,7 @@ void Firmware::run() {
     if (stopping) cmd.request = Request::disarm;
     stack_.step(now, cmd, bus_, sink_.get());
     stack_.flush(bus_);
+    if (cmds_) cmds_->report(stack_.outputs().telemetry.event, stack_.loop().state());
     cmd.request = Request::none;
     if (stack_.loop().state() == LoopState::armed) armed_once_ = true;
 

@@ -40,6 +40,12 @@ struct Options {
   double status_period = 1.0;
   unsigned telemetry_every = 1;
   std::uint64_t tx_budget_us = lqdg::host::SocketCanOptions{}.tx_retry_budget_us;
+  /// Operator commands (docs/security.md): the keys (loaded by main from --key-file), the
+  /// replay guard's state file, or no authentication at all (--insecure-commands).
+  std::string key_file = "/etc/lqdg/command.key";
+  std::string counter_file = "/var/lib/lqdg/command-counters";
+  bool insecure_commands = false;
+  std::vector<lqdg::host::CommandKey> keys;
 };
 
 /// What the loop thread shows the main thread (copied under try_lock: the loop never waits).
@@ -103,6 +109,7 @@ class Firmware {
   [[nodiscard]] host::LcmCommandCounters command_counters() const {
     return cmds_ ? cmds_->counters() : host::LcmCommandCounters{};
   }
+  [[nodiscard]] bool commands_open() const { return cmds_ != nullptr; }
   [[nodiscard]] std::uint64_t telemetry_dropped() const { return tel_ ? tel_->dropped() : 0; }
 
  private:
@@ -110,6 +117,7 @@ class Firmware {
   void publish_snapshot(std::uint64_t t_us, const host::PeriodicTimer& timer, bool wait = false);
 
   Options o_;
+  const RigConfig cfg_;
   const std::atomic<bool>& stop_;
   std::uint64_t period_us_;  ///< LoopSetup::period_us
   FlightStack<double> stack_;

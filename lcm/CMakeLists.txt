@@ -15,7 +15,7 @@
 # Each counts as missing unless it names an existing file, so that a configure with e.g.
 # -DLQDG_JAVAC=/nonexistent builds as on a machine without a JDK.
 
-set(LQDG_LCM_TYPE_NAMES telemetry_t event_t sil_truth_t stats_t command_t)
+set(LQDG_LCM_TYPE_NAMES telemetry_t event_t sil_truth_t stats_t command_t command_ack_t)
 
 # Required tools (the C++ headers and liblcm), each named with the Debian package that
 # provides it.

@@ -78,6 +78,7 @@ struct RunPlan {
   std::uint64_t dt_us = 0;
   double dt = 0.0;
   std::uint64_t arm_step = 0;       ///< the operator's arm request, 0.3 s into the pre-roll
+  std::uint64_t heartbeat_every = 1;  ///< steps between the operator's heartbeats (0.1 s)
   std::uint64_t max_pre_steps = 0;  ///< not released by then: the loop did not arm
   std::uint64_t flight_steps = 0;   ///< steps recorded after the release step
   std::uint64_t total_steps = 0;    ///< about, for the progress
@@ -86,6 +87,7 @@ struct RunPlan {
   RunPlan(const LoopSetup<double>& setup, const Scenario& sc)
       : dt_us(setup.period_us), dt(static_cast<double>(dt_us) * 1e-6) {
     arm_step = static_cast<std::uint64_t>(std::llround(0.3 / dt));
+    heartbeat_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(0.1 / dt)));
     max_pre_steps = arm_step + setup.arming_steps + static_cast<std::uint64_t>(std::llround(1.0 / dt));
     flight_steps = static_cast<std::uint64_t>(std::llround(sc.duration_s / dt));
     total_steps = arm_step + setup.arming_steps + flight_steps;
@@ -227,10 +229,13 @@ class ScenarioFlight {
     return true;
   }
 
-  /// The operator: arms once, 0.3 s in; the scenario's setpoints from the release on.
+  /// The operator: heartbeats every 0.1 s from the start, as `lqdg-cmd hold` sends them (the
+  /// loop's operator watchdog stays on in the SIL); arms once, 0.3 s in; the scenario's
+  /// setpoints from the release on.
   OperatorCommand<double> command(bool held) const {
     OperatorCommand<double> cmd{};
     cmd.controller = controller_;
+    cmd.heartbeat = k_ % plan_.heartbeat_every == 0;
     if (k_ == plan_.arm_step) cmd.request = Request::arm;
     for (int a = 0; a < 3; ++a) {
       cmd.setpoint[static_cast<std::size_t>(a)] =

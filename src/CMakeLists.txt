@@ -54,12 +54,31 @@ add_library(lqdg::socketcan ALIAS lqdg_socketcan)
 target_include_directories(lqdg_socketcan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lqdg_socketcan PUBLIC lqdg::core PRIVATE lqdg_warnings)
 
-# Operator commands over LCM (lcm/command_t.lcm) for the firmware, and the real-time thread
-# set-up (SCHED_FIFO, mlockall, absolute-deadline periodic timer).
+# Operator commands (docs/security.md). command_auth: keys and key files, the MAC over a
+# command's canonical bytes and over the firmware's answer, the replay guard and its state
+# file's format, the verifier; cryptography from libsodium (Debian libsodium-dev, pkg-config
+# "libsodium": crypto_auth, HMAC-SHA-512-256). command_lcm: the firmware's command reader (LCM
+# thread, queues to the loop, answers, the counter file's writer). operator_link: lqdg-cmd's
+# side (the sender's counter, signing, answers, hold and console).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LQDG_SODIUM QUIET IMPORTED_TARGET GLOBAL libsodium)
+if(NOT LQDG_SODIUM_FOUND)
+  message(FATAL_ERROR "pkg-config cannot find libsodium: it authenticates operator commands. "
+                      "Install the Debian package libsodium-dev (apt-get install libsodium-dev).")
+endif()
+add_library(lqdg_command_auth STATIC command_auth.cpp)
+target_include_directories(lqdg_command_auth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_command_auth PUBLIC lqdg::core lqdg::lcm_types lqdg_host_io
+                      PkgConfig::LQDG_SODIUM PRIVATE lqdg_warnings)
 add_library(lqdg_command_lcm STATIC command_lcm.cpp)
 target_include_directories(lqdg_command_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(lqdg_command_lcm PUBLIC lqdg::core lqdg::lcm_types lqdg_telemetry_lcm Threads::Threads
+target_link_libraries(lqdg_command_lcm PUBLIC lqdg_command_auth lqdg_telemetry_lcm Threads::Threads
                       PRIVATE lqdg_warnings)
+add_library(lqdg_operator_link STATIC operator_link.cpp)
+target_include_directories(lqdg_operator_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_operator_link PUBLIC lqdg_command_lcm PRIVATE lqdg_warnings)
+
+# The real-time thread set-up (SCHED_FIFO, mlockall, absolute-deadline periodic timer).
 add_library(lqdg_rt STATIC rt.cpp)
 target_include_directories(lqdg_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(lqdg_rt PUBLIC lqdg_socketcan Threads::Threads PRIVATE lqdg_warnings)

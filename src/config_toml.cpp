@@ -114,11 +114,21 @@ bool load_mixer_esc_failsafe(TomlTable root, RigConfig& c) {
   }
   TomlTable f = root.table("failsafe", kReq);
   FailsafeConfig& fs = c.failsafe;
-  return f.only({"ahrs_timeout_s", "esc_timeout_s", "loop_late_s", "arming_ramp_s"}) &&
+  return f.only({"ahrs_timeout_s", "esc_timeout_s", "loop_late_s", "arming_ramp_s",
+                 "operator_timeout_s", "rest_rate_dps"}) &&
          f.number("ahrs_timeout_s", fs.ahrs_timeout_s, kReq, "s") &&
          f.number("esc_timeout_s", fs.esc_timeout_s, kReq, "s") &&
          f.number("loop_late_s", fs.loop_late_s, kReq, "s") &&
-         f.number("arming_ramp_s", fs.arming_ramp_s, kReq, "s");
+         f.number("arming_ramp_s", fs.arming_ramp_s, kReq, "s") &&
+         f.number("operator_timeout_s", fs.operator_timeout_s, kReq, "s") &&
+         f.number("rest_rate_dps", fs.rest_rate_dps, kReq, "deg/s");
+}
+
+bool load_commands(TomlTable root, CommandConfig& out) {
+  TomlTable t = root.table("commands", kReq);
+  return t.only({"time_window_s", "max_rate_hz"}) &&
+         t.number("time_window_s", out.time_window_s, kReq, "s") &&
+         t.number("max_rate_hz", out.max_rate_hz, kReq, "commands per second");
 }
 
 bool load_can(TomlTable root, CanConfig& out) {
@@ -168,12 +178,13 @@ Result<RigConfig> load_config_string(std::string_view toml_text, std::string_vie
   TomlTable root = doc->root();
   RigConfig cfg{};
   const bool read = root.only({"rig", "loop", "design", "control", "mixer", "esc", "failsafe",
-                               "can"}) &&
+                               "can", "commands"}) &&
                     load_rig(root, cfg.rig) &&
                     root.table("loop", kReq).only({"period_s"}) &&
                     root.table("loop", kReq).number("period_s", cfg.loop.period_s, kReq, "s") &&
                     load_design(root, cfg.design) && load_control(root, cfg.control) &&
-                    load_mixer_esc_failsafe(root, cfg) && load_can(root, cfg.can);
+                    load_mixer_esc_failsafe(root, cfg) && load_can(root, cfg.can) &&
+                    load_commands(root, cfg.commands);
   if (!read) return doc->error();
   const ConfigCheck check = validate(cfg);
   if (!check.ok) {
@@ -265,6 +276,8 @@ std::string to_toml(const RigConfig& cfg) {
   s += "esc_timeout_s = " + number_text(f.esc_timeout_s) + "\n";
   s += "loop_late_s = " + number_text(f.loop_late_s) + "\n";
   s += "arming_ramp_s = " + number_text(f.arming_ramp_s) + "\n";
+  s += "operator_timeout_s = " + number_text(f.operator_timeout_s) + "\n";
+  s += "rest_rate_dps = " + number_text(f.rest_rate_dps) + "\n";
   const CanConfig& b = cfg.can;
   s += "\n[can]\n";
   s += "node_id = " + std::to_string(b.node_id) + "\n";
@@ -280,6 +293,9 @@ std::string to_toml(const RigConfig& cfg) {
   s += "ahrs_time_base = \"";
   s += kAhrsTimeBaseNames[static_cast<std::size_t>(b.ahrs_time_base) & 1U];
   s += "\"\n";
+  s += "\n[commands]\n";
+  s += "time_window_s = " + number_text(cfg.commands.time_window_s) + "\n";
+  s += "max_rate_hz = " + number_text(cfg.commands.max_rate_hz) + "\n";
   return s;
 }
 

@@ -1,6 +1,7 @@
 # tests/: one folder per layer of the tree (docs/architecture.md), one test file per module.
 # Shared helpers are in support/, reference data made by tools/python/ in data/; cli/ drives
-# the programs end to end, lcm/ the LCM and Java side, vm/ the tests that boot a real kernel,
+# the programs end to end, lcm/ the LCM and Java side, net/ operator commands across a network,
+# vm/ the tests that boot a real kernel,
 # fuzz/ the libFuzzer targets, cross/ the aarch64 comparison.
 find_package(GTest REQUIRED)
 include(GoogleTest)
@@ -31,6 +32,8 @@ add_subdirectory(host)
 add_subdirectory(sil)
 add_subdirectory(cli)
 add_subdirectory(lcm)
+# Operator commands across two network namespaces (label net).
+add_subdirectory(net)
 # The fuzz targets' seed corpora, replayed once (the fuzz preset runs libFuzzer on them).
 add_subdirectory(fuzz)
 # Tests in the qemu VM (label vm).

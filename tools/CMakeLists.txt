@@ -15,9 +15,9 @@ target_link_libraries(lqdg-candump PRIVATE lqdg_candump_decode CLI11::CLI11 lqdg
 target_compile_definitions(lqdg-candump PRIVATE LQDG_VERSION="${PROJECT_VERSION}")
 set_target_properties(lqdg-candump PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-# lqdg-cmd: operator commands for lqdg-fw over LCM.
+# lqdg-cmd: the operator's tool for lqdg-fw over LCM (keygen, commands, hold, console).
 if(TARGET lqdg::lcm_types)
   add_executable(lqdg-cmd lqdg_cmd.cpp)
-  target_link_libraries(lqdg-cmd PRIVATE lqdg::core lqdg::lcm_types CLI11::CLI11 lqdg_warnings)
+  target_link_libraries(lqdg-cmd PRIVATE lqdg_operator_link lqdg_rt CLI11::CLI11 lqdg_warnings)
   set_target_properties(lqdg-cmd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endif()

@@ -1,47 +1,91 @@
-// lqdg-cmd: operator commands for lqdg-fw over LCM (lcm/command_t.lcm on LQDG_COMMAND).
+// lqdg-cmd: the operator's tool for lqdg-fw over LCM (lcm/command_t.lcm on LQDG_COMMAND, the
+// answers on LQDG_COMMAND_ACK; src/operator_link.cpp does the work, docs/security.md says why).
 //
-//   lqdg-cmd arm
-//   lqdg-cmd disarm
-//   lqdg-cmd setpoint roll:5 pitch:-3        (degrees; axes not named are 0)
-//   lqdg-cmd controller lqr
-#include <chrono>
+//   lqdg-cmd keygen                       a key in ~/.config/lqdg/command.key
+//   lqdg-cmd hold --arm                   heartbeats (the operator watchdog), arm; Ctrl-C disarms
+//   lqdg-cmd setpoint roll:5 pitch:-3     (degrees; axes not named are 0)
+//   lqdg-cmd controller lqr | disarm | reset | console
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
-#include <lcm/lcm-cpp.hpp>
+#include <unistd.h>
 
 #include "lqdg/base/units.hpp"
 #include "lqdg/config/rig_config.hpp"
-#include "lqdg_lcm/command_t.hpp"
+#include "lqdg/host/command_auth.hpp"
+#include "lqdg/host/operator_link.hpp"
+#include "lqdg/host/rt.hpp"
+#include "lqdg/host/text_format.hpp"
 
 namespace {
 
+using lqdg::host::safe_quote;
+
+constexpr const char* kFooter =
+    "Exit status: 0 accepted (keygen: done; --no-wait: sent), 1 refused (the reason is\n"
+    "printed), 2 a bad option, setpoint, key file or state file, 3 no answer within --timeout\n"
+    "or LCM unusable.\n"
+    "Keys: lqdg-cmd keygen writes ~/.config/lqdg/command.key (mode 600); the board's\n"
+    "lqdg-fw reads the same key from /etc/lqdg/command.key (docs/security.md). Arming needs a\n"
+    "running `lqdg-cmd hold` (or console): lqdg-fw fails safe when the heartbeats stop.";
+
+/// A CLI11 check: a finite number in [lo, hi] (CLI::Range lets NaN through).
+CLI::Validator finite_in(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        double v = 0.0;
+        std::size_t used = 0;
+        try {
+          v = std::stod(s, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != s.size() || !std::isfinite(v) || v < lo || v > hi) {
+          return lqdg::host::format("%s is not a number in [%g, %g]", safe_quote(s).c_str(), lo, hi);
+        }
+        return "";
+      },
+      lqdg::host::format("in [%g, %g]", lo, hi));
+}
+
+/// roll:DEG pitch:DEG yaw:DEG, each axis at most once, finite numbers (degrees).
 bool parse_setpoints(const std::vector<std::string>& args, double out[3], std::string& error) {
-  const char* names[3] = {"roll", "pitch", "yaw"};
+  bool seen[3] = {false, false, false};
   for (int i = 0; i < 3; ++i) out[i] = 0.0;
   for (const std::string& a : args) {
     const std::size_t colon = a.find(':');
-    bool ok = false;
+    int axis = -1;
     for (int i = 0; colon != std::string::npos && i < 3; ++i) {
-      if (a.compare(0, colon, names[i]) != 0) continue;
-      try {
-        std::size_t used = 0;
-        const double deg = std::stod(a.substr(colon + 1), &used);
-        if (used != a.size() - colon - 1 || !std::isfinite(deg)) break;
-        out[i] = deg * lqdg::kRadPerDeg;
-        ok = true;
-      } catch (const std::exception&) {
-      }
+      if (a.compare(0, colon, lqdg::kAxisNames[static_cast<std::size_t>(i)]) == 0) axis = i;
     }
-    if (!ok) {
-      error = "setpoint '" + a + "': expected roll:DEG, pitch:DEG or yaw:DEG";
+    if (axis < 0) {
+      error = "setpoint " + safe_quote(a) + ": expected roll:DEG, pitch:DEG or yaw:DEG";
       return false;
     }
+    if (seen[axis]) {
+      error = "setpoint " + safe_quote(a) + ": " + lqdg::kAxisNames[static_cast<std::size_t>(axis)] +
+              " is given twice";
+      return false;
+    }
+    seen[axis] = true;
+    const std::string v = a.substr(colon + 1);
+    double deg = 0.0;
+    std::size_t used = 0;
+    try {
+      deg = std::stod(v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (v.empty() || used != v.size() || !std::isfinite(deg)) {
+      error = "setpoint " + safe_quote(a) + ": " + safe_quote(v) +
+              " is not a finite number of degrees (expected roll:DEG, pitch:DEG or yaw:DEG)";
+      return false;
+    }
+    out[axis] = deg * lqdg::kRadPerDeg;
   }
   return true;
 }
@@ -49,63 +93,185 @@ bool parse_setpoints(const std::vector<std::string>& args, double out[3], std::s
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Sends one operator command to lqdg-fw over LCM (channel LQDG_COMMAND).", "lqdg-cmd"};
-  std::string url = "udpm://239.255.76.67:7667?ttl=0";
-  std::string prefix = "LQDG_";
-  int repeat = 1;
-  app.add_option("--lcm-url", url, "LCM URL (lqdg-fw's --lcm-url)")->capture_default_str();
-  app.add_option("--prefix", prefix, "channel prefix")->capture_default_str();
-  app.add_option("--repeat", repeat,
-                 "send it this many times 20 ms apart (UDP may lose one; a repeated arm or "
-                 "setpoint is harmless)")
-      ->check(CLI::Range(1, 100))
+  CLI::App app{
+      "The operator's tool for lqdg-fw: authenticated commands over LCM (LQDG_COMMAND), each\n"
+      "answered by the firmware (LQDG_COMMAND_ACK); lqdg-cmd waits for the answer and prints it.",
+      "lqdg-cmd"};
+  app.footer(kFooter);
+  lqdg::host::OperatorOptions o;
+  double timeout = 1.0, resend = 0.25;
+  bool no_wait = false;
+  std::uint32_t key_id = 0, sender = 0;
+  app.add_option("--lcm-url", o.url, "LCM URL (lqdg-fw's --lcm-url)")->capture_default_str();
+  app.add_option("--prefix", o.prefix, "channel prefix (lqdg-fw's)")->capture_default_str();
+  app.add_option("--key-file", o.key_file,
+                 "the key (default $XDG_CONFIG_HOME/lqdg/command.key, else "
+                 "~/.config/lqdg/command.key); must not be readable by others");
+  app.add_option("--key-id", key_id, "which key of the file (default: its first), 1..2147483647")
+      ->check(CLI::Range(1U, 0x7fffffffU));
+  app.add_flag("--insecure", o.insecure,
+               "no key, no MAC: only for lqdg-fw --insecure-commands (the SIL, tests)");
+  app.add_option("--sender", sender,
+                 "sender id, 1..2147483647 (default: this user's, kept in the state directory)")
+      ->check(CLI::Range(1U, 0x7fffffffU));
+  app.add_option("--state-dir", o.state_dir,
+                 "where the sender's counter is kept (default $XDG_STATE_HOME/lqdg, else "
+                 "~/.local/state/lqdg)");
+  app.add_option("--timeout", timeout, "seconds to wait for the answer, 0.05..60")
+      ->check(finite_in(0.05, 60.0))
       ->capture_default_str();
+  app.add_option("--resend", resend,
+                 "resend the same datagram every this many seconds until answered, 0..10 (0: "
+                 "never; a copy is refused as a replay, never obeyed twice)")
+      ->check(finite_in(0.0, 10.0))
+      ->capture_default_str();
+  app.add_flag("--no-wait", no_wait, "send once and exit 0 without waiting for the answer");
   app.require_subcommand(1);
-  auto* arm = app.add_subcommand("arm", "arm (refused with the reason in LQDG_EVENT if unsafe)");
-  auto* disarm = app.add_subcommand("disarm", "disarm: rotors stop");
-  auto* sp = app.add_subcommand("setpoint", "attitude setpoint, e.g. roll:5 pitch:-3 (degrees)");
+
+  app.add_subcommand("arm", "arm: refused with the reason unless the AHRS and the ESCs are "
+                            "healthy, the rig is at rest and a `hold` is running");
+  app.add_subcommand("disarm", "disarm: rotors stop (in FAILSAFE they are stopped already)");
+  app.add_subcommand("reset", "leave a latched FAILSAFE (the rig must be at rest)");
+  app.add_subcommand("heartbeat", "one heartbeat (what `hold` sends 10 times a second)");
+  auto* sp = app.add_subcommand("setpoint", "attitude setpoint in degrees, e.g. roll:5 pitch:-3 "
+                                            "(axes not named are 0; beyond the firmware's "
+                                            "control.angle_limit_deg it is refused)");
   std::vector<std::string> sp_args;
-  sp->add_option("axis:deg", sp_args)->required();
+  sp->add_option("axis:deg", sp_args, "roll:DEG, pitch:DEG, yaw:DEG")->required();
   auto* ctl = app.add_subcommand("controller", "switch controller (bumpless)");
   std::string ctl_name;
   ctl->add_option("name", ctl_name, "lqdg, lqir, lqr or none")->required();
-  CLI11_PARSE(app, argc, argv);
 
-  lqdg_lcm::command_t m{};
-  m.utime = std::chrono::duration_cast<std::chrono::microseconds>(
-                std::chrono::system_clock::now().time_since_epoch())
-                .count();
-  m.controller = -1;
-  if (arm->parsed()) m.request = 1;
-  if (disarm->parsed()) m.request = 2;
+  lqdg::host::HoldOptions hold_o;
+  auto* hold = app.add_subcommand(
+      "hold", "send heartbeats (the operator watchdog) until Ctrl-C or --duration, then disarm");
+  hold->add_option("--rate", hold_o.rate_hz, "heartbeats per second, 1..100")
+      ->check(finite_in(1.0, 100.0))
+      ->capture_default_str();
+  hold->add_flag("--arm", hold_o.arm, "arm once the first heartbeats are answered");
+  hold->add_option("--duration", hold_o.duration_s, "stop (and disarm) after this many seconds, "
+                                                    "0..86400 (0: until Ctrl-C)")
+      ->check(finite_in(0.0, 86400.0));
+  hold->add_option("--status-period", hold_o.status_period_s,
+                   "seconds between status lines, 0..3600 (0: none)")
+      ->check(finite_in(0.0, 3600.0))
+      ->capture_default_str();
+
+  lqdg::host::ConsoleOptions console_o;
+  auto* console = app.add_subcommand(
+      "console", std::string("interactive: heartbeats, keys and a live status line; ") +
+                     lqdg::host::console_keys_help());
+  console->add_option("--rate", console_o.rate_hz, "heartbeats per second, 1..100")
+      ->check(finite_in(1.0, 100.0))
+      ->capture_default_str();
+  console->add_option("--step", console_o.step_deg, "degrees per key press, 0.1..10 (yaw 5x)")
+      ->check(finite_in(0.1, 10.0))
+      ->capture_default_str();
+
+  lqdg::host::KeygenOptions kg;
+  std::string mode = "600";
+  auto* keygen = app.add_subcommand(
+      "keygen", "write a new key file (never over an existing one without --force)");
+  keygen->add_option("--out", kg.path,
+                     "the file (default: the --key-file default, ~/.config/lqdg/command.key)");
+  keygen->add_option("--key-id", kg.key_id, "the key's id, 1..2147483647 (default: random)")
+      ->check(CLI::Range(1U, 0x7fffffffU));
+  keygen->add_option("--group", kg.group, "give the file to this group (the firmware's)");
+  keygen->add_option("--mode", mode, "600 or 640")->check(CLI::IsMember({"600", "640", "0600", "0640"}))
+      ->capture_default_str();
+  keygen->add_flag("--if-missing", kg.if_missing, "keep an existing file (exit 0): for a postinst");
+  keygen->add_flag("--force", kg.force, "replace an existing file");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version print and exit 0; every bad option is exit status 2.
+    return app.exit(e) == 0 ? lqdg::host::kExitAccepted : lqdg::host::kExitUsage;
+  }
+
+  if (keygen->parsed()) {
+    if (kg.path.empty()) kg.path = lqdg::host::default_operator_key_path();
+    kg.mode = (mode == "640" || mode == "0640") ? 0640U : 0600U;
+    const lqdg::host::Result<lqdg::host::KeygenResult> r = lqdg::host::keygen(kg);
+    if (!r) {
+      std::cerr << "lqdg-cmd: " << r.message() << "\n";
+      return lqdg::host::kExitUsage;
+    }
+    std::string ids;
+    for (std::uint32_t id : r->ids) ids += (ids.empty() ? "" : ", ") + std::to_string(id);
+    std::cerr << "lqdg-cmd: " << kg.path << (r->created ? ": new key " : ": exists, kept; key ")
+              << ids << "\n";
+    return lqdg::host::kExitAccepted;
+  }
+
+  o.key_id = key_id;
+  o.sender = sender;
+  o.telemetry = console->parsed();
+  lqdg::host::CommandFields f;
+  if (app.got_subcommand("arm")) f.request = static_cast<std::int8_t>(lqdg::Request::arm);
+  if (app.got_subcommand("disarm")) f.request = static_cast<std::int8_t>(lqdg::Request::disarm);
+  if (app.got_subcommand("reset")) f.request = static_cast<std::int8_t>(lqdg::Request::reset);
   if (sp->parsed()) {
     std::string error;
-    if (!parse_setpoints(sp_args, m.setpoint_rad, error)) {
+    if (!parse_setpoints(sp_args, f.setpoint.data(), error)) {
       std::cerr << "lqdg-cmd: " << error << "\n";
-      return 2;
+      return lqdg::host::kExitUsage;
     }
-    m.set_setpoint = 1;
+    f.set_setpoint = 1;
   }
   if (ctl->parsed()) {
     lqdg::ControllerKind k{};
-    if (lqdg::controller_from_name(ctl_name.data(), ctl_name.size(), k)) {
-      m.controller = static_cast<std::int8_t>(k);
-    } else {
-      std::cerr << "lqdg-cmd: controller '" << ctl_name << "': expected lqdg, lqir, lqr or none\n";
-      return 2;
+    if (!lqdg::controller_from_name(ctl_name.data(), ctl_name.size(), k)) {
+      std::cerr << "lqdg-cmd: controller " << safe_quote(ctl_name)
+                << ": expected lqdg, lqir, lqr or none\n";
+      return lqdg::host::kExitUsage;
     }
+    f.controller = static_cast<std::int8_t>(k);
   }
-  lcm::LCM lcm(url);
-  if (!lcm.good()) {
-    std::cerr << "lqdg-cmd: LCM cannot open '" << url << "'\n";
-    return 3;
+
+  auto link = lqdg::host::OperatorLink::open(o);
+  if (!link) {
+    std::cerr << "lqdg-cmd: " << link.message() << "\n";
+    const bool lcm = link.message().rfind("LCM", 0) == 0 ||
+                     link.message().find("LCM URL") != std::string::npos;
+    return lcm ? lqdg::host::kExitNoAnswer : lqdg::host::kExitUsage;
   }
-  for (int i = 0; i < repeat; ++i) {
-    if (lcm.publish(prefix + "COMMAND", &m) != 0) {
-      std::cerr << "lqdg-cmd: publish failed\n";
-      return 3;
+  if (o.insecure) {
+    std::cerr << "lqdg-cmd: warning: --insecure: unauthenticated, only a firmware started with "
+                 "--insecure-commands obeys it\n";
+  }
+  const std::atomic<bool>& stop = lqdg::host::stop_on_signals();
+  if (hold->parsed()) {
+    hold_o.timeout_s = timeout;
+    return lqdg::host::run_hold(**link, hold_o, stop, stderr);
+  }
+  if (console->parsed()) {
+    console_o.timeout_s = timeout;
+    return lqdg::host::run_console(**link, console_o, stop, STDIN_FILENO, stderr);
+  }
+  if (no_wait) {
+    const lqdg::host::Result<std::uint64_t> c = (*link)->send(f);
+    if (!c) {
+      std::cerr << "lqdg-cmd: " << c.message() << "\n";
+      return lqdg::host::kExitNoAnswer;
     }
-    if (i + 1 < repeat) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    return lqdg::host::kExitAccepted;
   }
-  return 0;
+  const lqdg::host::Result<lqdg::host::Answer> a = (*link)->request(f, timeout, resend);
+  if (!a) {
+    std::cerr << "lqdg-cmd: " << a.message() << "\n";
+    return lqdg::host::kExitNoAnswer;
+  }
+  std::string text = lqdg::host::answer_text(*a);
+  if (a->received && !a->accepted && a->outcome ==
+      lqdg::host::loop_outcome(lqdg::Reason::operator_lost)) {
+    text += " -- start `lqdg-cmd hold` first (or use `lqdg-cmd hold --arm`)";
+  }
+  if (!a->received) text += lqdg::host::format(" within %g s", timeout);
+  std::cerr << "lqdg-cmd: " << text << "\n";
+  if ((*link)->unauthenticated_accepts() > 0) {
+    std::cerr << "lqdg-cmd: warning: ignored " << (*link)->unauthenticated_accepts()
+              << " unauthenticated \"accepted\" answer(s): someone else answers on "
+              << o.prefix << "COMMAND_ACK\n";
+  }
+  return lqdg::host::answer_exit(*a);
 }

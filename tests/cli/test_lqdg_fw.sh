@@ -2,8 +2,9 @@
 # The firmware's programs on a host without CAN (registered as ctest "cli_lqdg_fw"):
 #   usage: test_lqdg_fw.sh <lqdg-fw> <lqdg-rig-sim> <lqdg-cmd> <scratch directory>
 # They must refuse, with the reason and a distinct exit status, whatever they cannot do: no
-# SocketCAN here (or no such interface on a machine with CAN), a bad config, a bad option.
-# Flying is checked in the VM (vm_flight).
+# SocketCAN here (or no such interface on a machine with CAN), a bad config, a bad option, a
+# bad key or counter file. Flying is checked in the VM (vm_flight); commands across a network
+# in net_commands.
 set -u
 FW=${1:?lqdg-fw}
 RIG=${2:?lqdg-rig-sim}
@@ -42,16 +43,98 @@ check "lqdg-rig-sim says why" no_can "$WORK/err"
 check "lqdg-rig-sim --initial tilt:3 exits 2" test "$rc" -eq 2
 check "lqdg-rig-sim shows the form" grep -q "expected AXIS:DEGREES, e.g. roll:10" "$WORK/err"
 
-"$CMD" --lcm-url memq:// arm; rc=$?
-check "lqdg-cmd arm publishes (memq)" test "$rc" -eq 0
-"$CMD" --lcm-url memq:// setpoint roll:5 pitch:-2.5; rc=$?
-check "lqdg-cmd setpoint publishes (memq)" test "$rc" -eq 0
-"$CMD" --lcm-url memq:// setpoint roll:five 2>"$WORK/err"; rc=$?
-check "lqdg-cmd setpoint roll:five exits 2" test "$rc" -eq 2
+# lqdg-cmd: keys, the sender's state and every refusal, in a private HOME (no firmware runs
+# here: an authenticated command gets no answer, exit 3; flying is the net and vm tests).
+export HOME=$WORK/home XDG_CONFIG_HOME=$WORK/home/config XDG_STATE_HOME=$WORK/home/state
+rm -rf "$HOME"
+"$CMD" --help >"$WORK/help" 2>&1; rc=$?
+check "lqdg-cmd --help exits 0" test "$rc" -eq 0
+check "lqdg-cmd --help names every command" grep -qE "keygen.*" "$WORK/help"
+check "lqdg-cmd --help documents the exit status" grep -q "3 no answer within --timeout" "$WORK/help"
+"$CMD" --lcm-url memq:// --timeout 0.2 arm 2>"$WORK/err"; rc=$?
+check "lqdg-cmd without a key exits 2" test "$rc" -eq 2
+check "lqdg-cmd says how to make a key" grep -q "lqdg-cmd keygen" "$WORK/err"
+"$CMD" keygen 2>"$WORK/err"; rc=$?
+check "lqdg-cmd keygen exits 0" test "$rc" -eq 0
+check "the key is mode 600" test "$(stat -c %a "$XDG_CONFIG_HOME/lqdg/command.key")" = 600
+"$CMD" keygen 2>"$WORK/err"; rc=$?
+check "a second keygen refuses to overwrite (exit 2)" test "$rc" -eq 2
+check "  ... and says so" grep -q "never overwrites" "$WORK/err"
+"$CMD" keygen --if-missing 2>"$WORK/err"; rc=$?
+check "keygen --if-missing keeps it (exit 0)" test "$rc" -eq 0
+"$CMD" keygen --out "$WORK/board.key" --mode 640 --group "$(id -gn)" 2>/dev/null; rc=$?
+check "keygen --mode 640 --group exits 0" test "$rc" -eq 0
+check "  ... mode 640" test "$(stat -c %a "$WORK/board.key")" = 640
+"$CMD" keygen --out "$WORK/k2" --mode 644 2>/dev/null; rc=$?
+check "keygen --mode 644 is refused" test "$rc" -eq 2
+"$CMD" --lcm-url memq:// --timeout 0.2 arm 2>"$WORK/err"; rc=$?
+check "lqdg-cmd arm with nobody answering exits 3" test "$rc" -eq 3
+check "  ... and says there was no answer" grep -q "no answer" "$WORK/err"
+"$CMD" --lcm-url memq:// --no-wait setpoint roll:5 pitch:-2.5; rc=$?
+check "lqdg-cmd --no-wait setpoint exits 0 (sent)" test "$rc" -eq 0
+check "the sender's counter file exists" bash -c "ls '$XDG_STATE_HOME'/lqdg/sender-* >/dev/null"
+"$CMD" --lcm-url memq:// --insecure --no-wait arm 2>"$WORK/err"; rc=$?
+check "lqdg-cmd --insecure --no-wait exits 0" test "$rc" -eq 0
+check "  ... with a warning" grep -q "unauthenticated" "$WORK/err"
+for bad in roll:five roll:nan pitch:inf roll: roll:5deg tilt:3 "roll:5 roll:6"; do
+  # shellcheck disable=SC2086
+  "$CMD" --lcm-url memq:// setpoint $bad 2>"$WORK/err"; rc=$?
+  check "lqdg-cmd setpoint $bad exits 2" test "$rc" -eq 2
+done
 check "lqdg-cmd says what a setpoint looks like" grep -q "roll:DEG" "$WORK/err"
 "$CMD" --lcm-url memq:// controller pid 2>"$WORK/err"; rc=$?
 check "lqdg-cmd controller pid exits 2" test "$rc" -eq 2
+for opt in "--timeout nan" "--timeout 0" "--timeout 1e9" "--resend -1" "--key-id 0" \
+           "--sender 4294967295" "--bogus"; do
+  # shellcheck disable=SC2086
+  "$CMD" --lcm-url memq:// $opt heartbeat 2>"$WORK/err"; rc=$?
+  check "lqdg-cmd $opt exits 2" test "$rc" -eq 2
+done
+"$CMD" --lcm-url memq:// hold --rate nan 2>/dev/null; rc=$?
+check "lqdg-cmd hold --rate nan exits 2" test "$rc" -eq 2
 "$CMD" --lcm-url memq:// 2>/dev/null; rc=$?
-check "lqdg-cmd without a command fails" test "$rc" -ne 0
+check "lqdg-cmd without a command exits 2" test "$rc" -eq 2
+"$CMD" --lcm-url 'bogus://x' heartbeat 2>"$WORK/err"; rc=$?
+check "lqdg-cmd with an unusable LCM URL exits 3" test "$rc" -eq 3
+chmod 644 "$XDG_CONFIG_HOME/lqdg/command.key"
+"$CMD" --lcm-url memq:// --timeout 0.2 heartbeat 2>"$WORK/err"; rc=$?
+check "a key readable by others is refused (exit 2)" test "$rc" -eq 2
+check "  ... with the fix" grep -q "chmod 640" "$WORK/err"
+chmod 600 "$XDG_CONFIG_HOME/lqdg/command.key"
+"$CMD" --lcm-url memq:// --timeout 0.2 hold --duration 0.3 --status-period 0 2>"$WORK/err"; rc=$?
+check "lqdg-cmd hold --duration ends with a disarm nobody answers (exit 3)" test "$rc" -eq 3
+check "  ... it says so" grep -q "disarm: no answer" "$WORK/err"
+printf 'q' | "$CMD" --lcm-url memq:// --timeout 0.2 console 2>"$WORK/err"; rc=$?
+check "lqdg-cmd console quits on q with a disarm (exit 3: nobody answers)" test "$rc" -eq 3
+check "  ... and lists its keys" grep -q "a arm" "$WORK/err"
+
+# lqdg-fw's command options.
+"$FW" --help >"$WORK/help" 2>&1
+check "lqdg-fw --help names --key-file and --insecure-commands" \
+  bash -c "grep -q -- --key-file '$WORK/help' && grep -q -- --insecure-commands '$WORK/help'"
+"$FW" --key-file "$WORK/none.key" --can lqdgnone0 >/dev/null 2>"$WORK/err"; rc=$?
+check "lqdg-fw --key-file that is not there exits 2" test "$rc" -eq 2
+chmod 644 "$WORK/board.key"
+"$FW" --key-file "$WORK/board.key" --can lqdgnone0 >/dev/null 2>"$WORK/err"; rc=$?
+check "lqdg-fw with a key open to others exits 2" test "$rc" -eq 2
+check "  ... and says how to fix it" grep -q "chmod 640" "$WORK/err"
+chmod 640 "$WORK/board.key"
+printf 'garbage\n' >"$WORK/counters"
+"$FW" --key-file "$WORK/board.key" --counter-file "$WORK/counters" --lcm-url memq:// \
+  --can lqdgnone0 >/dev/null 2>"$WORK/err"; rc=$?
+check "lqdg-fw with a bad counter file exits 2" test "$rc" -eq 2
+check "  ... naming it" grep -q "bad command counter file" "$WORK/err"
+"$FW" --key-file "$WORK/board.key" --counter-file "$WORK/no/such/dir/c" --lcm-url memq:// \
+  --can lqdgnone0 >/dev/null 2>"$WORK/err"; rc=$?
+check "lqdg-fw with an unwritable counter file exits 3" test "$rc" -eq 3
+"$FW" --insecure-commands --lcm-url memq:// --can lqdgnone0 >/dev/null 2>"$WORK/err"; rc=$?
+check "lqdg-fw --insecure-commands warns at start" grep -q "NOT authenticated" "$WORK/err"
+"$FW" --insecure-commands --key-file "$WORK/board.key" --can lqdgnone0 >/dev/null 2>&1; rc=$?
+check "lqdg-fw --insecure-commands with --key-file is refused" test "$rc" -ne 0
+"$FW" --key-file "$WORK/board.key" --counter-file "$WORK/c2" --lcm-url memq:// \
+  --can lqdgnone0 >/dev/null 2>"$WORK/err"
+check "lqdg-fw says where its keys come from" grep -q "1 key(s) from" "$WORK/err"
+HOME=/nonexistent "$FW" --lcm-url memq:// --can lqdgnone0 --key-file /dev/null >/dev/null 2>"$WORK/err"; rc=$?
+check "lqdg-fw --key-file /dev/null (not a regular file) exits 2" test "$rc" -eq 2
 
 finish

@@ -159,6 +159,23 @@ TEST(ConfigValidate, EachRuleReportsItsKey) {
       {"failsafe.arming_ramp_s", edited([](RigConfig& c) { c.failsafe.arming_ramp_s = -0.1; })},
       {"failsafe.arming_ramp_s", edited([](RigConfig& c) { c.failsafe.arming_ramp_s = 60.1; })},
       {"failsafe.arming_ramp_s", edited([&](RigConfig& c) { c.failsafe.arming_ramp_s = inf; })},
+      {"failsafe.operator_timeout_s", edited([](RigConfig& c) {  // one period: too short
+         c.failsafe.operator_timeout_s = c.loop.period_s;
+       })},
+      {"failsafe.operator_timeout_s",
+       edited([](RigConfig& c) { c.failsafe.operator_timeout_s = 10.5; })},
+      {"failsafe.operator_timeout_s",
+       edited([&](RigConfig& c) { c.failsafe.operator_timeout_s = nan; })},
+      {"failsafe.rest_rate_dps", edited([](RigConfig& c) { c.failsafe.rest_rate_dps = 0.0; })},
+      {"failsafe.rest_rate_dps", edited([](RigConfig& c) { c.failsafe.rest_rate_dps = 400.0; })},
+      {"failsafe.rest_rate_dps", edited([&](RigConfig& c) { c.failsafe.rest_rate_dps = inf; })},
+      // [commands]
+      {"commands.time_window_s", edited([](RigConfig& c) { c.commands.time_window_s = 0.0; })},
+      {"commands.time_window_s", edited([](RigConfig& c) { c.commands.time_window_s = 4000.0; })},
+      {"commands.time_window_s", edited([&](RigConfig& c) { c.commands.time_window_s = nan; })},
+      {"commands.max_rate_hz", edited([](RigConfig& c) { c.commands.max_rate_hz = 0.5; })},
+      {"commands.max_rate_hz", edited([](RigConfig& c) { c.commands.max_rate_hz = 1e6; })},
+      {"commands.max_rate_hz", edited([&](RigConfig& c) { c.commands.max_rate_hz = -inf; })},
       // [can]
       {"can.node_id", edited([](RigConfig& c) { c.can.node_id = 0; })},
       {"can.node_id", edited([](RigConfig& c) { c.can.node_id = 128; })},
@@ -290,6 +307,25 @@ TEST(ConfigValidate, BoundariesOfTheNewTables) {
        [](RigConfig& r) { r.failsafe.arming_ramp_s = -5e-324; }},
       {"failsafe.arming_ramp_s", [](RigConfig& r) { r.failsafe.arming_ramp_s = 60.0; },
        [](RigConfig& r) { r.failsafe.arming_ramp_s = std::nextafter(60.0, 61.0); }},
+      {"failsafe.operator_timeout_s",
+       [](RigConfig& r) { r.failsafe.operator_timeout_s = 2.0 * r.loop.period_s; },
+       [](RigConfig& r) {
+         r.failsafe.operator_timeout_s = std::nextafter(2.0 * r.loop.period_s, 0.0);
+       }},
+      {"failsafe.operator_timeout_s", [](RigConfig& r) { r.failsafe.operator_timeout_s = 10.0; },
+       [](RigConfig& r) { r.failsafe.operator_timeout_s = std::nextafter(10.0, 11.0); }},
+      {"failsafe.rest_rate_dps", [](RigConfig& r) { r.failsafe.rest_rate_dps = 5e-324; },
+       [](RigConfig& r) { r.failsafe.rest_rate_dps = 0.0; }},
+      {"failsafe.rest_rate_dps", [](RigConfig& r) { r.failsafe.rest_rate_dps = 360.0; },
+       [](RigConfig& r) { r.failsafe.rest_rate_dps = std::nextafter(360.0, 400.0); }},
+      {"commands.time_window_s", [](RigConfig& r) { r.commands.time_window_s = 5e-324; },
+       [](RigConfig& r) { r.commands.time_window_s = 0.0; }},
+      {"commands.time_window_s", [](RigConfig& r) { r.commands.time_window_s = 3600.0; },
+       [](RigConfig& r) { r.commands.time_window_s = std::nextafter(3600.0, 4000.0); }},
+      {"commands.max_rate_hz", [](RigConfig& r) { r.commands.max_rate_hz = 1.0; },
+       [](RigConfig& r) { r.commands.max_rate_hz = std::nextafter(1.0, 0.0); }},
+      {"commands.max_rate_hz", [](RigConfig& r) { r.commands.max_rate_hz = 100000.0; },
+       [](RigConfig& r) { r.commands.max_rate_hz = std::nextafter(100000.0, 1e9); }},
   };
   for (const Edge& e : edges) {
     SCOPED_TRACE(e.key);

@@ -234,7 +234,7 @@ TEST(Failsafe, LateLoopAndTimeGoingBack) {
   EXPECT_EQ(ok.loop.state(), LoopState::armed);
 }
 
-TEST(Failsafe, LatchedUntilAnExplicitDisarm) {
+TEST(Failsafe, LatchedUntilAnExplicitResetAtRest) {
   auto rig = armed_rig();
   int calls = 0;
   rig.before_step = [&calls](LinearRig<double>& r) {
@@ -252,13 +252,149 @@ TEST(Failsafe, LatchedUntilAnExplicitDisarm) {
   rig.step();
   EXPECT_EQ(rig.out.telemetry.event.reason, Reason::failsafe_latched);
   EXPECT_EQ(rig.loop.state(), LoopState::failsafe);
+  // Disarm + arm does not clear it: a disarm leaves FAILSAFE latched (the rotors are already
+  // stopped; nothing to report), and the arm after it is refused again.
   rig.in.command.request = Request::disarm;
+  rig.step();
+  EXPECT_EQ(rig.loop.state(), LoopState::failsafe);
+  EXPECT_EQ(rig.out.telemetry.event.kind, LoopEvent::Kind::none);
+  rig.in.command.request = Request::arm;
+  rig.step();
+  EXPECT_EQ(rig.out.telemetry.event,
+            (LoopEvent{LoopEvent::Kind::refusal, LoopState::failsafe, LoopState::failsafe,
+                       Reason::failsafe_latched}));
+  // A stream of arms changes nothing either.
+  for (int k = 0; k < 100; ++k) {
+    rig.in.command.request = Request::arm;
+    rig.step();
+    ASSERT_EQ(rig.loop.state(), LoopState::failsafe);
+    ASSERT_TRUE(all_stopped(rig.out));
+  }
+  // Reset while the frame still swings: refused.
+  rig.rate[1] = 10 * kDeg;  // 10 deg/s > failsafe.rest_rate_dps
+  rig.in.command.request = Request::reset;
+  rig.step();
+  EXPECT_EQ(rig.out.telemetry.event,
+            (LoopEvent{LoopEvent::Kind::refusal, LoopState::failsafe, LoopState::failsafe,
+                       Reason::not_at_rest}));
+  // At rest: the reset leaves FAILSAFE, and the rig can fly again.
+  rig.rate = {};
+  rig.in.command.request = Request::reset;
   rig.step();
   EXPECT_EQ(rig.loop.state(), LoopState::disarmed);
   EXPECT_EQ(rig.out.telemetry.event,
             (LoopEvent{LoopEvent::Kind::transition, LoopState::failsafe, LoopState::disarmed,
-                       Reason::disarm_command}));
-  EXPECT_TRUE(rig.arm());  // and it can fly again
+                       Reason::reset_command}));
+  EXPECT_TRUE(all_stopped(rig.out));
+  EXPECT_TRUE(rig.arm());
+}
+
+TEST(Failsafe, ResetIsRefusedOutsideFailsafeAndWithoutAnAttitude) {
+  LinearRig<double> rig(default_setup());
+  rig.in.command.request = Request::reset;
+  rig.step();
+  EXPECT_EQ(rig.out.telemetry.event,
+            (LoopEvent{LoopEvent::Kind::refusal, LoopState::disarmed, LoopState::disarmed,
+                       Reason::not_latched}));
+  auto armed = armed_rig();
+  armed.in.command.request = Request::reset;
+  armed.step();
+  EXPECT_EQ(armed.out.telemetry.event.reason, Reason::not_latched);
+  EXPECT_EQ(armed.loop.state(), LoopState::armed);
+
+  // In FAILSAFE because the AHRS went silent: no attitude, so "at rest" cannot be known.
+  auto silent = armed_rig();
+  const std::uint64_t last = silent.t_us;
+  silent.before_step = [last](LinearRig<double>& r) { r.in.ahrs.t_us = last; };
+  ASSERT_GE(steps_to_failsafe(silent, 100), 0);
+  silent.in.command.request = Request::reset;
+  silent.step();
+  EXPECT_EQ(silent.out.telemetry.event.reason, Reason::ahrs_stale);
+  EXPECT_EQ(silent.loop.state(), LoopState::failsafe);
+}
+
+TEST(OperatorWatchdog, HeartbeatStopsWhileArmedFailsafeWithinTimeoutPlusOnePeriod) {
+  auto rig = armed_rig();
+  const std::uint64_t last_heartbeat = rig.t_us;  // the next step is the last one heard
+  rig.step();
+  rig.in.command.heartbeat = false;
+  const int k = steps_to_failsafe(rig, 1000);
+  ASSERT_GE(k, 0);
+  const std::uint64_t gap = rig.out.telemetry.t_us - last_heartbeat;
+  EXPECT_GT(gap, 500'000U);            // failsafe.operator_timeout_s = 0.5 s, not earlier
+  EXPECT_LE(gap, 500'000U + 2'000U);   // and within one period of it
+  EXPECT_EQ(rig.out.telemetry.event,
+            (LoopEvent{LoopEvent::Kind::transition, LoopState::armed, LoopState::failsafe,
+                       Reason::operator_lost}));
+  EXPECT_TRUE(all_stopped(rig.out));
+  for (double w : rig.out.telemetry.omega) EXPECT_EQ(w, 0.0);
+  // The operator coming back does not clear it.
+  rig.in.command.heartbeat = true;
+  for (int j = 0; j < 10; ++j) rig.step();
+  EXPECT_EQ(rig.loop.state(), LoopState::failsafe);
+}
+
+TEST(OperatorWatchdog, AlsoWhileArmingAndAHeartbeatInTimeKeepsItArmed) {
+  LinearRig<double> rig(default_setup());
+  rig.step();
+  rig.in.command.request = Request::arm;
+  rig.step();
+  ASSERT_EQ(rig.loop.state(), LoopState::arming);
+  // Heartbeats 0.4 s apart (inside the 0.5 s timeout): still ramping.
+  for (int k = 1; k <= 600; ++k) {
+    rig.in.command.heartbeat = k % 200 == 0;
+    rig.step();
+    ASSERT_NE(rig.loop.state(), LoopState::failsafe) << "step " << k;
+  }
+  rig.in.command.heartbeat = false;
+  EXPECT_GE(steps_to_failsafe(rig, 400), 0);
+  EXPECT_EQ(rig.out.telemetry.event.reason, Reason::operator_lost);
+  EXPECT_EQ(rig.out.telemetry.event.from, LoopState::arming);
+}
+
+TEST(OperatorWatchdog, ArmNeedsTheOperatorHeardBeforeTheArm) {
+  // Never heard: refused.
+  LinearRig<double> rig(default_setup());
+  rig.in.command.heartbeat = false;
+  rig.step();
+  rig.in.command.request = Request::arm;
+  rig.step();
+  EXPECT_EQ(rig.out.telemetry.event.reason, Reason::operator_lost);
+  EXPECT_EQ(rig.loop.state(), LoopState::disarmed);
+  // The arm's own heartbeat does not count (nothing would keep the watchdog fed).
+  rig.in.command.request = Request::arm;
+  rig.in.command.heartbeat = true;
+  rig.step();
+  EXPECT_EQ(rig.out.telemetry.event.reason, Reason::operator_lost);
+  // Heard one step before: accepted.
+  rig.in.command.request = Request::arm;
+  rig.step();
+  EXPECT_EQ(rig.out.telemetry.event.reason, Reason::arm_command);
+  EXPECT_EQ(rig.loop.state(), LoopState::arming);
+
+  // Heard, but longer ago than the timeout: refused.
+  LinearRig<double> old(default_setup());
+  old.step();
+  old.in.command.heartbeat = false;
+  for (int k = 0; k < 251; ++k) old.step();  // 502 ms later
+  old.in.command.request = Request::arm;
+  old.step();
+  EXPECT_EQ(old.out.telemetry.event.reason, Reason::operator_lost);
+}
+
+TEST(ArmInterlock, RefusedUnlessTheRigIsAtRest) {
+  LinearRig<double> rig(default_setup());
+  rig.step();
+  rig.rate[2] = -6 * kDeg;  // yawing at 6 deg/s > failsafe.rest_rate_dps = 5
+  rig.in.command.request = Request::arm;
+  rig.step();
+  EXPECT_EQ(rig.out.telemetry.event,
+            (LoopEvent{LoopEvent::Kind::refusal, LoopState::disarmed, LoopState::disarmed,
+                       Reason::not_at_rest}));
+  rig.rate[2] = -4 * kDeg;  // below: accepted
+  rig.in.command.request = Request::arm;
+  rig.step();
+  EXPECT_EQ(rig.out.telemetry.event.reason, Reason::arm_command);
 }
 
 template <typename T, std::size_t N>
@@ -278,8 +414,8 @@ bool same_bits(const Telemetry<double>& a, const Telemetry<double>& b) {
 }
 
 TEST(Loop, DeterministicBitForBit) {
-  // Two loops fed the same noisy inputs (setpoints, controller switches, a failsafe and a
-  // re-arm) produce identical outputs.
+  // Two loops fed the same noisy inputs (setpoints, controller switches, a failsafe, its
+  // reset and a re-arm, heartbeats every 0.1 s) produce identical outputs.
   ControlLoop<double> a(default_setup()), b(default_setup());
   std::mt19937_64 rng(42);
   std::normal_distribution<double> noise(0.0, 0.01);
@@ -298,7 +434,8 @@ TEST(Loop, DeterministicBitForBit) {
     }
     for (auto& e : in.esc) e.last_us = in.now_us;
     in.esc[0].error = k == 12000;
-    in.command.request = (k == 5 || k == 12500) ? Request::arm : (k == 12400 ? Request::disarm : Request::none);
+    in.command.request = (k == 5 || k == 12500) ? Request::arm : (k == 12400 ? Request::reset : Request::none);
+    in.command.heartbeat = k % 50 == 0;
     in.command.controller = static_cast<ControllerKind>((k / 1700) % 3);
     a.step(in, oa);
     b.step(in, ob);

@@ -117,7 +117,8 @@ TEST(NoHeap, BoundedDynamicTwelveStates) {
 }
 
 /// Flies a loop through every path of step(): arming, the ramp, all controllers and switches
-/// between them, yaw across ±180 deg, saturation, a failsafe, a refused arm, disarm, re-arm.
+/// between them, yaw across ±180 deg, saturation, failsafes (an ESC error, the operator lost),
+/// a refused arm, disarm, reset, re-arm.
 template <typename S>
 void fly_every_path(ControlLoop<S>& loop, int steps) {
   LoopInputs<S> in;
@@ -130,15 +131,21 @@ void fly_every_path(ControlLoop<S>& loop, int steps) {
     const S phase = static_cast<S>(k) * S(0.003);
     in.ahrs.angle = {S(0.2) * std::sin(phase), S(-0.1) * std::cos(phase), S(3.1) + S(0.1) * std::sin(phase)};
     in.ahrs.angle[2] = wrap_pi(in.ahrs.angle[2]);
-    in.ahrs.rate = {S(0.3) * std::cos(phase), S(0.2), S(-0.5)};
+    // Rates under failsafe.rest_rate_dps (5 deg/s), so the arms are accepted.
+    in.ahrs.rate = {S(0.05) * std::cos(phase), S(0.04), S(-0.06)};
     in.command.setpoint = {S(k % 4000 < 2000 ? 0.5 : -0.5), S(0.1), S(-3.1)};
     in.command.controller = static_cast<ControllerKind>((k / 700) % 4);
     for (auto& e : in.esc) e.last_us = in.now_us;
     in.esc[1].error = (k % 5000) == 4000;
-    in.command.request = (k % 5000) == 1                                ? Request::arm
-                         : (k % 5000) == 4100 || (k % 5000) == 4200 ? Request::disarm
-                         : (k % 5000) == 4150                       ? Request::arm
-                                                                    : Request::none;
+    // FAILSAFE at 4000; a disarm (it stays latched) and an arm (refused) after it; the reset
+    // at 4200 leaves it; the next arm flies again. Heartbeats every 0.1 s, with a gap at
+    // 2500..3100 in the first cycle: operator_lost.
+    in.command.request = (k % 5000) == 1      ? Request::arm
+                         : (k % 5000) == 4100 ? Request::disarm
+                         : (k % 5000) == 4150 ? Request::arm
+                         : (k % 5000) == 4200 ? Request::reset
+                                              : Request::none;
+    in.command.heartbeat = k % 50 == 0 && !(k >= 2500 && k < 3100);
     loop.step(in, out);
   }
 }

@@ -43,6 +43,7 @@ int main() {
       e.last_us = in.now_us;
     }
     in.command.request = k == 10 ? lqdg::Request::arm : lqdg::Request::none;
+    in.command.heartbeat = k % 50 == 0;  // the operator watchdog fed every 0.1 s
     loop.step(in, out);
   }
   line("loop_state", static_cast<double>(out.telemetry.state));

@@ -1,5 +1,7 @@
-# Fuzz targets (libFuzzer entry point LLVMFuzzerTestOneInput) over the DroneCAN receive path and
-# lqdg-candump's reader, with committed seed corpora in corpus/ (tools/python/make_fuzz_corpus.py).
+# Fuzz targets (libFuzzer entry point LLVMFuzzerTestOneInput) over the DroneCAN receive path,
+# lqdg-candump's reader and the firmware's operator command decoder and verifier, with
+# committed seed corpora in corpus/ (tools/python/make_fuzz_corpus.py,
+# tools/python/make_command_vectors.py).
 #
 #  * LQDG_BUILD_FUZZ=ON (the `fuzz` preset, clang-14): real libFuzzer binaries under ASan+UBSan;
 #    ctest runs each for LQDG_FUZZ_SECONDS, starting from the seeds, new inputs kept in the
@@ -39,3 +41,18 @@ endfunction()
 
 lqdg_fuzz_target(fuzz_dronecan_rx dronecan_rx)
 lqdg_fuzz_target(fuzz_candump candump ${candump_src})
+
+# The command decoder and verifier (src/command_auth.cpp) with the files it needs; the fuzz
+# preset builds nothing else, so the generated LCM headers and libsodium are found here.
+set(command_src ${PROJECT_SOURCE_DIR}/src/command_auth.cpp ${PROJECT_SOURCE_DIR}/src/text_file.cpp
+    ${PROJECT_SOURCE_DIR}/src/text_format.cpp)
+if(LQDG_BUILD_FUZZ)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/lcm ${PROJECT_BINARY_DIR}/lcm)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(LQDG_SODIUM REQUIRED IMPORTED_TARGET GLOBAL libsodium)
+  set(command_target fuzz_command)
+else()
+  set(command_target fuzz_command_replay)
+endif()
+lqdg_fuzz_target(fuzz_command command ${command_src})
+target_link_libraries(${command_target} PRIVATE lqdg::lcm_types PkgConfig::LQDG_SODIUM)

@@ -8,8 +8,21 @@ lqdg_add_test(test_candump SOURCES test_candump.cpp
 lqdg_add_test(test_socketcan SOURCES test_socketcan.cpp LIBS lqdg::socketcan LABELS can)
 lqdg_add_test(test_telemetry_lcm SOURCES test_telemetry_lcm.cpp LIBS lqdg::telemetry_lcm
               LABELS lcm)
-lqdg_add_test(test_command_lcm SOURCES test_command_lcm.cpp LIBS lqdg_command_lcm
-              LABELS firmware)
+# Operator commands (docs/security.md): the MAC, keys, replay guard and verifier against the
+# reference vectors of tools/python/make_command_vectors.py; the reader and lqdg-cmd's link
+# against each other over UDP multicast in a private network namespace (one ctest, run by
+# tests/support/in_netns.sh; skipped, 77, where no namespace can be made).
+lqdg_add_test(test_command_auth SOURCES test_command_auth.cpp
+              LIBS lqdg_command_lcm nlohmann_json::nlohmann_json LABELS firmware)
+add_executable(test_command_lcm test_command_lcm.cpp)
+target_link_libraries(test_command_lcm PRIVATE lqdg_operator_link lqdg::design_instances
+                      GTest::gtest_main lqdg_warnings)
+target_include_directories(test_command_lcm PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_test(NAME test_command_lcm
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/support/in_netns.sh
+                 $<TARGET_FILE:test_command_lcm>)
+set_tests_properties(test_command_lcm PROPERTIES LABELS "firmware;lcm" SKIP_RETURN_CODE 77
+                     TIMEOUT 120)
 lqdg_add_test(test_config_toml SOURCES test_config_toml.cpp LIBS lqdg::config)
 lqdg_add_test(test_text_file SOURCES test_text_file.cpp LIBS lqdg_host_io)
 lqdg_add_test(test_toml_reader SOURCES test_toml_reader.cpp LIBS lqdg_host_io)

@@ -1,52 +1,407 @@
-// The firmware's OS-side pieces that need neither CAN nor a network: the operator command's
-// validation (what lqdg-fw accepts from LCM). The firmware itself flies in the VM (vm_flight).
+// The firmware's command reader (src/command_lcm.cpp) and the operator's link
+// (src/operator_link.cpp) against each other over real UDP multicast, run inside a private
+// network namespace (tests/support/in_netns.sh; ctest "test_command_lcm"). The loop is the
+// real control loop on the linear rig (support/linear_rig.hpp), stepped every 2 ms by a thread
+// as the firmware's runner does (poll, step, report), or step by step where the order of
+// arrival matters.
 #include <gtest/gtest.h>
 
-#include <cmath>
-#include <limits>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "lqdg/base/units.hpp"
+#include "lqdg/config/defaults.hpp"
+#include "lqdg/control/loop_instances.hpp"
 #include "lqdg/host/command_lcm.hpp"
+#include "lqdg/host/operator_link.hpp"
+#include "support/linear_rig.hpp"
 
+namespace lqdg::host {
 namespace {
 
-using lqdg::host::CommandUpdate;
-using lqdg::host::command_from_fields;
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+constexpr const char* kUrl = "udpm://239.255.76.67:7667?ttl=0";
 
-TEST(Command, ArmWithSetpointAndController) {
-  const double sp[3] = {0.1, -0.05, 0.0};
-  CommandUpdate u;
-  std::string why;
-  ASSERT_TRUE(command_from_fields(1, 2, true, sp, u, why)) << why;
-  EXPECT_EQ(u.request, lqdg::Request::arm);
-  EXPECT_TRUE(u.set_controller);
-  EXPECT_EQ(u.controller, lqdg::ControllerKind::lqr);
-  EXPECT_TRUE(u.set_setpoint);
-  EXPECT_DOUBLE_EQ(u.setpoint[1], -0.05);
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    char tmpl[] = "/tmp/lqdg-cmd-XXXXXX";
+    path = ::mkdtemp(tmpl);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+const LoopSetup<double>& setup() {
+  static const LoopSetup<double> s = make_loop_setup<double>(default_rig_config());
+  return s;
 }
 
-TEST(Command, KeepControllerAndIgnoreSetpointWhenNotSet) {
-  const double sp[3] = {std::numeric_limits<double>::quiet_NaN(), 0, 0};  // not used
-  CommandUpdate u;
-  std::string why;
-  ASSERT_TRUE(command_from_fields(2, -1, false, sp, u, why)) << why;
-  EXPECT_EQ(u.request, lqdg::Request::disarm);
-  EXPECT_FALSE(u.set_controller);
-  EXPECT_FALSE(u.set_setpoint);
+/// The firmware's side: the reader and the loop on the linear rig, stepped as the runner does.
+class Firmware {
+ public:
+  explicit Firmware(CommandReaderOptions o, bool run = true) : rig_(setup()) {
+    rig_.in.command.heartbeat = false;  // only what arrives feeds the watchdog
+    auto c = LcmCommands::open(std::move(o));
+    EXPECT_TRUE(c) << c.message();
+    if (c) cmds_ = std::move(*c);
+    if (run) start();
+  }
+  ~Firmware() {
+    pause();
+    if (cmds_) cmds_->stop();
+  }
+  void start() {
+    running_ = true;
+    thread_ = std::thread([this] {
+      while (running_) {
+        step();
+        std::this_thread::sleep_for(2ms);
+      }
+    });
+  }
+  void pause() {
+    running_ = false;
+    if (thread_.joinable()) thread_.join();
+  }
+  void step() {
+    std::lock_guard<std::mutex> lock(m_);
+    (void)cmds_->poll(rig_.in.command);
+    rig_.step();
+    cmds_->report(rig_.out.telemetry.event, rig_.loop.state());
+  }
+  LoopState state() {
+    std::lock_guard<std::mutex> lock(m_);
+    return rig_.loop.state();
+  }
+  double setpoint(std::size_t axis) {
+    std::lock_guard<std::mutex> lock(m_);
+    return rig_.in.command.setpoint[axis];
+  }
+  /// Waits (up to 5 s) until `n` datagrams have arrived.
+  bool wait_received(std::uint64_t n) {
+    for (int i = 0; i < 500; ++i) {
+      if (cmds_->counters().received >= n) return true;
+      std::this_thread::sleep_for(10ms);
+    }
+    return false;
+  }
+  std::uint64_t count(CommandOutcome o) {
+    return cmds_->counters().by_outcome[static_cast<std::size_t>(outcome_slot(o))];
+  }
+  LcmCommands& cmds() { return *cmds_; }
+
+ private:
+  std::unique_ptr<LcmCommands> cmds_;
+  test::LinearRig<double> rig_;
+  std::mutex m_;
+  std::atomic<bool> running_{false};
+  std::thread thread_;
+};
+
+struct Bench {
+  TempDir dir;
+  CommandKey key = generate_key(21);
+  std::string key_file = (dir.path / "command.key").string();
+  Bench() {
+    std::ofstream(key_file) << key_file_text({key});
+    ::chmod(key_file.c_str(), 0600);
+  }
+  CommandReaderOptions reader(const std::string& counter_file = "") const {
+    CommandReaderOptions o;
+    o.url = kUrl;
+    o.verifier.keys = {key};
+    o.verifier.time_window_s = 2.0;
+    o.verifier.angle_limit_rad = {30 * kRadPerDeg, 30 * kRadPerDeg, 180 * kRadPerDeg};
+    o.verifier.start_wall_us = wall_clock_us() - 1'000'000;
+    o.counter_file = counter_file;
+    return o;
+  }
+  std::unique_ptr<OperatorLink> link(const std::string& state = "state") const {
+    OperatorOptions o;
+    o.url = kUrl;
+    o.key_file = key_file;
+    o.state_dir = (dir.path / state).string();
+    auto l = OperatorLink::open(o);
+    EXPECT_TRUE(l) << l.message();
+    return l ? std::move(*l) : nullptr;
+  }
+};
+
+CommandFields request_of(Request r) {
+  CommandFields f;
+  f.request = static_cast<std::int8_t>(r);
+  return f;
+}
+CommandFields setpoint_deg(double roll) {
+  CommandFields f;
+  f.set_setpoint = 1;
+  f.setpoint = {roll * kRadPerDeg, 0, 0};
+  return f;
 }
 
-TEST(Command, RefusesUnknownValuesWithTheReason) {
-  const double ok[3] = {0, 0, 0};
-  const double nan[3] = {0, std::numeric_limits<double>::infinity(), 0};
-  CommandUpdate u;
-  std::string why;
-  EXPECT_FALSE(command_from_fields(3, -1, false, ok, u, why));
-  EXPECT_NE(why.find("request 3"), std::string::npos) << why;
-  EXPECT_FALSE(command_from_fields(0, 4, false, ok, u, why));
-  EXPECT_NE(why.find("controller 4"), std::string::npos) << why;
-  EXPECT_FALSE(command_from_fields(-1, -1, false, ok, u, why));
-  EXPECT_FALSE(command_from_fields(0, -2, false, ok, u, why));
-  EXPECT_FALSE(command_from_fields(0, -1, true, nan, u, why));
-  EXPECT_NE(why.find("not finite"), std::string::npos) << why;
+Answer ask(OperatorLink& op, const CommandFields& f) {
+  const Result<Answer> a = op.request(f, 3.0, 0.25);
+  EXPECT_TRUE(a) << a.message();
+  return a ? *a : Answer{};
+}
+
+TEST(CommandLink, TheOperatorArmsSteersAndDisarmsEachAnswered) {
+  Bench b;
+  Firmware fw(b.reader());
+  auto op = b.link();
+  ASSERT_TRUE(op);
+  // No heartbeat before the arm: the interlock refuses it, and the answer says why.
+  Answer a = ask(*op, request_of(Request::arm));
+  ASSERT_TRUE(a.received);
+  EXPECT_TRUE(a.authenticated);
+  EXPECT_FALSE(a.accepted);
+  EXPECT_EQ(a.outcome, loop_outcome(Reason::operator_lost)) << answer_text(a);
+  EXPECT_EQ(answer_exit(a), kExitRefused);
+  a = ask(*op, CommandFields{});  // a heartbeat
+  EXPECT_TRUE(a.accepted) << answer_text(a);
+  EXPECT_EQ(a.outcome, CommandOutcome::applied);
+  a = ask(*op, request_of(Request::arm));
+  EXPECT_TRUE(a.accepted) << answer_text(a);
+  EXPECT_EQ(a.outcome, loop_outcome(Reason::arm_command));
+  EXPECT_EQ(a.state, LoopState::arming);
+  EXPECT_EQ(answer_exit(a), kExitAccepted);
+  a = ask(*op, setpoint_deg(5));
+  EXPECT_TRUE(a.accepted) << answer_text(a);
+  EXPECT_NEAR(fw.setpoint(0), 5 * kRadPerDeg, 1e-12);
+  a = ask(*op, setpoint_deg(1000));
+  EXPECT_FALSE(a.accepted);
+  EXPECT_EQ(a.outcome, CommandOutcome::setpoint_out_of_range) << answer_text(a);
+  EXPECT_NEAR(fw.setpoint(0), 5 * kRadPerDeg, 1e-12) << "refused, not clamped";
+  a = ask(*op, request_of(Request::disarm));
+  EXPECT_TRUE(a.accepted) << answer_text(a);
+  EXPECT_EQ(a.outcome, loop_outcome(Reason::disarm_command));
+  EXPECT_EQ(fw.state(), LoopState::disarmed);
+  a = ask(*op, request_of(Request::disarm));
+  EXPECT_EQ(a.outcome, CommandOutcome::already_disarmed) << answer_text(a);
+  const LcmCommandCounters c = fw.cmds().counters();
+  EXPECT_EQ(c.accepted_by_kind[static_cast<std::size_t>(CommandKind::arm)], 1U);
+  EXPECT_EQ(c.accepted_by_kind[static_cast<std::size_t>(CommandKind::disarm)], 2U);
+  EXPECT_EQ(c.accepted_by_kind[static_cast<std::size_t>(CommandKind::setpoint)], 1U);
+  EXPECT_GE(c.answers_sent, 7U);
+}
+
+TEST(CommandLink, ForgedUnsignedAndReplayedDatagramsAreRefusedAndCounted) {
+  Bench b;
+  Firmware fw(b.reader());
+  lcm::LCM raw(kUrl);
+  ASSERT_TRUE(raw.good());
+  CommandFields f = request_of(Request::arm);
+  f.key_id = b.key.id;
+  f.sender = 4242;
+  f.counter = 10;
+  f.utime = wall_clock_us();
+  const auto genuine = encode_command(f, "LQDG_COMMAND", &b.key);
+  const auto unsigned_copy = encode_command(f, "LQDG_COMMAND", nullptr);
+  CommandKey forger = generate_key(b.key.id);  // the right id, the wrong key
+  f.counter = 11;
+  const auto forged = encode_command(f, "LQDG_COMMAND", &forger);
+  const auto send = [&raw](const std::vector<std::uint8_t>& d) {
+    ASSERT_EQ(raw.publish("LQDG_COMMAND", d.data(), static_cast<unsigned>(d.size())), 0);
+    std::this_thread::sleep_for(5ms);
+  };
+  send(genuine);
+  for (int i = 0; i < 3; ++i) send(genuine);  // one capture replayed three times
+  send(unsigned_copy);
+  send(forged);
+  ASSERT_TRUE(fw.wait_received(6));
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(fw.count(CommandOutcome::replay), 3U);
+  EXPECT_EQ(fw.count(CommandOutcome::no_mac), 1U);
+  EXPECT_EQ(fw.count(CommandOutcome::bad_mac), 1U);
+  // The genuine one reached the loop once (refused there: no heartbeat before it).
+  EXPECT_EQ(fw.count(loop_outcome(Reason::operator_lost)), 1U);
+  EXPECT_EQ(fw.state(), LoopState::disarmed);
+}
+
+TEST(CommandLink, ADisarmWinsOverAnArmReceivedBeforeItInTheSameStep) {
+  Bench b;
+  Firmware fw(b.reader(), false);  // stepped by hand
+  auto op = b.link();
+  ASSERT_TRUE(op);
+  std::map<std::uint64_t, Answer> answers;
+  op->on_answer = [&](std::uint64_t c, const Answer& a) { answers[c] = a; };
+  const auto hb = op->send(CommandFields{});
+  const auto arm = op->send(request_of(Request::arm));
+  const auto disarm = op->send(request_of(Request::disarm));
+  ASSERT_TRUE(hb && arm && disarm);
+  ASSERT_TRUE(fw.wait_received(3));
+  fw.step();
+  for (int i = 0; i < 100 && answers.size() < 3; ++i) op->pump(20);
+  ASSERT_EQ(answers.size(), 3U);
+  EXPECT_EQ(answers[*hb].outcome, CommandOutcome::applied);
+  EXPECT_EQ(answers[*arm].outcome, CommandOutcome::superseded) << answer_text(answers[*arm]);
+  EXPECT_FALSE(answers[*arm].accepted);
+  EXPECT_EQ(answers[*disarm].outcome, CommandOutcome::already_disarmed);
+  for (int i = 0; i < 10; ++i) fw.step();
+  EXPECT_EQ(fw.state(), LoopState::disarmed) << "the arm never acted";
+}
+
+TEST(CommandLink, AFloodIsRateLimitedTheQueueBoundedAndADisarmStillGetsThrough) {
+  Bench b;
+  CommandReaderOptions o = b.reader();
+  o.max_rate_hz = 40;
+  Firmware fw(std::move(o), false);
+  lcm::LCM raw(kUrl);
+  CommandFields f;
+  f.key_id = b.key.id;
+  f.sender = 77;
+  f.utime = wall_clock_us();
+  for (std::uint64_t i = 1; i <= 200; ++i) {
+    f.counter = i;
+    const auto d = encode_command(f, "LQDG_COMMAND", &b.key);
+    raw.publish("LQDG_COMMAND", d.data(), static_cast<unsigned>(d.size()));
+  }
+  f.counter = 1000;
+  f.request = static_cast<std::int8_t>(Request::disarm);
+  const auto d = encode_command(f, "LQDG_COMMAND", &b.key);
+  raw.publish("LQDG_COMMAND", d.data(), static_cast<unsigned>(d.size()));
+  ASSERT_TRUE(fw.wait_received(201));
+  std::this_thread::sleep_for(50ms);
+  const std::uint64_t limited = fw.count(CommandOutcome::rate_limited);
+  EXPECT_GE(limited, 150U) << "a burst of 40, a few more as the budget refills";
+  EXPECT_LE(limited, 161U);
+  // The disarm was over the budget too, and checked anyway: it is latched for the next step.
+  int taken = 0;
+  OperatorCommand<double> cmd{};
+  taken = fw.cmds().poll(cmd);
+  EXPECT_EQ(cmd.request, Request::disarm);
+  EXPECT_EQ(taken, 1 + LcmCommands::kMaxPerStep) << "the disarm and at most 16 queued ones";
+  fw.cmds().report(LoopEvent{}, LoopState::disarmed);
+}
+
+TEST(CommandLink, TheQueueToTheLoopIsBoundedAndSaysSo) {
+  Bench b;
+  CommandReaderOptions o = b.reader();
+  o.max_rate_hz = 10000;
+  Firmware fw(std::move(o), false);
+  lcm::LCM raw(kUrl);
+  CommandFields f;
+  f.key_id = b.key.id;
+  f.sender = 78;
+  f.utime = wall_clock_us();
+  for (std::uint64_t i = 1; i <= 80; ++i) {
+    f.counter = i;
+    const auto d = encode_command(f, "LQDG_COMMAND", &b.key);
+    raw.publish("LQDG_COMMAND", d.data(), static_cast<unsigned>(d.size()));
+  }
+  ASSERT_TRUE(fw.wait_received(80));
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(fw.count(CommandOutcome::queue_full), 16U);
+}
+
+TEST(CommandLink, TheCounterFileCarriesTheReplayGuardAcrossARestart) {
+  Bench b;
+  const std::string file = (b.dir.path / "command-counters").string();
+  lcm::LCM raw(kUrl);
+  CommandFields f;
+  f.key_id = b.key.id;
+  f.sender = 99;
+  f.counter = 5;
+  f.utime = wall_clock_us();
+  const auto captured = encode_command(f, "LQDG_COMMAND", &b.key);
+  {
+    Firmware fw(b.reader(file));
+    raw.publish("LQDG_COMMAND", captured.data(), static_cast<unsigned>(captured.size()));
+    ASSERT_TRUE(fw.wait_received(1));
+    std::this_thread::sleep_for(50ms);
+    EXPECT_EQ(fw.count(CommandOutcome::applied), 1U);
+  }  // stopped: the file is written a last time
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find(std::to_string(b.key.id) + " 99 5 "), std::string::npos) << text;
+  Firmware again(b.reader(file));
+  raw.publish("LQDG_COMMAND", captured.data(), static_cast<unsigned>(captured.size()));
+  ASSERT_TRUE(again.wait_received(1));
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(again.count(CommandOutcome::replay), 1U);
+  EXPECT_EQ(again.count(CommandOutcome::applied), 0U);
+}
+
+TEST(CommandLink, ABadOrUnwritableCounterFileIsRefusedAtStart) {
+  Bench b;
+  const std::string bad = (b.dir.path / "bad-counters").string();
+  std::ofstream(bad) << "not a counter file\n";
+  auto r = LcmCommands::open(b.reader(bad));
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.message().rfind(kBadCounterFile, 0), 0U) << r.message();
+  r = LcmCommands::open(b.reader((b.dir.path / "no-such-dir" / "c").string()));
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.message().find("--counter-file"), std::string::npos) << r.message();
+}
+
+TEST(CommandLink, TheOperatorTrustsOnlyAuthenticatedAcceptances) {
+  Bench b;
+  auto op = b.link();  // no firmware at all
+  ASSERT_TRUE(op);
+  int answers = 0;
+  op->on_answer = [&](std::uint64_t, const Answer&) { ++answers; };
+  const auto c = op->send(CommandFields{});
+  ASSERT_TRUE(c);
+  lcm::LCM raw(kUrl);
+  AckFields a;
+  a.t_us = wall_clock_us();
+  a.key_id = op->key_id();
+  a.sender = op->sender();
+  a.counter = *c;
+  a.accepted = true;
+  a.reason_name = "applied";
+  const auto unsigned_ack = encode_ack(a, "LQDG_COMMAND_ACK", nullptr);
+  CommandKey other = generate_key(b.key.id);
+  const auto forged_ack = encode_ack(a, "LQDG_COMMAND_ACK", &other);
+  raw.publish("LQDG_COMMAND_ACK", unsigned_ack.data(), static_cast<unsigned>(unsigned_ack.size()));
+  raw.publish("LQDG_COMMAND_ACK", forged_ack.data(), static_cast<unsigned>(forged_ack.size()));
+  for (int i = 0; i < 20; ++i) op->pump(10);
+  EXPECT_EQ(answers, 0);
+  EXPECT_EQ(op->unauthenticated_accepts(), 2U);
+  // The genuine one, signed with the key, is taken.
+  const auto real_ack = encode_ack(a, "LQDG_COMMAND_ACK", &b.key);
+  raw.publish("LQDG_COMMAND_ACK", real_ack.data(), static_cast<unsigned>(real_ack.size()));
+  for (int i = 0; i < 20 && answers == 0; ++i) op->pump(10);
+  EXPECT_EQ(answers, 1);
+  // Nobody answers at all: exit status 3.
+  const Result<Answer> none = op->request(CommandFields{}, 0.3, 0.1);
+  ASSERT_TRUE(none);
+  EXPECT_FALSE(none->received);
+  EXPECT_EQ(answer_exit(*none), kExitNoAnswer);
+}
+
+TEST(CommandLink, TwoToolsOfOneOperatorNeverReuseACounter) {
+  Bench b;
+  Firmware fw(b.reader());
+  auto hold = b.link();
+  auto cmd = b.link();  // the same user: the same state directory and sender
+  ASSERT_TRUE(hold && cmd);
+  EXPECT_EQ(hold->sender(), cmd->sender());
+  std::uint64_t last = 0;
+  for (int i = 0; i < 20; ++i) {
+    const auto c = (i % 2 == 0 ? hold : cmd)->send(CommandFields{});
+    ASSERT_TRUE(c) << c.message();
+    EXPECT_GT(*c, last);
+    last = *c;
+  }
+  ASSERT_TRUE(fw.wait_received(20));
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(fw.count(CommandOutcome::replay), 0U);
+  EXPECT_EQ(fw.count(CommandOutcome::applied), 20U);
 }
 
 }  // namespace
+}  // namespace lqdg::host

@@ -158,6 +158,10 @@ TEST(ConfigFile, ShippedFileLoadsWithTheDefaults) {
   EXPECT_EQ(c.failsafe.esc_timeout_s, 0.1);
   EXPECT_EQ(c.failsafe.loop_late_s, 0.01);
   EXPECT_EQ(c.failsafe.arming_ramp_s, 2.0);
+  EXPECT_EQ(c.failsafe.operator_timeout_s, 0.5);
+  EXPECT_EQ(c.failsafe.rest_rate_dps, 5.0);
+  EXPECT_EQ(c.commands.time_window_s, 2.0);
+  EXPECT_EQ(c.commands.max_rate_hz, 200.0);
   EXPECT_EQ(c.can.node_id, 10);
   EXPECT_EQ(c.can.ahrs_node_id, 20);
   EXPECT_EQ(c.can.esc_node_ids, (std::array<int, 4>{0, 0, 0, 0}));
@@ -214,6 +218,8 @@ TEST(ConfigFile, IntegersAreAcceptedForFloats) {
   text = with_value(text, "mixer", "omega_min_rpm", "0");
   text = with_value(text, "esc", "full_scale_rpm", "7000");
   text = with_value(text, "failsafe", "arming_ramp_s", "3");
+  text = with_value(text, "failsafe", "operator_timeout_s", "1");
+  text = with_value(text, "commands", "max_rate_hz", "50");
   const Result<RigConfig> r = load(text);
   ASSERT_TRUE(r.ok()) << r.message();
   EXPECT_EQ(r.value().rig.omega_mean_rpm, 3000.0);
@@ -225,6 +231,8 @@ TEST(ConfigFile, IntegersAreAcceptedForFloats) {
   EXPECT_EQ(r.value().mixer.omega_min_rpm, 0.0);
   EXPECT_EQ(r.value().esc.full_scale_rpm, 7000.0);
   EXPECT_EQ(r.value().failsafe.arming_ramp_s, 3.0);
+  EXPECT_EQ(r.value().failsafe.operator_timeout_s, 1.0);
+  EXPECT_EQ(r.value().commands.max_rate_hz, 50.0);
 }
 
 TEST(ConfigFile, EveryControllerNameLoads) {
@@ -301,6 +309,10 @@ TEST(ConfigToml, RoundTripIsExactForAwkwardNumbers) {
   c.failsafe.esc_timeout_s = 10.0;                      // boundary value accepted
   c.failsafe.loop_late_s = std::nextafter(0.1, 1.0);    // just above the period
   c.failsafe.arming_ramp_s = 60.0;                      // boundary value accepted
+  c.failsafe.operator_timeout_s = 0.2;                  // == 2 loop.period_s, accepted
+  c.failsafe.rest_rate_dps = 1.0 / 3.0;
+  c.commands.time_window_s = 0.1 + 0.2;
+  c.commands.max_rate_hz = 100000.0;                    // boundary value accepted
   ASSERT_TRUE(validate(c).ok) << validate(c).key << ": " << validate(c).reason.c_str();
   const std::string text = to_toml(c);
   const Result<RigConfig> r = load_config_string(text);
@@ -333,7 +345,7 @@ TEST(ConfigToml, WritesEveryTable) {
   const std::string text = to_toml(default_rig_config());
   for (const char* header :
        {"[rig]\n", "[loop]\n", "[design]\n", "[design.game.roll]\n", "[design.lqr.yaw]\n",
-        "[control]\n", "[mixer]\n", "[esc]\n", "[failsafe]\n", "[can]\n"}) {
+        "[control]\n", "[mixer]\n", "[esc]\n", "[failsafe]\n", "[can]\n", "[commands]\n"}) {
     EXPECT_NE(text.find(header), std::string::npos) << header << "\n" << text;
   }
   EXPECT_NE(text.find("angle_limit_deg = [30.0, 30.0, 180.0]\n"), std::string::npos) << text;
@@ -417,6 +429,8 @@ TEST(ConfigRefuse, UnknownKeyInTheNewTables) {
                  "failsafe.ahrs_timeout: unknown ", "arming_ramp_s");
   expect_refused(load(with_line_in(shipped_text(), "failsafe", "rc_timeout_s = 0.1")),
                  "failsafe.rc_timeout_s: unknown ");
+  expect_refused(load(with_line_in(shipped_text(), "commands", "window_s = 2.0")),
+                 "commands.window_s: unknown ", "time_window_s");
   // Located at the key's line.
   const std::string text = with_line_in(shipped_text(), "esc", "full_scale = 6000.0");
   const int line = line_of(text, text.find("\nfull_scale = ") + 1);
@@ -495,6 +509,8 @@ constexpr KeyCase kEveryKey[] = {
     {"failsafe", "esc_timeout_s"},
     {"failsafe", "loop_late_s"},
     {"failsafe", "arming_ramp_s"},
+    {"failsafe", "operator_timeout_s"},
+    {"failsafe", "rest_rate_dps"},
     {"can", "node_id"},
     {"can", "ahrs_node_id"},
     {"can", "esc_node_ids"},
@@ -502,6 +518,8 @@ constexpr KeyCase kEveryKey[] = {
     {"can", "ahrs_max_norm_error"},
     {"can", "ahrs_max_age_s"},
     {"can", "ahrs_time_base"},
+    {"commands", "time_window_s"},
+    {"commands", "max_rate_hz"},
 };
 
 // Every key of the shipped file is in kEveryKey (so a key added to the file without a test of
@@ -566,7 +584,7 @@ TEST(ConfigRefuse, MissingTables) {
 
   expect_refused(load_config_string("", "test.toml"), "rig", "missing");
 
-  for (const char* t : {"control", "mixer", "esc", "failsafe", "can"}) {
+  for (const char* t : {"control", "mixer", "esc", "failsafe", "can", "commands"}) {
     SCOPED_TRACE(t);
     expect_refused(load(without_table(shipped_text(), t)), t, "missing required table");
   }
@@ -638,7 +656,7 @@ TEST(ConfigRefuse, WrongTypes) {
                  "can.ahrs_max_age_s", "string");
   expect_refused(load(with_line_in(shipped_text(), "can", "bitrate = 1000000")),
                  "can.bitrate: unknown ");
-  for (const char* t : {"control", "mixer", "esc", "failsafe", "can"}) {
+  for (const char* t : {"control", "mixer", "esc", "failsafe", "can", "commands"}) {
     SCOPED_TRACE(t);
     expect_refused(load(std::string(t) + " = 1\n" + without_table(shipped_text(), t)), t,
                    "expected a table [" + std::string(t) + "], got an integer");

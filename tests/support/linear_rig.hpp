@@ -24,6 +24,7 @@ struct LinearRig {
       : loop(s), setup(s),
         inertia{cfg.rig.ixx, cfg.rig.iyy, cfg.rig.izz} {
     in.command.controller = s.initial_controller;
+    in.command.heartbeat = true;  // an operator who is always there (the watchdog's tests clear it)
     for (auto& e : in.esc) e.seen = true;
   }
 

@@ -3,7 +3,9 @@
 # real firmware binary flies the simulated rig over a real kernel's CAN stack.
 #   lqdg-rig-sim  the rig's AHRS and four ESCs on vcan0 (sil/lqdg_rig_sim.cpp), real time
 #   lqdg-fw       the firmware on vcan0, telemetry and commands on LCM (multicast on lo)
-#   lqdg-cmd      the operator: arm, then a 5 degree roll setpoint
+#   lqdg-cmd      the operator: a key made here (lqdg-cmd keygen, the firmware reads the same
+#                 file), `lqdg-cmd hold` feeding the operator watchdog for the whole flight,
+#                 arm, then a 5 degree roll setpoint, each answered by the firmware
 # The rig starts at roll 10, pitch -8 degrees. Checked: it arms on the command, levels within
 # 1.5 degree, follows the setpoint to 0.5 degree, and when the AHRS falls silent the firmware
 # goes FAILSAFE and the ESCs are commanded to zero.
@@ -24,8 +26,15 @@ PATH=/opt/lqdg:$PATH
 sed -e 's/^loop_late_s = [0-9.]*/loop_late_s = 0.25/' \
     -e 's/^ahrs_timeout_s = [0-9.]*/ahrs_timeout_s = 0.25/' \
     -e 's/^esc_timeout_s = [0-9.]*/esc_timeout_s = 0.25/' \
-    -e 's/^ahrs_max_age_s = [0-9.]*/ahrs_max_age_s = 0.25/' ./rig.toml >/tmp/rig.toml
-grep -E '^(loop_late_s|ahrs_timeout_s|esc_timeout_s|ahrs_max_age_s) ' /tmp/rig.toml
+    -e 's/^ahrs_max_age_s = [0-9.]*/ahrs_max_age_s = 0.25/' \
+    -e 's/^operator_timeout_s = [0-9.]*/operator_timeout_s = 1.0/' ./rig.toml >/tmp/rig.toml
+grep -E '^(loop_late_s|ahrs_timeout_s|esc_timeout_s|ahrs_max_age_s|operator_timeout_s) ' /tmp/rig.toml
+
+# The operator's key (in a private HOME) and the board's copy of it (mode 640): the firmware
+# obeys only commands signed with it (docs/security.md).
+export HOME=/tmp/operator XDG_CONFIG_HOME=/tmp/operator/config XDG_STATE_HOME=/tmp/operator/state
+./lqdg-cmd keygen || { echo "guest_flight: FAIL: lqdg-cmd keygen"; exit 1; }
+cp "$XDG_CONFIG_HOME/lqdg/command.key" /tmp/board.key && chmod 640 /tmp/board.key
 
 # fly: one flight; its verdict in $verdict (pass, fail or slow) and why in $why.
 fly() {
@@ -33,25 +42,35 @@ fly() {
   ./lqdg-rig-sim --config /tmp/rig.toml --step 0.002 --can vcan0 --initial roll:10 \
     --initial pitch:-8 --duration 14 --ahrs-stop 8 --csv /tmp/rig.csv >/tmp/rig.json 2>/tmp/rig.err &
   rig=$!
+  rm -f /tmp/fw-counters
   ./lqdg-fw --config /tmp/rig.toml --can vcan0 --lcm-url "$url" --telemetry-every 10 \
+    --key-file /tmp/board.key --counter-file /tmp/fw-counters \
     --duration 14.5 >/tmp/fw.json 2>/tmp/fw.err &
   fw=$!
-  # The operator arms, and asks again if the firmware refused (it refuses until the AHRS and
-  # every ESC have been heard from).
+  # The operator holds (heartbeats, 10 a second) and arms, and asks again while the firmware
+  # refuses (exit 1: until the AHRS and every ESC have been heard from).
   sleep 1
+  ./lqdg-cmd --lcm-url "$url" hold --status-period 0 >/tmp/hold.err 2>&1 &
+  hold=$!
+  sleep 0.5
   i=0 released=no
   while [ "$i" -le 100 ]; do
     if grep -q released /tmp/rig.err; then released=yes; break; fi
-    if [ $((i % 20)) -eq 0 ]; then ./lqdg-cmd --lcm-url "$url" arm || why="lqdg-cmd arm failed"; fi
+    if [ $((i % 20)) -eq 0 ]; then
+      ./lqdg-cmd --lcm-url "$url" arm; rc=$?
+      [ "$rc" -eq 2 ] && why="lqdg-cmd arm: exit 2 (bad usage or key)"
+    fi
     i=$((i + 1))
     sleep 0.1
   done
   if [ "$released" = yes ]; then
     sleep 3
-    ./lqdg-cmd --lcm-url "$url" setpoint roll:5 || why="lqdg-cmd setpoint failed"
+    ./lqdg-cmd --lcm-url "$url" setpoint roll:5 || why="lqdg-cmd setpoint was not accepted"
   fi
   wait "$rig"; rig_status=$?
   wait "$fw"; fw_status=$?
+  kill -INT "$hold" 2>/dev/null; wait "$hold"
+  echo "--- lqdg-cmd hold log"; cat /tmp/hold.err
   echo "--- lqdg-fw log"; grep -v ' lqdg roll ' /tmp/fw.err
   echo "--- lqdg-rig-sim log"; cat /tmp/rig.err
   echo "--- summaries"; cat /tmp/fw.json /tmp/rig.json
@@ -81,13 +100,17 @@ fly() {
           exit !(n > 50 && m < 0.5) }' /tmp/rig.csv || { why="the rig did not follow the setpoint"; return; }
   grep -q 'ARMED -> FAILSAFE (ahrs_stale)' /tmp/fw.err ||
     { why="lqdg-fw did not go ARMED -> FAILSAFE (ahrs_stale) when the AHRS stopped"; return; }
-  grep -q 'FAILSAFE -> DISARMED (disarm_command)' /tmp/fw.err ||
-    { why="lqdg-fw did not disarm when it was stopped"; return; }
+  # Stopping disarms; in FAILSAFE the rotors are stopped already and the state stays latched
+  # (only an operator's reset leaves it).
+  grep -q '"final_state": "FAILSAFE"' /tmp/fw.json ||
+    { why="lqdg-fw's FAILSAFE did not stay latched to the end"; return; }
   zero=$(sed -n 's/.*"zero_commands_after_stop_s": \([-0-9.]*\).*/\1/p' /tmp/rig.json)
   echo "guest_flight: ESC commands zero $zero s after the AHRS stopped"
   awk -v z="$zero" 'BEGIN { exit !(z >= 0 && z < 0.5) }' ||
     { why="ESC commands not zero within 0.5 s of the AHRS stopping"; return; }
   grep -q '"received": [1-9]' /tmp/fw.json || { why="lqdg-fw received no LCM command"; return; }
+  grep -q '"arm": 1' /tmp/fw.json || { why="lqdg-fw did not accept exactly one arm"; return; }
+  grep -q '"heartbeat": [1-9]' /tmp/fw.json || { why="lqdg-fw accepted no heartbeat"; return; }
   echo "guest_flight: loop overruns $overruns of $steps steps"
   verdict=pass
 }

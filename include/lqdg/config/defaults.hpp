@@ -37,6 +37,7 @@ namespace lqdg {
   c.esc = EscConfig{};
   c.failsafe = FailsafeConfig{};
   c.can = CanConfig{};
+  c.commands = CommandConfig{};
   return c;
 }
 

@@ -136,13 +136,30 @@ struct EscConfig {
   constexpr bool operator==(const EscConfig&) const = default;
 };
 
-/// When the loop stops trusting its inputs (FAILSAFE), and the arming ramp.
+/// When the loop stops trusting its inputs or its operator (FAILSAFE), the arming ramp, and
+/// what "at rest" means for arming and for leaving FAILSAFE.
 struct FailsafeConfig {
   double ahrs_timeout_s = 0.02;  ///< newest AHRS sample older than this: stale
   double esc_timeout_s = 0.1;    ///< no status from an ESC for this long: missing
   double loop_late_s = 0.01;     ///< time between two steps longer than this: loop late
   double arming_ramp_s = 2.0;    ///< ARMING ramps the rotors from idle to Ω_mean this long
+  /// While ARMING or ARMED, no operator heartbeat for this long: FAILSAFE (operator_lost).
+  double operator_timeout_s = 0.5;
+  /// Every |body rate| below this (deg/s): the rig is at rest (required to arm and to reset).
+  double rest_rate_dps = 5.0;
   constexpr bool operator==(const FailsafeConfig&) const = default;
+};
+
+/// The operator command path's numbers (the firmware's command reader, src/command_lcm.cpp;
+/// the key and counter files are the firmware's flags, not configuration).
+struct CommandConfig {
+  /// A command whose sender time differs from the board's clock by more than this (s) is
+  /// refused as stale: both clocks must be synchronized (NTP) to within it.
+  double time_window_s = 2.0;
+  /// Commands checked per second; beyond it the others are refused unverified (rate_limited)
+  /// until the budget refills. Disarms are always checked.
+  double max_rate_hz = 200.0;
+  constexpr bool operator==(const CommandConfig&) const = default;
 };
 
 /// Which clock the AHRS samples are timed on (dronecan::TimeBase).
@@ -175,6 +192,7 @@ struct RigConfig {
   EscConfig esc{};
   FailsafeConfig failsafe{};
   CanConfig can{};
+  CommandConfig commands{};
   constexpr bool operator==(const RigConfig&) const = default;
 };
 

@@ -101,6 +101,7 @@ inline bool validate_control(ConfigCheck& c, const RigConfig& cfg);
 inline bool validate_mixer(ConfigCheck& c, const RigConfig& cfg);
 inline bool validate_failsafe(ConfigCheck& c, const RigConfig& cfg);
 inline bool validate_can(ConfigCheck& c, const RigConfig& cfg);
+inline bool validate_commands(ConfigCheck& c, const RigConfig& cfg);
 
 }  // namespace config_detail
 
@@ -185,7 +186,8 @@ inline bool validate_can(ConfigCheck& c, const RigConfig& cfg);
     }
   }
   if (!config_detail::validate_control(c, cfg) || !config_detail::validate_mixer(c, cfg) ||
-      !config_detail::validate_failsafe(c, cfg) || !config_detail::validate_can(c, cfg)) {
+      !config_detail::validate_failsafe(c, cfg) || !config_detail::validate_can(c, cfg) ||
+      !config_detail::validate_commands(c, cfg)) {
     return c;
   }
   return c;
@@ -260,8 +262,28 @@ inline bool validate_failsafe(ConfigCheck& c, const RigConfig& cfg) {
     return fail(c, "failsafe.loop_late_s", "must be in (loop.period_s, 1] s", f.loop_late_s,
                 "Set the longest tolerated time between two loop steps, e.g. 5 periods.");
   }
-  return in_range(c, "failsafe.arming_ramp_s", f.arming_ramp_s, 0.0, 60.0, false, "s",
-                  "Set how long ARMING ramps the rotors from idle to Omega_mean, e.g. 2.");
+  if (!in_range(c, "failsafe.arming_ramp_s", f.arming_ramp_s, 0.0, 60.0, false, "s",
+                "Set how long ARMING ramps the rotors from idle to Omega_mean, e.g. 2.")) {
+    return false;
+  }
+  if (!std::isfinite(f.operator_timeout_s) || !(f.operator_timeout_s >= 2.0 * dt) ||
+      !(f.operator_timeout_s <= 10.0)) {
+    return fail(c, "failsafe.operator_timeout_s", "must be in [2 loop.period_s, 10] s",
+                f.operator_timeout_s,
+                "Set how long the operator may be silent while armed, e.g. 0.5 (lqdg-cmd hold "
+                "sends 10 heartbeats a second).");
+  }
+  return in_range(c, "failsafe.rest_rate_dps", f.rest_rate_dps, 0.0, 360.0, true, "deg/s",
+                  "Set the body rate below which the rig counts as at rest, e.g. 5.");
+}
+
+inline bool validate_commands(ConfigCheck& c, const RigConfig& cfg) {
+  const CommandConfig& k = cfg.commands;
+  return in_range(c, "commands.time_window_s", k.time_window_s, 0.0, 3600.0, true, "s",
+                  "Set how far the operator's clock may be from the board's, e.g. 2 (keep both "
+                  "synchronized with NTP).") &&
+         in_range(c, "commands.max_rate_hz", k.max_rate_hz, 1.0, 100000.0, false, "per s",
+                  "Set how many commands a second the firmware checks, e.g. 200.");
 }
 
 /// A DroneCAN node ID in [lo, 127] (lo is 1, or 0 where 0 means "any node").

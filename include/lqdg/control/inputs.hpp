@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 #include "lqdg/config/rig_config.hpp"
@@ -29,7 +30,16 @@ struct EscStatus {
   S rpm = S(0);                   ///< its measured speed, for telemetry
 };
 
-enum class Request : std::uint8_t { none = 0, arm = 1, disarm = 2 };
+/// What the operator asks of the state machine. `reset` is the only way out of a latched
+/// FAILSAFE (and only with the rig at rest); a disarm there leaves it latched.
+enum class Request : std::uint8_t { none = 0, arm = 1, disarm = 2, reset = 3 };
+inline constexpr int kRequestCount = 4;
+inline constexpr std::array<const char*, kRequestCount> kRequestNames{"none", "arm", "disarm",
+                                                                      "reset"};
+[[nodiscard]] constexpr const char* to_string(Request r) {
+  const auto i = static_cast<std::size_t>(r);
+  return i < kRequestNames.size() ? kRequestNames[i] : "unknown";
+}
 
 /// The operator's command; `request` acts on the step it is given to (pass it once).
 template <typename S>
@@ -37,6 +47,10 @@ struct OperatorCommand {
   Request request = Request::none;
   ControllerKind controller = ControllerKind::lqdg;
   std::array<S, kAxisCount> setpoint{};  ///< roll, pitch, yaw (rad)
+  /// The operator was heard from at this step (an authenticated command of any kind arrived):
+  /// feeds the operator watchdog (failsafe.operator_timeout_s). Set it only on the steps where
+  /// that is true; a runner with no remote operator (the SIL) sends what `lqdg-cmd hold` would.
+  bool heartbeat = false;
 };
 
 template <typename S>

@@ -11,12 +11,21 @@
 // States (LoopState) and transitions, each one reported as a telemetry event with its reason:
 //   DISARMED --arm (accepted)--> ARMING --ramp done--> ARMED
 //   ARMING/ARMED --disarm--> DISARMED
-//   ARMING/ARMED --AHRS stale or invalid, ESC missing or in error, loop late--> FAILSAFE
-//   FAILSAFE --disarm--> DISARMED   (the only way out: a person must look first)
+//   ARMING/ARMED --AHRS stale or invalid, ESC missing or in error, loop late,
+//                 operator lost--> FAILSAFE
+//   FAILSAFE --reset, rig at rest--> DISARMED   (the only way out: a person must look first;
+//                                                a disarm leaves FAILSAFE latched)
 // DISARMED and FAILSAFE command every ESC to 0 (rotors stopped: on the gimbal the frame just
 // hangs, so stopping is the safe action). ARMING ramps all rotors together from idle to
-// Ω_mean with zero torque. Arming is refused, with the reason, while the gains are invalid or
-// any input is unhealthy.
+// Ω_mean with zero torque. Arming is refused, with the reason, while the gains are invalid,
+// any input is unhealthy, the operator has not been heard from within
+// failsafe.operator_timeout_s before the arm, or a body rate is at or above
+// failsafe.rest_rate_dps (the rig is not at rest).
+//
+// The operator watchdog (as QUARC's HIL watchdog, PX4's data-link loss): a step whose
+// OperatorCommand has `heartbeat` set proves the operator is there; while ARMING or ARMED, a
+// step more than failsafe.operator_timeout_s after the last such step goes FAILSAFE
+// (operator_lost), so the rotors stop at most one period after the timeout.
 #pragma once
 
 #include <algorithm>
@@ -53,12 +62,19 @@ enum class Reason : std::uint8_t {
   loop_late,         ///< two steps further apart than failsafe.loop_late_s, or time went back
   gains_invalid,     ///< refused: the design gave no valid gain (LoopSetup::reason says why)
   already_armed,     ///< refused: arm while ARMING or ARMED
-  failsafe_latched,  ///< refused: arm in FAILSAFE; disarm first
+  failsafe_latched,  ///< refused: arm in FAILSAFE; reset (at rest) first
+  operator_lost,     ///< no operator heartbeat for failsafe.operator_timeout_s (FAILSAFE), or
+                     ///< none before an arm (refused)
+  not_at_rest,       ///< refused: arm or reset while a body rate is >= failsafe.rest_rate_dps
+  reset_command,     ///< operator reset a latched FAILSAFE with the rig at rest
+  not_latched,       ///< refused: reset outside FAILSAFE (nothing to reset)
 };
-inline constexpr std::array<const char*, 12> kReasonNames{
-    "none",      "arm_command", "arming_complete", "disarm_command", "ahrs_stale",
-    "ahrs_invalid", "esc_missing", "esc_error",    "loop_late",      "gains_invalid",
-    "already_armed", "failsafe_latched"};
+inline constexpr int kReasonCount = 16;
+inline constexpr std::array<const char*, kReasonCount> kReasonNames{
+    "none",          "arm_command",      "arming_complete", "disarm_command",
+    "ahrs_stale",    "ahrs_invalid",     "esc_missing",     "esc_error",
+    "loop_late",     "gains_invalid",    "already_armed",   "failsafe_latched",
+    "operator_lost", "not_at_rest",      "reset_command",   "not_latched"};
 [[nodiscard]] constexpr const char* to_string(Reason r) {
   const auto i = static_cast<std::size_t>(r);
   return i < kReasonNames.size() ? kReasonNames[i] : "unknown";
@@ -129,6 +145,8 @@ struct LoopSetup {
   std::uint64_t ahrs_timeout_us = 0;
   std::uint64_t esc_timeout_us = 0;
   std::uint64_t loop_late_us = 0;
+  std::uint64_t operator_timeout_us = 0;  ///< failsafe.operator_timeout_s (0: never heard)
+  S rest_rate = S(0);  ///< failsafe.rest_rate_dps in rad/s: at rest when every |rate| is below
   std::uint32_t arming_steps = 0;
   bool gains_ok = false;
   Message reason;  ///< why gains_ok is false
@@ -163,12 +181,34 @@ class ControlLoop {
 
     // Operator requests and failsafe conditions: at most one event per step.
     const Reason fault = first_fault(h);
-    if (in.command.request == Request::disarm && state_ != LoopState::disarmed) {
+    // The arm interlock wants the operator heard from *before* the arm (the arm's own
+    // heartbeat does not count: something must keep the watchdog fed once armed); the
+    // watchdog counts this step's heartbeat too.
+    const bool operator_was_there = operator_heard(in.now_us);
+    if (in.command.heartbeat) {
+      last_heartbeat_us_ = in.now_us;
+      have_heartbeat_ = true;
+    }
+    const bool motors_on = state_ == LoopState::arming || state_ == LoopState::armed;
+    const Request request = in.command.request;
+    if (request == Request::disarm && motors_on) {
       transition(LoopState::disarmed, Reason::disarm_command, t);
-    } else if ((state_ == LoopState::arming || state_ == LoopState::armed) &&
-               fault != Reason::none) {
+    } else if (motors_on && fault != Reason::none) {
       transition(LoopState::failsafe, fault, t);
-    } else if (in.command.request == Request::arm) {
+    } else if (motors_on && !operator_heard(in.now_us)) {
+      transition(LoopState::failsafe, Reason::operator_lost, t);
+    } else if (request == Request::reset) {
+      const Reason ahrs = first_fault(h & (health::ahrs_invalid | health::ahrs_stale));
+      if (state_ != LoopState::failsafe) {
+        refuse(Reason::not_latched, t);
+      } else if (ahrs != Reason::none) {
+        refuse(ahrs, t);  // without an attitude, "at rest" cannot be known
+      } else if (!at_rest(in.ahrs)) {
+        refuse(Reason::not_at_rest, t);
+      } else {
+        transition(LoopState::disarmed, Reason::reset_command, t);
+      }
+    } else if (request == Request::arm) {
       if (state_ == LoopState::failsafe) {
         refuse(Reason::failsafe_latched, t);
       } else if (state_ != LoopState::disarmed) {
@@ -177,6 +217,10 @@ class ControlLoop {
         refuse(Reason::gains_invalid, t);
       } else if (fault != Reason::none) {
         refuse(fault, t);
+      } else if (!operator_was_there) {
+        refuse(Reason::operator_lost, t);
+      } else if (!at_rest(in.ahrs)) {
+        refuse(Reason::not_at_rest, t);
       } else {
         transition(LoopState::arming, Reason::arm_command, t);
         ramp_step_ = 0;
@@ -212,11 +256,11 @@ class ControlLoop {
         mix = fly(in, t);
         break;
     }
-    const bool motors_on = state_ == LoopState::arming || state_ == LoopState::armed;
+    const bool rotors_on = state_ == LoopState::arming || state_ == LoopState::armed;
     for (int i = 0; i < kRotorCount; ++i) {
       const auto r = static_cast<std::size_t>(i);
-      t.omega[r] = motors_on ? mix.omega[r] : S(0);
-      out.esc_command[r] = motors_on ? esc_command(setup_.mixer, mix.omega[r]) : std::uint16_t{0};
+      t.omega[r] = rotors_on ? mix.omega[r] : S(0);
+      out.esc_command[r] = rotors_on ? esc_command(setup_.mixer, mix.omega[r]) : std::uint16_t{0};
       t.esc_command[r] = out.esc_command[r];
       t.esc_rpm[r] = in.esc[r].rpm;
     }
@@ -277,6 +321,21 @@ class ControlLoop {
     return h;
   }
 
+  /// Whether an operator heartbeat arrived within failsafe.operator_timeout_s of `now_us`.
+  [[nodiscard]] bool operator_heard(std::uint64_t now_us) const {
+    return have_heartbeat_ && now_us >= last_heartbeat_us_ &&
+           now_us - last_heartbeat_us_ <= setup_.operator_timeout_us;
+  }
+
+  /// Every body rate of a usable sample below failsafe.rest_rate_dps (NaN is not at rest).
+  [[nodiscard]] bool at_rest(const AttitudeSample<S>& s) const {
+    if (!s.valid) return false;
+    for (int a = 0; a < kAxisCount; ++a) {
+      if (!(std::abs(s.rate[static_cast<std::size_t>(a)]) < setup_.rest_rate)) return false;
+    }
+    return true;
+  }
+
   /// The failsafe reason for health `h`, most fundamental first.
   [[nodiscard]] static Reason first_fault(std::uint16_t h) {
     if (h & health::ahrs_invalid) return Reason::ahrs_invalid;
@@ -323,6 +382,8 @@ class ControlLoop {
   std::uint32_t late_steps_ = 0;
   std::uint64_t previous_us_ = 0;
   bool have_previous_ = false;
+  std::uint64_t last_heartbeat_us_ = 0;
+  bool have_heartbeat_ = false;
 };
 
 }  // namespace lqdg

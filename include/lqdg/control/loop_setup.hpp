@@ -51,6 +51,8 @@ LoopSetup<S> make_loop_setup(const RigConfig& cfg) {
   s.ahrs_timeout_us = to_us(cfg.failsafe.ahrs_timeout_s);
   s.esc_timeout_us = to_us(cfg.failsafe.esc_timeout_s);
   s.loop_late_us = to_us(cfg.failsafe.loop_late_s);
+  s.operator_timeout_us = to_us(cfg.failsafe.operator_timeout_s);
+  s.rest_rate = static_cast<S>(cfg.failsafe.rest_rate_dps * kRadPerDeg);
   s.arming_steps =
       static_cast<std::uint32_t>(std::ceil(cfg.failsafe.arming_ramp_s / cfg.loop.period_s - 1e-9));
   for (int a = 0; a < kAxisCount; ++a) {
