@@ -361,12 +361,21 @@ Result<std::unique_ptr<LcmCommands>> LcmCommands::open(CommandReaderOptions o) {
   impl->verifier.guard() = loaded;
   impl->lcm = std::make_unique<lcm::LCM>(impl->opt.url);
   if (!impl->lcm->good()) return error("LCM cannot open '" + impl->opt.url + "' for commands");
-  impl->lcm->subscribeFunction(
+  lcm::Subscription* sub = impl->lcm->subscribeFunction(
       c->channel_,
       +[](const lcm::ReceiveBuffer* rbuf, const std::string&, Impl* self) {
         self->on_message(rbuf);
       },
       impl);
+  // liblcm keeps at most 30 datagrams per subscription waiting for handle() and silently drops
+  // the newest beyond that: a burst of 31 would lose a disarm in liblcm, before the verifier
+  // could count it. Its queue is a bounded amount of memory (kLcmQueueCapacity datagrams of at
+  // most a few hundred bytes each, anything larger is refused unread), and the reader empties it
+  // far faster than a LAN can fill it (a MAC check is microseconds, the rate budget refuses
+  // the excess unchecked).
+  if (sub == nullptr || sub->setQueueCapacity(LcmCommands::kLcmQueueCapacity) != 0) {
+    return error("LCM cannot subscribe to " + c->channel_);
+  }
   if (!impl->opt.counter_file.empty()) impl->writer = std::thread([impl] { impl->writer_body(); });
   impl->thread = std::thread([impl] {
     while (!impl->stop.load(std::memory_order_relaxed)) {

@@ -240,10 +240,15 @@ Result<std::unique_ptr<OperatorLink>> OperatorLink::open(const OperatorOptions& 
   l->channel_ = o.prefix + "COMMAND";
   l->ack_channel_ = o.prefix + "COMMAND_ACK";
   OperatorLink* self = l.get();
-  l->lcm_->subscribeFunction(
+  lcm::Subscription* acks = l->lcm_->subscribeFunction(
       l->ack_channel_,
       +[](const lcm::ReceiveBuffer* rbuf, const std::string&, OperatorLink* me) { me->on_ack(rbuf); },
       self);
+  // Answers to other operators' (or a forger's) commands share the channel: liblcm's default
+  // of 30 waiting datagrams could drop ours behind them.
+  if (acks == nullptr || acks->setQueueCapacity(1024) != 0) {
+    return error("LCM cannot subscribe to " + l->ack_channel_);
+  }
   if (o.telemetry) {
     l->lcm_->subscribeFunction(
         o.prefix + "TELEMETRY",

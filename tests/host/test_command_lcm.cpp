@@ -273,7 +273,7 @@ TEST(CommandLink, AFloodIsRateLimitedTheQueueBoundedAndADisarmStillGetsThrough) 
   f.request = static_cast<std::int8_t>(Request::disarm);
   const auto d = encode_command(f, "LQDG_COMMAND", &b.key);
   raw.publish("LQDG_COMMAND", d.data(), static_cast<unsigned>(d.size()));
-  ASSERT_TRUE(fw.wait_received(201));
+  ASSERT_TRUE(fw.wait_received(201)) << counters_json(fw.cmds().counters());
   std::this_thread::sleep_for(50ms);
   const std::uint64_t limited = fw.count(CommandOutcome::rate_limited);
   EXPECT_GE(limited, 150U) << "a burst of 40, a few more as the budget refills";
@@ -302,7 +302,7 @@ TEST(CommandLink, TheQueueToTheLoopIsBoundedAndSaysSo) {
     const auto d = encode_command(f, "LQDG_COMMAND", &b.key);
     raw.publish("LQDG_COMMAND", d.data(), static_cast<unsigned>(d.size()));
   }
-  ASSERT_TRUE(fw.wait_received(80));
+  ASSERT_TRUE(fw.wait_received(80)) << counters_json(fw.cmds().counters());
   std::this_thread::sleep_for(50ms);
   EXPECT_EQ(fw.count(CommandOutcome::queue_full), 16U);
 }

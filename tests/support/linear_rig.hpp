@@ -63,7 +63,10 @@ struct LinearRig {
   [[nodiscard]] double t() const { return static_cast<double>(t_us) * 1e-6; }
 
   /// Arms and runs until ARMED (or `max_steps`).
+  /// The arm interlock wants the operator heard on a step before the arm: one step with the
+  /// heartbeat comes first.
   bool arm(int max_steps = 5000) {
+    step();
     in.command.request = Request::arm;
     for (int k = 0; k < max_steps; ++k) {
       step();

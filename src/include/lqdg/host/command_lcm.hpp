@@ -57,6 +57,8 @@ class LcmCommands {
  public:
   static constexpr const char* kDefaultPrefix = "LQDG_";
   static constexpr int kMaxPerStep = 16;  ///< queued commands one step takes at most
+  /// Datagrams liblcm may hold for the reader thread (its own default, 30, drops a burst's tail).
+  static constexpr int kLcmQueueCapacity = 4096;
 
   /// Loads the counter file (missing: empty; unreadable or malformed: the reason), proves it
   /// can be written, subscribes to <prefix>COMMAND on `o.url` and starts the threads.
