@@ -10,6 +10,7 @@ FW=${1:?lqdg-fw}
 RIG=${2:?lqdg-rig-sim}
 CMD=${3:?lqdg-cmd}
 WORK=${4:?scratch directory}
+rm -rf "$WORK"  # keys and counter files from an earlier run would change the outcomes
 mkdir -p "$WORK"
 # shellcheck source=tests/cli/checks.sh
 source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
@@ -76,7 +77,7 @@ check "the sender's counter file exists" bash -c "ls '$XDG_STATE_HOME'/lqdg/send
 "$CMD" --lcm-url memq:// --insecure --no-wait arm 2>"$WORK/err"; rc=$?
 check "lqdg-cmd --insecure --no-wait exits 0" test "$rc" -eq 0
 check "  ... with a warning" grep -q "unauthenticated" "$WORK/err"
-for bad in roll:five roll:nan pitch:inf roll: roll:5deg tilt:3 "roll:5 roll:6"; do
+for bad in roll:five roll:nan pitch:inf roll: roll:5deg "roll:5 roll:6" tilt:3; do
   # shellcheck disable=SC2086
   "$CMD" --lcm-url memq:// setpoint $bad 2>"$WORK/err"; rc=$?
   check "lqdg-cmd setpoint $bad exits 2" test "$rc" -eq 2
@@ -136,5 +137,25 @@ check "lqdg-fw --insecure-commands with --key-file is refused" test "$rc" -ne 0
 check "lqdg-fw says where its keys come from" grep -q "1 key(s) from" "$WORK/err"
 HOME=/nonexistent "$FW" --lcm-url memq:// --can lqdgnone0 --key-file /dev/null >/dev/null 2>"$WORK/err"; rc=$?
 check "lqdg-fw --key-file /dev/null (not a regular file) exits 2" test "$rc" -eq 2
+
+# The board's key as the package's postinst makes it (tools/scripts/install-command-key.sh).
+INSTALL_KEY=$(dirname "${BASH_SOURCE[0]}")/../../tools/scripts/install-command-key.sh
+grp=$(id -gn)
+bash "$INSTALL_KEY" --group "$grp" --etc "$WORK/etc" --state "$WORK/state" --lqdg-cmd "$CMD" \
+  2>"$WORK/err"; rc=$?
+check "install-command-key.sh exits 0" test "$rc" -eq 0
+check "  ... the key is 640, the group's" test "$(stat -c '%a %G' "$WORK/etc/command.key")" = "640 $grp"
+check "  ... the counter directory is 770" test "$(stat -c %a "$WORK/state")" = 770
+first=$(sha256sum <"$WORK/etc/command.key")
+bash "$INSTALL_KEY" --group "$grp" --etc "$WORK/etc" --state "$WORK/state" --lqdg-cmd "$CMD" \
+  2>"$WORK/err"; rc=$?
+check "install-command-key.sh again exits 0" test "$rc" -eq 0
+check "  ... and keeps the key" test "$(sha256sum <"$WORK/etc/command.key")" = "$first"
+"$FW" --key-file "$WORK/etc/command.key" --counter-file "$WORK/state/command-counters" \
+  --lcm-url memq:// --can lqdgnone0 >/dev/null 2>"$WORK/err"
+check "  ... lqdg-fw reads that key" grep -q "1 key(s) from" "$WORK/err"
+bash "$INSTALL_KEY" --group lqdg-no-such-group --etc "$WORK/etc2" --lqdg-cmd "$CMD" 2>"$WORK/err"; rc=$?
+check "install-command-key.sh without the group exits 1" test "$rc" -eq 1
+check "  ... and makes no key" test ! -e "$WORK/etc2/command.key"
 
 finish
