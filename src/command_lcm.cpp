@@ -16,6 +16,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "lqdg/base/spsc_queue.hpp"
+#include "lqdg_lcm/event_t.hpp"
 #include "lqdg/host/telemetry_lcm.hpp"  // check_url
 #include "lqdg/host/text_file.hpp"
 #include "lqdg/host/text_format.hpp"
@@ -73,9 +74,9 @@ std::string counters_json(const LcmCommandCounters& c) {
   }
   appendf(s,
           "}, \"answers_sent\": %llu, \"answers_suppressed\": %llu, \"answers_lost\": %llu, "
-          "\"counter_writes\": %llu, \"counter_write_errors\": %llu}",
-          u(c.answers_sent), u(c.answers_suppressed), u(c.answers_lost), u(c.counter_writes),
-          u(c.counter_write_errors));
+          "\"refusal_events\": %llu, \"counter_writes\": %llu, \"counter_write_errors\": %llu}",
+          u(c.answers_sent), u(c.answers_suppressed), u(c.answers_lost), u(c.refusal_events),
+          u(c.counter_writes), u(c.counter_write_errors));
   return s;
 }
 
@@ -163,7 +164,8 @@ struct LcmCommands::Impl {
         unauth_answers(opt.refusal_answers_per_s), auth_answers(opt.refusal_answers_per_s * 2.5) {}
 
   CommandReaderOptions opt;
-  std::string ack_channel;
+  std::string ack_channel, event_channel;
+  lqdg_lcm::event_t event{};  // LCM thread only
   CommandVerifier verifier;  // LCM thread only
   TokenBucket budget, unauth_answers, auth_answers;  // LCM thread only
   std::uint64_t seq = 0;     // LCM thread only
@@ -184,7 +186,7 @@ struct LcmCommands::Impl {
 
   // counters (written by the LCM thread, read by anyone)
   std::atomic<std::uint64_t> received{0}, n_accepted{0}, n_refused{0}, answers_sent{0},
-      answers_suppressed{0}, answers_lost{0};
+      answers_suppressed{0}, answers_lost{0}, events_sent{0};
   std::array<std::atomic<std::uint64_t>, kOutcomeSlots> by_outcome{};
   std::array<std::atomic<std::uint64_t>, kCommandKindCount> by_kind{};
 
@@ -234,6 +236,28 @@ struct LcmCommands::Impl {
     }
   }
 
+  /// A refusal at the boundary on <prefix>EVENT too (event_t kind 3, command_refusal), so
+  /// lcm-spy and a log of LQDG_EVENT show it beside the loop's own refusals. Only the answered
+  /// ones: a flood's suppressed refusals are counted, not published.
+  void publish_refusal_event(CommandOutcome o, LoopState st) {
+    lqdg_lcm::event_t& e = event;
+    e.t_us = steady_us();
+    e.step = -1;
+    e.kind = kCommandRefusalKind;
+    e.from_state = static_cast<std::int8_t>(st);
+    e.to_state = e.from_state;
+    e.reason = static_cast<std::int8_t>(o);
+    e.kind_name = "command_refusal";
+    e.from_name = to_string(st);
+    e.to_name = e.from_name;
+    e.reason_name = to_string(o);
+    if (lcm->publish(event_channel, &e) == 0) {
+      events_sent.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      answers_lost.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+
   void on_message(const lcm::ReceiveBuffer* rbuf) {
     received.fetch_add(1, std::memory_order_relaxed);
     const std::int64_t now = wall_clock_us();
@@ -253,6 +277,7 @@ struct LcmCommands::Impl {
       const bool sign = v.key_known && !unauthenticated_refusal(v.outcome);
       publish_answer(v.cmd.f.key_id, v.cmd.f.sender, v.cmd.f.counter, sign, v.key_index,
                      v.outcome, st, v.detail);
+      publish_refusal_event(v.outcome, st);
       return;
     }
     Queued q;
@@ -273,6 +298,7 @@ struct LcmCommands::Impl {
       count(CommandOutcome::queue_full, nullptr);
       publish_answer(q.key_id, q.sender, q.counter, q.key_known, q.key_index,
                      CommandOutcome::queue_full, st, "the loop has 64 commands waiting");
+      publish_refusal_event(CommandOutcome::queue_full, st);
     }
   }
 
@@ -358,6 +384,7 @@ Result<std::unique_ptr<LcmCommands>> LcmCommands::open(CommandReaderOptions o) {
   c->impl_ = std::make_unique<Impl>(std::move(o));
   Impl* impl = c->impl_.get();
   impl->ack_channel = c->ack_channel_;
+  impl->event_channel = impl->opt.prefix + "EVENT";
   impl->verifier.guard() = loaded;
   impl->lcm = std::make_unique<lcm::LCM>(impl->opt.url);
   if (!impl->lcm->good()) return error("LCM cannot open '" + impl->opt.url + "' for commands");
@@ -479,6 +506,7 @@ LcmCommandCounters LcmCommands::counters() const {
   c.answers_sent = m.answers_sent.load(std::memory_order_relaxed);
   c.answers_suppressed = m.answers_suppressed.load(std::memory_order_relaxed);
   c.answers_lost = m.answers_lost.load(std::memory_order_relaxed);
+  c.refusal_events = m.events_sent.load(std::memory_order_relaxed);
   {
     std::lock_guard<std::mutex> lock(m.wmutex);
     c.counter_writes = m.writes;

@@ -18,6 +18,8 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "lqdg_lcm/event_t.hpp"
+
 #include "lqdg/base/units.hpp"
 #include "lqdg/config/defaults.hpp"
 #include "lqdg/control/loop_instances.hpp"
@@ -203,6 +205,14 @@ TEST(CommandLink, ForgedUnsignedAndReplayedDatagramsAreRefusedAndCounted) {
   Firmware fw(b.reader());
   lcm::LCM raw(kUrl);
   ASSERT_TRUE(raw.good());
+  std::vector<lqdg_lcm::event_t> events;
+  struct EventSink {
+    std::vector<lqdg_lcm::event_t>* out;
+    void on(const lcm::ReceiveBuffer*, const std::string&, const lqdg_lcm::event_t* e) {
+      out->push_back(*e);
+    }
+  } sink{&events};
+  ASSERT_NE(raw.subscribe("LQDG_EVENT", &EventSink::on, &sink), nullptr);
   CommandFields f = request_of(Request::arm);
   f.key_id = b.key.id;
   f.sender = 4242;
@@ -226,6 +236,21 @@ TEST(CommandLink, ForgedUnsignedAndReplayedDatagramsAreRefusedAndCounted) {
   EXPECT_EQ(fw.count(CommandOutcome::replay), 3U);
   EXPECT_EQ(fw.count(CommandOutcome::no_mac), 1U);
   EXPECT_EQ(fw.count(CommandOutcome::bad_mac), 1U);
+  // Each refusal is on LQDG_EVENT too, by name, beside the loop's events.
+  for (int i = 0; i < 100 && events.size() < 5; ++i) raw.handleTimeout(20);
+  std::map<std::string, int> by_name;
+  for (const lqdg_lcm::event_t& e : events) {
+    if (e.kind != kCommandRefusalKind) continue;
+    EXPECT_EQ(e.kind_name, "command_refusal");
+    EXPECT_EQ(e.step, -1);
+    EXPECT_EQ(e.from_name, "DISARMED");
+    EXPECT_EQ(e.reason_name, to_string(static_cast<CommandOutcome>(e.reason)));
+    ++by_name[e.reason_name];
+  }
+  EXPECT_EQ(by_name["replay"], 3);
+  EXPECT_EQ(by_name["no_mac"], 1);
+  EXPECT_EQ(by_name["bad_mac"], 1);
+  EXPECT_EQ(fw.cmds().counters().refusal_events, 5U);
   // The genuine one reached the loop once (refused there: no heartbeat before it).
   EXPECT_EQ(fw.count(loop_outcome(Reason::operator_lost)), 1U);
   EXPECT_EQ(fw.state(), LoopState::disarmed);

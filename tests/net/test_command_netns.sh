@@ -273,4 +273,7 @@ at_least 1 accepted_by_kind reset 1
 at_least 1 accepted_by_kind heartbeat 20
 exactly 2 refused_by_reason replay 2
 exactly 2 - accepted 0
+# The answered refusals are on LQDG_EVENT too (the rest of a flood is counted, not echoed).
+at_least 1 - refusal_events 20
+exactly 2 - refusal_events 2
 finish

@@ -5,7 +5,8 @@
 // only ever does non-blocking pops and pushes. docs/security.md explains why each step is there.
 //
 //   LCM thread:   datagram ─> rate budget ─> CommandVerifier ─> queue (64) or the disarm latch
-//                   └─> refusals answered at once (bounded per second), counted by reason
+//                   └─> refusals answered at once and published on <prefix>EVENT (both
+//                       bounded per second), counted by reason
 //   loop thread:  poll(cmd)   takes the disarm latch and up to 16 queued commands per step
 //                 report(...) after the step: what the loop did with each (accepted, or the
 //                             loop's reason) ─> queue ─> LCM thread ─> COMMAND_ACK
@@ -44,10 +45,15 @@ struct LcmCommandCounters {
   std::uint64_t answers_sent = 0;
   std::uint64_t answers_suppressed = 0;  ///< refusals not answered (over the answer budget)
   std::uint64_t answers_lost = 0;        ///< the loop's answer queue was full, or publish failed
+  std::uint64_t refusal_events = 0;      ///< boundary refusals published on <prefix>EVENT
   std::uint64_t counter_writes = 0;      ///< state file writes
   std::uint64_t counter_write_errors = 0;
   std::string counter_error;             ///< the last write error ("" if none)
 };
+
+/// event_t.kind of a command refused at the boundary (its reason is the CommandOutcome code,
+/// its reason_name the outcome's name; lcm/event_t.lcm). The loop's kinds are 1 and 2.
+inline constexpr std::int8_t kCommandRefusalKind = 3;
 
 /// The start of open()'s message when the counter file is there but cannot be used as one
 /// (a bad input, not a missing resource).
