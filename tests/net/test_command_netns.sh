@@ -238,7 +238,7 @@ for path in sys.argv[1:]:
     d = json.load(open(path))["commands"]
     print(f"  {path.rsplit('/', 1)[-1]}: received {d['received']}, accepted {d['accepted']}, "
           f"refused {d['refused']} (answers {d['answers_sent']} sent, {d['answers_suppressed']} "
-          f"suppressed)")
+          f"suppressed; {d['refusal_events']} refusals on LQDG_EVENT)")
     for k, v in sorted(d["refused_by_reason"].items(), key=lambda kv: -kv[1]):
         print(f"    refused {k:24s} {v:6d}")
     for k, v in d["accepted_by_kind"].items():
