@@ -24,5 +24,7 @@ add_test(NAME test_command_lcm
 set_tests_properties(test_command_lcm PROPERTIES LABELS "firmware;lcm" SKIP_RETURN_CODE 77
                      TIMEOUT 120)
 lqdg_add_test(test_config_toml SOURCES test_config_toml.cpp LIBS lqdg::config)
-lqdg_add_test(test_text_file SOURCES test_text_file.cpp LIBS lqdg_host_io)
+lqdg_add_test(test_text_file SOURCES test_text_file.cpp LIBS lqdg_host_io Threads::Threads)
+lqdg_add_test(test_text_format SOURCES test_text_format.cpp LIBS lqdg_host_io)
+lqdg_add_test(test_cli SOURCES test_cli.cpp LIBS lqdg_cli)
 lqdg_add_test(test_toml_reader SOURCES test_toml_reader.cpp LIBS lqdg_host_io)
