@@ -24,6 +24,7 @@ struct LinearRig {
       : loop(s), setup(s),
         inertia{cfg.rig.ixx, cfg.rig.iyy, cfg.rig.izz} {
     in.command.controller = s.initial_controller;
+    in.command.heartbeat = true;  // an operator who is always there (the watchdog's tests clear it)
     for (auto& e : in.esc) e.seen = true;
   }
 
@@ -62,7 +63,10 @@ struct LinearRig {
   [[nodiscard]] double t() const { return static_cast<double>(t_us) * 1e-6; }
 
   /// Arms and runs until ARMED (or `max_steps`).
+  /// The arm interlock wants the operator heard on a step before the arm: one step with the
+  /// heartbeat comes first.
   bool arm(int max_steps = 5000) {
+    step();
     in.command.request = Request::arm;
     for (int k = 0; k < max_steps; ++k) {
       step();
