@@ -27,8 +27,10 @@ constexpr RigConfig kConstexprConfig = [] {
 }();
 static_assert(kConstexprConfig.design.game_state_count() == 3);
 static_assert(default_rig_config().design.game[0].q[1] == 400.0);
+// R_d = 4R: about twice the smallest admissible R_d of the delay-aware model (config/rig.toml).
 static_assert(default_rig_config().design.game[1].rd ==
-              2.0 * default_rig_config().design.game[1].r);
+              4.0 * default_rig_config().design.game[1].r);
+static_assert(default_rig_config().design.model == DesignModel::delay_aware);
 static_assert(default_rig_config().control.controller == ControllerKind::lqdg);
 
 TEST(ConfigValidate, ConstexprConfigsPass) {
@@ -159,6 +161,23 @@ TEST(ConfigValidate, EachRuleReportsItsKey) {
       {"failsafe.arming_ramp_s", edited([](RigConfig& c) { c.failsafe.arming_ramp_s = -0.1; })},
       {"failsafe.arming_ramp_s", edited([](RigConfig& c) { c.failsafe.arming_ramp_s = 60.1; })},
       {"failsafe.arming_ramp_s", edited([&](RigConfig& c) { c.failsafe.arming_ramp_s = inf; })},
+      {"failsafe.operator_timeout_s", edited([](RigConfig& c) {  // one period: too short
+         c.failsafe.operator_timeout_s = c.loop.period_s;
+       })},
+      {"failsafe.operator_timeout_s",
+       edited([](RigConfig& c) { c.failsafe.operator_timeout_s = 10.5; })},
+      {"failsafe.operator_timeout_s",
+       edited([&](RigConfig& c) { c.failsafe.operator_timeout_s = nan; })},
+      {"failsafe.rest_rate_dps", edited([](RigConfig& c) { c.failsafe.rest_rate_dps = 0.0; })},
+      {"failsafe.rest_rate_dps", edited([](RigConfig& c) { c.failsafe.rest_rate_dps = 400.0; })},
+      {"failsafe.rest_rate_dps", edited([&](RigConfig& c) { c.failsafe.rest_rate_dps = inf; })},
+      // [commands]
+      {"commands.time_window_s", edited([](RigConfig& c) { c.commands.time_window_s = 0.0; })},
+      {"commands.time_window_s", edited([](RigConfig& c) { c.commands.time_window_s = 4000.0; })},
+      {"commands.time_window_s", edited([&](RigConfig& c) { c.commands.time_window_s = nan; })},
+      {"commands.max_rate_hz", edited([](RigConfig& c) { c.commands.max_rate_hz = 0.5; })},
+      {"commands.max_rate_hz", edited([](RigConfig& c) { c.commands.max_rate_hz = 1e6; })},
+      {"commands.max_rate_hz", edited([&](RigConfig& c) { c.commands.max_rate_hz = -inf; })},
       // [can]
       {"can.node_id", edited([](RigConfig& c) { c.can.node_id = 0; })},
       {"can.node_id", edited([](RigConfig& c) { c.can.node_id = 128; })},
@@ -299,6 +318,25 @@ TEST(ConfigValidate, BoundariesOfTheNewTables) {
        [](RigConfig& r) { r.failsafe.arming_ramp_s = -5e-324; }},
       {"failsafe.arming_ramp_s", [](RigConfig& r) { r.failsafe.arming_ramp_s = 60.0; },
        [](RigConfig& r) { r.failsafe.arming_ramp_s = std::nextafter(60.0, 61.0); }},
+      {"failsafe.operator_timeout_s",
+       [](RigConfig& r) { r.failsafe.operator_timeout_s = 2.0 * r.loop.period_s; },
+       [](RigConfig& r) {
+         r.failsafe.operator_timeout_s = std::nextafter(2.0 * r.loop.period_s, 0.0);
+       }},
+      {"failsafe.operator_timeout_s", [](RigConfig& r) { r.failsafe.operator_timeout_s = 10.0; },
+       [](RigConfig& r) { r.failsafe.operator_timeout_s = std::nextafter(10.0, 11.0); }},
+      {"failsafe.rest_rate_dps", [](RigConfig& r) { r.failsafe.rest_rate_dps = 5e-324; },
+       [](RigConfig& r) { r.failsafe.rest_rate_dps = 0.0; }},
+      {"failsafe.rest_rate_dps", [](RigConfig& r) { r.failsafe.rest_rate_dps = 360.0; },
+       [](RigConfig& r) { r.failsafe.rest_rate_dps = std::nextafter(360.0, 400.0); }},
+      {"commands.time_window_s", [](RigConfig& r) { r.commands.time_window_s = 5e-324; },
+       [](RigConfig& r) { r.commands.time_window_s = 0.0; }},
+      {"commands.time_window_s", [](RigConfig& r) { r.commands.time_window_s = 3600.0; },
+       [](RigConfig& r) { r.commands.time_window_s = std::nextafter(3600.0, 4000.0); }},
+      {"commands.max_rate_hz", [](RigConfig& r) { r.commands.max_rate_hz = 1.0; },
+       [](RigConfig& r) { r.commands.max_rate_hz = std::nextafter(1.0, 0.0); }},
+      {"commands.max_rate_hz", [](RigConfig& r) { r.commands.max_rate_hz = 100000.0; },
+       [](RigConfig& r) { r.commands.max_rate_hz = std::nextafter(100000.0, 1e9); }},
   };
   for (const Edge& e : edges) {
     SCOPED_TRACE(e.key);
@@ -418,8 +456,14 @@ TEST(ConfigValidatePlausible, RigParametersOrdersOfMagnitudeOffAreRefused) {
 }
 
 TEST(ConfigValidatePlausible, LoopPeriodFromTenKilohertzToTenHertzInWholeMicroseconds) {
-  const auto fast = [](RigConfig& r) { r.loop.period_s = 1e-4; };
+  // At 10 kHz the delay-aware model's 8 periods of delay hold 0.8 ms: the AHRS latency must fit.
+  const auto fast = [](RigConfig& r) {
+    r.loop.period_s = 1e-4;
+    r.design.sensor_latency_s = 7e-4;
+  };
   EXPECT_TRUE(check_default_with(fast).ok) << check_default_with(fast).reason.c_str();
+  EXPECT_STREQ(check_default_with([](RigConfig& r) { r.loop.period_s = 1e-4; }).key,
+               "design.sensor_latency_s");  // the shipped 1 ms is more than 7 periods there
   const ConfigCheck too_fast =
       check_default_with([](RigConfig& r) { r.loop.period_s = std::nextafter(1e-4, 0.0); });
   EXPECT_STREQ(too_fast.key, "loop.period_s");

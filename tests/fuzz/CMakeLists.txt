@@ -1,8 +1,10 @@
 # Fuzz targets (libFuzzer entry point LLVMFuzzerTestOneInput) over the inputs a program reads
 # from outside: the DroneCAN receive path, lqdg-candump's reader, lqdg-design's JSON problem
-# reader and the TOML readers (rig configuration and SIL scenario), with committed seed
-# corpora in corpus/ (tools/python/make_fuzz_corpus.py). Each target compiles the sources it
-# needs itself: the fuzz preset builds nothing else (the top-level CMakeLists stops before src/).
+# reader, the TOML readers (rig configuration and SIL scenario) and the firmware's operator
+# command decoder and verifier, with committed seed corpora in corpus/
+# (tools/python/make_fuzz_corpus.py, tools/python/make_command_vectors.py). Each target
+# compiles the sources it needs itself: the fuzz preset builds nothing else (the top-level
+# CMakeLists stops before src/).
 #
 #  * LQDG_BUILD_FUZZ=ON (the `fuzz` preset, clang-14): real libFuzzer binaries under ASan+UBSan;
 #    ctest runs each for LQDG_FUZZ_SECONDS, starting from the seeds, new inputs kept in the
@@ -11,7 +13,7 @@
 #    seed corpus once, so it is replayed under every compiler and sanitizer of the suite.
 find_package(nlohmann_json 3 REQUIRED)
 
-# 20 s each: the four targets run two at a time on CI's two cores, 40 s of wall time in all.
+# 20 s each: the five targets run two at a time on CI's two cores, 60 s of wall time in all.
 set(LQDG_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz target runs in ctest (fuzz preset)")
 set(src ${PROJECT_SOURCE_DIR}/src)
 set(candump_src ${src}/candump_decode.cpp)
@@ -72,3 +74,14 @@ target_compile_definitions(${LQDG_FUZZ_LAST} PRIVATE TOML_HEADER_ONLY=1
   LQDG_INSTALL_SYSCONFDIR="/etc" LQDG_INSTALL_DATADIR="/usr/share")
 target_compile_options(${LQDG_FUZZ_LAST} PRIVATE
   -include ${CMAKE_CURRENT_SOURCE_DIR}/toml_as_shipped.h)
+
+# The command decoder and verifier (src/command_auth.cpp) with the files it needs; the fuzz
+# preset builds nothing else, so the generated LCM headers and libsodium are found here.
+set(command_src ${src}/command_auth.cpp ${src}/text_file.cpp ${src}/text_format.cpp)
+if(LQDG_BUILD_FUZZ)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/lcm ${PROJECT_BINARY_DIR}/lcm)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(LQDG_SODIUM REQUIRED IMPORTED_TARGET GLOBAL libsodium)
+endif()
+lqdg_fuzz_target(fuzz_command command ${command_src})
+target_link_libraries(${LQDG_FUZZ_LAST} PRIVATE lqdg::lcm_types PkgConfig::LQDG_SODIUM)

@@ -44,6 +44,14 @@ enum class Augmentation : std::uint8_t {
 
 inline constexpr int kMaxAxisStates = 4;
 
+/// Which plant the gains are designed on (design/delay_model.hpp, docs/design-math.md §9).
+enum class DesignModel : std::uint8_t {
+  double_integrator,  ///< [rate, angle, (∫err)]: torque acts at once, no delay
+  delay_aware,        ///< + the rotor lag and the loop delay: [.., torque, command history]
+};
+inline constexpr std::array<const char*, 2> kDesignModelNames{"double_integrator",
+                                                               "delay_aware"};
+
 /// Weights of one axis' LQIR-DG game: J = Σ x'Qx + u'Ru − d'R_d d, Q = diag(q).
 struct GameAxisWeights {
   std::array<double, kMaxAxisStates> q{};  ///< diagonal of Q; the first state_count() used
@@ -66,6 +74,9 @@ struct LoopConfig {
 
 struct DesignConfig {
   Augmentation augmentation = Augmentation::angle_integral;
+  DesignModel model = DesignModel::delay_aware;
+  double rotor_tau_s = 0.02;       ///< rotor lag the delay-aware model assumes (s)
+  double sensor_latency_s = 0.001; ///< AHRS latency it adds to one control period (s)
   std::array<GameAxisWeights, kAxisCount> game{};
   std::array<LqrAxisWeights, kAxisCount> lqr{};
 
@@ -136,13 +147,30 @@ struct EscConfig {
   constexpr bool operator==(const EscConfig&) const = default;
 };
 
-/// When the loop stops trusting its inputs (FAILSAFE), and the arming ramp.
+/// When the loop stops trusting its inputs or its operator (FAILSAFE), the arming ramp, and
+/// what "at rest" means for arming and for leaving FAILSAFE.
 struct FailsafeConfig {
   double ahrs_timeout_s = 0.02;  ///< newest AHRS sample older than this: stale
   double esc_timeout_s = 0.1;    ///< no status from an ESC for this long: missing
   double loop_late_s = 0.01;     ///< time between two steps longer than this: loop late
   double arming_ramp_s = 2.0;    ///< ARMING ramps the rotors from idle to Ω_mean this long
+  /// While ARMING or ARMED, no operator heartbeat for this long: FAILSAFE (operator_lost).
+  double operator_timeout_s = 0.5;
+  /// Every |body rate| below this (deg/s): the rig is at rest (required to arm and to reset).
+  double rest_rate_dps = 5.0;
   constexpr bool operator==(const FailsafeConfig&) const = default;
+};
+
+/// The operator command path's numbers (the firmware's command reader, src/command_lcm.cpp;
+/// the key and counter files are the firmware's flags, not configuration).
+struct CommandConfig {
+  /// A command whose sender time differs from the board's clock by more than this (s) is
+  /// refused as stale: both clocks must be synchronized (NTP) to within it.
+  double time_window_s = 2.0;
+  /// Commands checked per second; beyond it the others are refused unverified (rate_limited)
+  /// until the budget refills. Disarms are always checked.
+  double max_rate_hz = 200.0;
+  constexpr bool operator==(const CommandConfig&) const = default;
 };
 
 /// Which clock the AHRS samples are timed on (dronecan::TimeBase).
@@ -175,6 +203,7 @@ struct RigConfig {
   EscConfig esc{};
   FailsafeConfig failsafe{};
   CanConfig can{};
+  CommandConfig commands{};
   constexpr bool operator==(const RigConfig&) const = default;
 };
 
