@@ -31,6 +31,10 @@ endif()
 set(LQDG_BINDIR ${CMAKE_INSTALL_FULL_BINDIR})
 set(LQDG_SYSCONFDIR ${CMAKE_INSTALL_FULL_SYSCONFDIR})
 set(LQDG_DOCDIR ${CMAKE_INSTALL_FULL_DATAROOTDIR}/doc/lqdg-fw)
+# The package's private programs: install-command-key.sh, which the postinst runs
+# (firmware/package/postinst: command_key) and the unit's comment names. lib/, not
+# CMAKE_INSTALL_LIBDIR: that is the multiarch library directory on Debian.
+set(LQDG_PKGLIBDIR ${CMAKE_INSTALL_PREFIX}/lib/lqdg)
 configure_file(lqdg-fw.service.in ${CMAKE_CURRENT_BINARY_DIR}/lqdg-fw.service @ONLY)
 install(TARGETS lqdg-fw RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/config/rig.toml DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/lqdg)
@@ -42,3 +46,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/docs/firmware.md ${PROJECT_SOURCE_DIR}/docs/
               ${PROJECT_SOURCE_DIR}/docs/loop.md ${PROJECT_SOURCE_DIR}/README.md
         DESTINATION ${LQDG_DOCDIR})
 install(FILES examples/80-lqdg-can0.network DESTINATION ${LQDG_DOCDIR}/examples)
+# The board's operator command key (docs/security.md "Keys"; the script lives with the other
+# scripts in tools/scripts/).
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/tools/scripts/install-command-key.sh
+        DESTINATION ${LQDG_PKGLIBDIR})

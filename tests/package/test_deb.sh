@@ -8,8 +8,11 @@
 # files where a Debian system expects them, /etc/lqdg/rig.toml declared a conffile, every
 # library a program needs provided by a package the Depends name, no path of the build machine
 # in any installed file, the units' ExecStart naming the installed paths, the maintainer
-# scripts' syntax and the marked command-key hook; then the installed firmware flies, reads
-# /etc/lqdg/rig.toml (an edit there shows in its log), and refuses a broken one naming it.
+# scripts' syntax; then the installed firmware flies, reads /etc/lqdg/rig.toml (an edit there
+# shows in its log), and refuses a broken one naming it. The command key (amd64): the
+# postinst's command_key() runs in the root, makes /etc/lqdg/command.key (0640 root:lqdg) and
+# /var/lib/lqdg, keeps the key when run again, and the installed firmware, as the user lqdg,
+# reads that key and writes its counter file there.
 # How the scratch root is entered:
 #   amd64 (this machine): the libraries ldd names are copied in, and the firmware runs in a
 #     chroot in private mount and network namespaces with /proc mounted (root needed: without
@@ -62,9 +65,11 @@ for f in /usr/bin/lqdg-fw /usr/bin/lqdg-cmd /usr/bin/lqdg-candump /usr/bin/lqdg-
          /usr/bin/lqdg-rig-sim /etc/lqdg/rig.toml /lib/systemd/system/lqdg-fw.service \
          /lib/systemd/system/lqdg-can@.service /usr/share/doc/lqdg-fw/copyright \
          /usr/share/doc/lqdg-fw/firmware.md /usr/share/doc/lqdg-fw/examples/80-lqdg-can0.network \
-         /usr/share/lqdg/lcm/command_t.lcm; do
+         /usr/share/lqdg/lcm/command_t.lcm /usr/lib/lqdg/install-command-key.sh; do
   check "the package holds $f" grep -qxF "$f" "$WORK/contents"
 done
+check "install-command-key.sh is installed executable" \
+  bash -c "dpkg-deb -c '$deb' | grep -Eq '^-rwxr-xr-x .* \./usr/lib/lqdg/install-command-key\.sh\$'"
 check "nothing under /usr/local or /usr/etc" bash -c "! grep -Eq '^/usr/(local|etc)' '$WORK/contents'"
 mkdir -p "$WORK/ctl"
 dpkg-deb -e "$deb" "$WORK/ctl"
@@ -73,7 +78,13 @@ for s in postinst prerm postrm; do
   check "$s is a valid sh script" sh -n "$WORK/ctl/$s"
 done
 check "postinst makes the system user lqdg" grep -q -- '--gecos "lqdg flight controller" lqdg$' "$WORK/ctl/postinst"
-check "postinst has the marked command-key hook (issue 12)" grep -q '^# HOOK (issue 12' "$WORK/ctl/postinst"
+check "postinst's command_key runs the packaged install-command-key.sh for the group lqdg" \
+  grep -qx '  /usr/lib/lqdg/install-command-key.sh --group lqdg --lqdg-cmd /usr/bin/lqdg-cmd' \
+  "$WORK/ctl/postinst"
+check "postinst calls command_key after make_user" \
+  bash -c "grep -A1 -x '    make_user' '$WORK/ctl/postinst' | grep -qx '    command_key'"
+check "postrm removes the key and the counters on purge" \
+  bash -c "grep -qx '      rm -f /etc/lqdg/command.key' '$WORK/ctl/postrm' && grep -qx '      rm -rf /var/lib/lqdg' '$WORK/ctl/postrm'"
 
 root=$WORK/root
 mkdir -p "$root"
@@ -86,6 +97,10 @@ check "lqdg-fw.service runs /usr/bin/lqdg-fw with /etc/lqdg/rig.toml" \
   grep -qx 'ExecStart=/usr/bin/lqdg-fw --config /etc/lqdg/rig.toml --can can0 .*' \
   "$root/lib/systemd/system/lqdg-fw.service"
 check "lqdg-fw.service runs as lqdg" grep -qx 'User=lqdg' "$root/lib/systemd/system/lqdg-fw.service"
+check "lqdg-fw.service gives it /var/lib/lqdg for the counters (StateDirectory=lqdg)" \
+  grep -qx 'StateDirectory=lqdg' "$root/lib/systemd/system/lqdg-fw.service"
+check "lqdg-fw.service reads the key at the default --key-file (no --key-file, no --insecure-commands)" \
+  bash -c "! grep '^ExecStart=' '$root/lib/systemd/system/lqdg-fw.service' | grep -Eq -- '--(key-file|counter-file|insecure-commands)'"
 
 # Every library a program needs comes from a package the Depends name (dpkg's database: this
 # machine's, or the arm64 sysroot's).
@@ -161,6 +176,64 @@ check "it read /etc/lqdg/rig.toml (250 Hz after the edit)" \
 # limits depends on this machine keeping real time, which cli_lqdg_fw_sim judges.
 check "it took the arm command" grep -q 'DISARMED -> ARMING (arm_command)' "$WORK/log"
 check "the loop ran" grep -Eq '"steps": [1-9][0-9]*' "$WORK/summary.json"
+
+# The command key as the package's postinst makes it (amd64: in the chroot; the arm64 root has
+# no shell qemu-user could run the script with). The root gets what command_key() needs: sh,
+# bash, env, install, getent and their libraries (lqdg-cmd's too), and the user and group lqdg
+# as make_user() would have made them with adduser (not in the root: it is Perl).
+if [[ -z $QEMU ]]; then
+  uid=990 gid=990
+  mkdir -p "$root/bin" "$root/usr/bin" "$root/dev"
+  [[ -e $root/dev/null ]] || { mknod -m 666 "$root/dev/null" c 1 3 && mknod -m 444 "$root/dev/urandom" c 1 9; }
+  cp -L "$(command -v dash)" "$root/bin/sh"
+  for t in bash env install getent; do cp -L "$(command -v "$t")" "$root/usr/bin/$t"; done
+  while read -r lib; do
+    [[ -e $root$lib ]] && continue
+    mkdir -p "$root$(dirname "$lib")"
+    cp -L "$lib" "$root$lib"
+  done < <(ldd "$root/bin/sh" "$root"/usr/bin/{bash,env,install,getent,lqdg-cmd} | grep -v ':$' |
+    grep -o '/[^ ]*' | sort -u)
+  printf 'root:x:0:0:root:/root:/bin/sh\nlqdg:x:%d:%d:lqdg flight controller:/nonexistent:/usr/sbin/nologin\n' \
+    "$uid" "$gid" >"$root/etc/passwd"
+  printf 'root:x:0:\nlqdg:x:%d:\n' "$gid" >"$root/etc/group"
+  # command_key() exactly as the postinst has it, called as the postinst calls it (as root).
+  hook=$(sed -n '/^command_key() {$/,/^}$/p' "$WORK/ctl/postinst")
+  in_root() {  # in_root [chroot options] <root> <command...>: chroot in its own namespaces
+    unshare -m -n --fork sh -c 'mount -t proc proc "$0/proc" && exec chroot "$@"' "$root" "$@"
+  }
+  in_root "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin /bin/sh -e -c "$hook
+command_key" >"$WORK/key.out" 2>&1
+  rc=$?
+  cat "$WORK/key.out"
+  check "postinst's command_key exits 0 in the root" test "$rc" -eq 0
+  check "... /etc/lqdg/command.key is 0640 root:lqdg" \
+    test "$(stat -c '%a %u %g' "$root/etc/lqdg/command.key" 2>&1)" = "640 0 $gid"
+  check "... /var/lib/lqdg is 0770 root:lqdg" \
+    test "$(stat -c '%a %u %g' "$root/var/lib/lqdg" 2>&1)" = "770 0 $gid"
+  key_sum=$(sha256sum <"$root/etc/lqdg/command.key")
+  in_root "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin /bin/sh -e -c "$hook
+command_key" >"$WORK/key2.out" 2>&1
+  rc=$?
+  check "command_key again (an upgrade) exits 0" test "$rc" -eq 0
+  check "... and keeps the key" bash -c "test -s '$root/etc/lqdg/command.key' && test \"\$(sha256sum <'$root/etc/lqdg/command.key')\" = '$key_sum'"
+  # The installed firmware as the unit runs it: the user lqdg, the default --key-file and
+  # --counter-file, LCM on (in-process memq://: the chroot has no network).
+  in_root --userspec="$uid:$gid" --groups="$gid" "$root" /usr/bin/lqdg-fw --sim-rig --lcm-url memq:// \
+    --rt-priority 0 --no-mlock --arm-after 0.3 --status-period 0 --duration 1.5 \
+    >"$WORK/key-summary.json" 2>"$WORK/key-log"
+  rc=$?
+  echo "--- log (user lqdg, with the key)"; cat "$WORK/key-log"; echo "--- summary"; cat "$WORK/key-summary.json"
+  check "the installed firmware as lqdg, with the postinst's key, exits 0" test "$rc" -eq 0
+  check "... it read the key and keeps its counters in /var/lib/lqdg" \
+    grep -q '^lqdg-fw: commands: 1 key(s) from /etc/lqdg/command.key, counters in /var/lib/lqdg/command-counters$' \
+    "$WORK/key-log"
+  check "... its summary says command_mode authenticated" \
+    grep -q '"command_mode": "authenticated"' "$WORK/key-summary.json"
+  check "... it wrote its counter file as lqdg" \
+    test "$(stat -c '%u' "$root/var/lib/lqdg/command-counters" 2>&1)" = "$uid"
+  check "... and armed on --arm-after (its own heartbeat)" \
+    grep -q 'DISARMED -> ARMING (arm_command)' "$WORK/key-log"
+fi
 
 # lintian: no tag left that is not overridden (firmware/package/lintian-overrides, each with
 # its reason).
