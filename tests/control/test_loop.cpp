@@ -113,8 +113,11 @@ TEST(LoopStates, ArmIsRefusedWithTheReason) {
 }
 
 TEST(LoopStates, LostSaddlePointAtALongerPeriodRefusesToArm) {
-  // The paper's Table 1 roll weights keep a saddle point at 2 ms and lose it at 5 ms.
+  // The paper's Table 1 roll weights keep a saddle point at 2 ms and lose it at 5 ms, on the
+  // paper's double-integrator model (config/paper-table1.toml sets it: its R_d is not
+  // admissible on the delay-aware default at any period).
   RigConfig paper = default_rig_config();
+  paper.design.model = DesignModel::double_integrator;
   paper.design.game[0] = GameAxisWeights{{7.91, 631.86, 214.28, 0.0}, 1.0, 1.2577};
   paper.loop.period_s = 0.002;
   EXPECT_TRUE(make_loop_setup<double>(paper).gains_ok) << make_loop_setup<double>(paper).reason.c_str();
