@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -63,7 +64,9 @@ struct Options {
   std::uint64_t draws = 1000, seed = 1;
   unsigned threads = 0;
   int worst = 5;
-  double settle_s = NAN, overshoot_pct = NAN, sse_mrad = NAN, peak_mrad = NAN;
+  // Unset (NaN: the config's spec applies). NAN is a float, which -Wdouble-promotion refuses.
+  static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+  double settle_s = kUnset, overshoot_pct = kUnset, sse_mrad = kUnset, peak_mrad = kUnset;
   bool no_plots = false, quiet = false;
   std::vector<std::string> merge_inputs;
 };
