@@ -18,28 +18,11 @@ SKIP=77
 mkdir -p "$WORK"
 rm -f "$WORK/ready" "$WORK/sub.out" "$WORK/pub.out"
 
-if ! command -v unshare >/dev/null; then
-  echo "SKIPPED: no unshare (Debian package util-linux)"; exit $SKIP
-fi
-if ! command -v ip >/dev/null; then
-  echo "SKIPPED: no ip (Debian package iproute2)"; exit $SKIP
-fi
-# As root: unshare -n. Otherwise a user namespace may allow it: unshare -rn (root mapped).
-if why=$(unshare -n true 2>&1); then
-  ns=(unshare -n)
-elif unshare -rn true 2>/dev/null; then
-  ns=(unshare -rn)
-else
-  echo "SKIPPED: cannot make a network namespace (unshare -n: ${why:-failed}; needs root or" \
-       "CAP_SYS_ADMIN, or unprivileged user namespaces for unshare -rn)"
-  exit $SKIP
-fi
-
 export PEER WORK N URL
-"${ns[@]}" bash -c '
+# The namespace, its loopback and the multicast route: tests/support/in_netns.sh (77 when no
+# namespace can be made here, 90 when the route cannot be set).
+bash "$(dirname "${BASH_SOURCE[0]}")/../support/in_netns.sh" bash -c '
   set -u
-  ip link set lo up || exit 90
-  ip route add 224.0.0.0/4 dev lo || exit 90
   "$PEER" subscribe --url "$URL" --count "$N" --timeout-s 20 --ready "$WORK/ready" \
       >"$WORK/sub.out" 2>&1 &
   sub=$!
@@ -57,6 +40,7 @@ export PEER WORK N URL
 '
 rc=$?
 case $rc in
+  77) exit $SKIP ;;
   0) echo "PASS: $N telemetry + $N truth records over UDP multicast, all received intact" ;;
   90) echo "FAIL: could not set up loopback multicast in the namespace"; exit 1 ;;
   *) echo "FAIL (exit $rc)"; exit 1 ;;
