@@ -293,20 +293,33 @@ std::vector<std::uint8_t> command_mac_input(const CommandFields& f, std::string_
   return b;
 }
 
-std::array<std::uint8_t, kCommandMacBytes> command_mac(const CommandFields& f,
-                                                       std::string_view channel,
-                                                       const CommandKey& key) {
-  const std::vector<std::uint8_t> in = command_mac_input(f, channel);
+namespace {
+
+// The one place a MAC is made or checked (commands and answers alike).
+std::array<std::uint8_t, kCommandMacBytes> mac_of(const std::vector<std::uint8_t>& in,
+                                                  const CommandKey& key) {
   std::array<std::uint8_t, kCommandMacBytes> mac{};
   crypto_auth(mac.data(), in.data(), in.size(), key.secret.data());
   return mac;
 }
 
+bool mac_matches(const std::vector<std::uint8_t>& in, const CommandKey& key,
+                 const std::uint8_t* mac, std::size_t n) {
+  return n == kCommandMacBytes &&
+         crypto_auth_verify(mac, in.data(), in.size(), key.secret.data()) == 0;
+}
+
+}  // namespace
+
+std::array<std::uint8_t, kCommandMacBytes> command_mac(const CommandFields& f,
+                                                       std::string_view channel,
+                                                       const CommandKey& key) {
+  return mac_of(command_mac_input(f, channel), key);
+}
+
 bool command_mac_ok(const CommandFields& f, std::string_view channel, const CommandKey& key,
                     const std::uint8_t* mac, std::size_t n) {
-  if (n != kCommandMacBytes) return false;
-  const std::vector<std::uint8_t> in = command_mac_input(f, channel);
-  return crypto_auth_verify(mac, in.data(), in.size(), key.secret.data()) == 0;
+  return n == kCommandMacBytes && mac_matches(command_mac_input(f, channel), key, mac, n);
 }
 
 bool decode_command(const void* data, std::size_t n, WireCommand& out) {
@@ -667,17 +680,12 @@ std::vector<std::uint8_t> ack_mac_input(const AckFields& a, std::string_view cha
 
 std::array<std::uint8_t, kCommandMacBytes> ack_mac(const AckFields& a, std::string_view channel,
                                                    const CommandKey& key) {
-  const std::vector<std::uint8_t> in = ack_mac_input(a, channel);
-  std::array<std::uint8_t, kCommandMacBytes> mac{};
-  crypto_auth(mac.data(), in.data(), in.size(), key.secret.data());
-  return mac;
+  return mac_of(ack_mac_input(a, channel), key);
 }
 
 bool ack_mac_ok(const AckFields& a, std::string_view channel, const CommandKey& key,
                 const std::uint8_t* mac, std::size_t n) {
-  if (n != kCommandMacBytes) return false;
-  const std::vector<std::uint8_t> in = ack_mac_input(a, channel);
-  return crypto_auth_verify(mac, in.data(), in.size(), key.secret.data()) == 0;
+  return n == kCommandMacBytes && mac_matches(ack_mac_input(a, channel), key, mac, n);
 }
 
 bool decode_ack(const void* data, std::size_t n, WireAck& out) {
