@@ -184,7 +184,8 @@ int run(const Options& o) {
     hooks.telemetry = lcm.get();
     hooks.on_row = [&](const lqdg::sil::Row& r) {
       lqdg::host::SimTruth t{};
-      t.t_us = static_cast<std::uint64_t>(std::llround(std::max(0.0, r.t) * 1e6));
+      t.t_us = r.t_us;  // the loop clock, as the step's telemetry (not the time since release)
+      t.step = r.step;
       for (std::size_t i = 0; i < 3; ++i) {
         t.angle[i] = r.angle[i];
         t.rate[i] = r.rate[i];
@@ -208,6 +209,9 @@ int run(const Options& o) {
   for (const ControllerKind c : sc.controllers) {
     const char* name = lqdg::to_string(c);
     hooks.progress = [&](double f) { progress.update(name, f); };
+#if LQDG_SIL_WITH_LCM
+    if (lcm) (void)lcm->begin_flight();  // each controller's flight has its own flight_id
+#endif
     results.push_back(lqdg::sil::run_scenario(cfg->config, setup, sc, c, hooks));
     progress.clear();
     const lqdg::sil::RunResult& r = results.back();

@@ -109,6 +109,8 @@ class Recorder {
   bool record(double t, const PlantState& truth, const Telemetry<double>& tm, const Vec3& d_mean) {
     Row r;
     r.t = t;
+    r.t_us = tm.t_us;
+    r.step = tm.step;
     r.angle = truth.euler;
     r.rate = truth.rate;
     r.angle_meas = tm.angle;

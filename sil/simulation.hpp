@@ -36,7 +36,9 @@ namespace lqdg::sil {
 
 /// One recorded control step (t >= 0).
 struct Row {
-  double t = 0.0;
+  double t = 0.0;                  ///< s since the release: (t_us - release_us) 1e-6
+  std::uint64_t t_us = 0;          ///< the loop clock of the step (its telemetry's t_us)
+  std::uint64_t step = 0;          ///< the loop's step counter (its telemetry's step)
   Vec3 angle{}, rate{};            ///< true (rad, rad/s)
   Vec3 angle_meas{}, rate_meas{};  ///< what the loop used
   Vec3 setpoint{}, reference{}, integrator{};

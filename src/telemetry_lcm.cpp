@@ -4,6 +4,7 @@
 
 #include <arpa/inet.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <charconv>
@@ -55,10 +56,30 @@ bool parse_uint(std::string_view s, unsigned long long& out) {
   return ec == std::errc{} && end == s.data() + s.size();
 }
 
+/// The flight a record belongs to, stamped by the producer (begin_flight(), publish()).
+struct FlightStamp {
+  std::int64_t flight_id = 0;
+  std::int64_t armed_us = -1;
+};
+struct TelemetryItem {
+  lqdg::Telemetry<double> record;
+  FlightStamp flight;
+};
+struct TruthItem {
+  SimTruth truth;
+  FlightStamp flight;
+};
+
+std::int64_t wall_clock_us() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
 }  // namespace
 
 struct LcmTelemetry::Impl {
-  using Record = std::variant<lqdg::Telemetry<double>, SimTruth>;
+  using Record = std::variant<TelemetryItem, TruthItem>;
   static_assert(std::is_trivially_copyable_v<Record>);
 
   // Shared between the producer and the drain thread.
@@ -68,6 +89,11 @@ struct LcmTelemetry::Impl {
   std::atomic<bool> stop_requested{false};
   std::atomic<std::uint64_t> telemetry_published{0}, truth_published{0}, events_published{0},
       stats_published{0}, publish_errors{0};
+  /// The newest record's loop clock and flight, for <prefix>STATS (written by the producer).
+  std::atomic<std::int64_t> last_t_us{0}, last_flight_id{0};
+
+  // The producer's own: the flight its records are stamped with.
+  FlightStamp flight{};
 
   // The drain thread's own (and the owner's before start / after join).
   std::unique_ptr<lcm::LCM> owned;
@@ -114,10 +140,13 @@ struct LcmTelemetry::Impl {
     return true;
   }
 
-  void send_telemetry(const lqdg::Telemetry<double>& t) {
+  void send_telemetry(const TelemetryItem& item) {
+    const lqdg::Telemetry<double>& t = item.record;
     lqdg_lcm::telemetry_t& m = m_telemetry;
     m.t_us = to_i64(t.t_us);
     m.step = t.step;
+    m.flight_id = item.flight.flight_id;
+    m.armed_us = item.flight.armed_us;
     m.state = static_cast<std::int8_t>(t.state);
     m.controller = static_cast<std::int8_t>(t.controller);
     m.health = t.health;
@@ -146,6 +175,7 @@ struct LcmTelemetry::Impl {
     lqdg_lcm::event_t& e = m_event;
     e.t_us = to_i64(t.t_us);
     e.step = t.step;
+    e.flight_id = item.flight.flight_id;
     e.kind = static_cast<std::int8_t>(t.event.kind);
     e.from_state = static_cast<std::int8_t>(t.event.from);
     e.to_state = static_cast<std::int8_t>(t.event.to);
@@ -157,9 +187,13 @@ struct LcmTelemetry::Impl {
     if (send(ch_event, e)) events_published.fetch_add(1, std::memory_order_relaxed);
   }
 
-  void send_truth(const SimTruth& s) {
+  void send_truth(const TruthItem& item) {
+    const SimTruth& s = item.truth;
     lqdg_lcm::sil_truth_t& m = m_truth;
     m.t_us = to_i64(s.t_us);
+    m.step = to_i64(s.step);
+    m.flight_id = item.flight.flight_id;
+    m.armed_us = item.flight.armed_us;
     copy_array(m.angle, s.angle);
     copy_array(m.rate, s.rate);
     copy_array(m.rotor_speed, s.rotor_speed);
@@ -169,9 +203,9 @@ struct LcmTelemetry::Impl {
 
   void send_stats() {
     lqdg_lcm::stats_t& m = m_stats;
-    m.t_us = std::chrono::duration_cast<std::chrono::microseconds>(
-                 std::chrono::system_clock::now().time_since_epoch())
-                 .count();
+    m.t_us = last_t_us.load(std::memory_order_relaxed);
+    m.flight_id = last_flight_id.load(std::memory_order_relaxed);
+    m.wall_us = wall_clock_us();
     const std::uint64_t tel = telemetry_published.load(std::memory_order_relaxed);
     const std::uint64_t tru = truth_published.load(std::memory_order_relaxed);
     m.records_pushed = to_i64(queue.pushed());
@@ -192,9 +226,9 @@ struct LcmTelemetry::Impl {
     for (; n < kQueueCapacity; ++n) {
       const Record* r = queue.front();
       if (r == nullptr) break;
-      if (const auto* t = std::get_if<lqdg::Telemetry<double>>(r)) {
+      if (const auto* t = std::get_if<TelemetryItem>(r)) {
         send_telemetry(*t);
-      } else if (const auto* s = std::get_if<SimTruth>(r)) {
+      } else if (const auto* s = std::get_if<TruthItem>(r)) {
         send_truth(*s);
       }
       queue.pop();
@@ -340,6 +374,7 @@ Result<std::unique_ptr<LcmTelemetry>> LcmTelemetry::attach(lcm::LCM& lcm,
 
 LcmTelemetry::LcmTelemetry(const std::string& url, const std::string& prefix)
     : url_(url), prefix_(prefix), impl_(std::make_unique<Impl>(prefix)) {
+  (void)begin_flight();
   if (prefix_.empty()) {
     error_ = "empty LCM channel prefix";
     return;
@@ -358,6 +393,7 @@ LcmTelemetry::LcmTelemetry(const std::string& url, const std::string& prefix)
 
 LcmTelemetry::LcmTelemetry(lcm::LCM& lcm, const std::string& prefix)
     : prefix_(prefix), impl_(std::make_unique<Impl>(prefix)) {
+  (void)begin_flight();
   if (prefix_.empty()) {
     error_ = "empty LCM channel prefix";
     return;
@@ -388,24 +424,46 @@ void LcmTelemetry::stop() {
 
 void LcmTelemetry::publish(const lqdg::Telemetry<double>& record) {
   Impl& i = *impl_;
+  // The flight's state follows every record, also one the queue then drops.
+  if (record.event.kind == lqdg::LoopEvent::Kind::transition &&
+      record.event.to == lqdg::LoopState::armed) {
+    i.flight.armed_us = to_i64(record.t_us);
+  }
+  i.last_t_us.store(to_i64(record.t_us), std::memory_order_relaxed);
+  i.last_flight_id.store(i.flight.flight_id, std::memory_order_relaxed);
   if (!i.accepting.load(std::memory_order_acquire)) {
     i.rejected.store(i.rejected.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     return;
   }
-  (void)i.queue.try_push_with([&record](Impl::Record& slot) noexcept {
-    slot.emplace<lqdg::Telemetry<double>>(record);
+  const FlightStamp stamp = i.flight;
+  (void)i.queue.try_push_with([&record, stamp](Impl::Record& slot) noexcept {
+    slot.emplace<TelemetryItem>(TelemetryItem{record, stamp});
   });
 }
 
 bool LcmTelemetry::publish_truth(const SimTruth& truth) {
   Impl& i = *impl_;
+  i.last_t_us.store(to_i64(truth.t_us), std::memory_order_relaxed);
+  i.last_flight_id.store(i.flight.flight_id, std::memory_order_relaxed);
   if (!i.accepting.load(std::memory_order_acquire)) {
     i.rejected.store(i.rejected.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     return false;
   }
-  return i.queue.try_push_with(
-      [&truth](Impl::Record& slot) noexcept { slot.emplace<SimTruth>(truth); });
+  const FlightStamp stamp = i.flight;
+  return i.queue.try_push_with([&truth, stamp](Impl::Record& slot) noexcept {
+    slot.emplace<TruthItem>(TruthItem{truth, stamp});
+  });
 }
+
+std::int64_t LcmTelemetry::begin_flight() {
+  Impl& i = *impl_;
+  const std::int64_t now = wall_clock_us();
+  i.flight.flight_id = std::max(now, i.flight.flight_id + 1);
+  i.flight.armed_us = -1;
+  return i.flight.flight_id;
+}
+
+std::int64_t LcmTelemetry::flight_id() const { return impl_->flight.flight_id; }
 
 LcmTelemetryCounters LcmTelemetry::counters() const {
   const Impl& i = *impl_;

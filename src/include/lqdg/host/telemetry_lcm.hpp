@@ -8,7 +8,10 @@
 //                      with an event), <prefix>SIL_TRUTH; <prefix>STATS once a second
 //
 // publish() and publish_truth() are the only calls meant for the real-time thread: they copy
-// the record into the queue and return. LCM's UDP publish takes a mutex and can block in
+// the record into the queue and return. Each record is stamped with its flight on the way in
+// (begin_flight(): flight_id, and armed_us, the loop clock at the step the flight last entered
+// ARMED), so every channel's messages of one flight carry the same flight_id and join on
+// (flight_id, step) or (flight_id, t_us): every t_us is the loop's clock. LCM's UDP publish takes a mutex and can block in
 // sendmsg, so it happens only on the drain thread (an ordinary std::thread). docs/telemetry.md
 // describes the channels and how to watch, record and replay them.
 #pragma once
@@ -29,9 +32,11 @@ class LCM;
 
 namespace lqdg::host {
 
-/// The simulator's ground truth at one step (published as lqdg_lcm::sil_truth_t).
+/// The simulator's ground truth at one step (published as lqdg_lcm::sil_truth_t, with the
+/// flight's flight_id and armed_us stamped by the publisher).
 struct SimTruth {
-  std::uint64_t t_us = 0;                 ///< simulation time, on the loop's clock (µs)
+  std::uint64_t t_us = 0;                 ///< the loop clock of the step (its telemetry's t_us)
+  std::uint64_t step = 0;                 ///< the step's counter (its telemetry's step)
   std::array<double, 3> angle{};          ///< true roll, pitch, yaw (rad)
   std::array<double, 3> rate{};           ///< true body rates p, q, r (rad/s)
   std::array<double, 4> rotor_speed{};    ///< true rotor speeds (rad/s)
@@ -83,6 +88,15 @@ class LcmTelemetry final : public lqdg::TelemetrySink<double> {
   void publish(const lqdg::Telemetry<double>& record) override;
   /// As publish(), for the simulator's ground truth (<prefix>SIL_TRUTH); false if dropped.
   bool publish_truth(const SimTruth& truth);
+
+  /// Starts a new flight: the records published from now on carry a new flight_id (the wall
+  /// clock in µs since the Unix epoch, and always larger than the previous one) and armed_us
+  /// -1 until one of them enters ARMED. The constructor starts the first one; a program that
+  /// flies several flight stacks in turn (lqdg-sil, one per controller) calls this before each.
+  /// Call it from the thread that publishes, between records. Returns the new flight_id.
+  std::int64_t begin_flight();
+  /// The flight the next record will carry.
+  [[nodiscard]] std::int64_t flight_id() const;
 
   /// Publishes everything still queued, a last <prefix>STATS, and joins the drain thread.
   /// Idempotent; records offered afterwards count as dropped. Not real-time safe.
