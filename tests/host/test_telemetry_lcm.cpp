@@ -105,20 +105,24 @@ TEST(TelemetryLcm, MemqDeliversEveryRecordFieldForField) {
   pub.stop();
   c.pump(lcm);
 
+  // The records never enter ARMED (their transitions go to FAILSAFE): armed_us stays -1.
+  const lqdg_test::Flight flight{pub.flight_id(), -1};
+  EXPECT_GT(flight.flight_id, 0);
   ASSERT_EQ(c.telemetry.size(), kRecords);
   for (std::uint32_t i = 0; i < kRecords; ++i) {
-    EXPECT_EQ(lqdg_test::diff(c.telemetry[i], make_telemetry(i)), "") << "telemetry " << i;
+    EXPECT_EQ(lqdg_test::diff(c.telemetry[i], make_telemetry(i), 0, &flight), "")
+        << "telemetry " << i;
   }
   ASSERT_EQ(c.truth.size(), kRecords);
   for (std::uint32_t i = 0; i < kRecords; ++i) {
-    EXPECT_EQ(lqdg_test::diff(c.truth[i], make_truth(i)), "") << "truth " << i;
+    EXPECT_EQ(lqdg_test::diff(c.truth[i], make_truth(i), &flight), "") << "truth " << i;
   }
   ASSERT_EQ(c.events.size(), events_in(0, kRecords));
   std::size_t e = 0;
   for (std::uint32_t i = 0; i < kRecords; ++i) {
     const lqdg::Telemetry<double> t = make_telemetry(i);
     if (t.event.kind == lqdg::LoopEvent::Kind::none) continue;
-    EXPECT_EQ(lqdg_test::diff(c.events[e++], t), "") << "event of record " << i;
+    EXPECT_EQ(lqdg_test::diff(c.events[e++], t, &flight), "") << "event of record " << i;
   }
   EXPECT_EQ(c.events[1].reason_name, "failsafe_latched");
   EXPECT_EQ(c.events[1].kind_name, "refusal");
@@ -238,10 +242,84 @@ TEST(TelemetryLcm, StatsArriveOnceASecondWhileRunning) {
   const auto now_us = std::chrono::duration_cast<std::chrono::microseconds>(
                           std::chrono::system_clock::now().time_since_epoch())
                           .count();
-  EXPECT_NEAR(static_cast<double>(c.stats[0].t_us), static_cast<double>(now_us), 5e6);
+  EXPECT_NEAR(static_cast<double>(c.stats[0].wall_us), static_cast<double>(now_us), 5e6);
+  // t_us is the loop clock of the newest record, flight_id its flight (not the wall clock).
+  EXPECT_EQ(c.stats[0].t_us, static_cast<std::int64_t>(make_telemetry(0).t_us));
+  EXPECT_EQ(c.stats[0].flight_id, pub.flight_id());
   pub.stop();
   c.pump(lcm);
   EXPECT_EQ(c.stats.size(), 2U);  // and the final one
+}
+
+// Flights: begin_flight() gives the records after it a new, larger flight_id and resets
+// armed_us; a transition to ARMED sets armed_us to that step's t_us for it and every later
+// record of the flight, truth included (so the SIL CSV's t = (t_us - armed_us) 1e-6 s).
+TEST(TelemetryLcm, RecordsCarryTheirFlightAndRelease) {
+  lcm::LCM lcm("memq://");
+  Collector c;
+  c.subscribe(lcm);
+  auto pub_owner = LcmTelemetry::attach(lcm);
+  ASSERT_TRUE(pub_owner.ok()) << pub_owner.message();
+  LcmTelemetry& pub = **pub_owner;
+  auto arming = [](std::uint32_t i) {
+    lqdg::Telemetry<double> t = make_telemetry(i);
+    t.event = {lqdg::LoopEvent::Kind::transition, lqdg::LoopState::arming, lqdg::LoopState::armed,
+               lqdg::Reason::none};
+    t.state = lqdg::LoopState::armed;
+    return t;
+  };
+  auto plain = [](std::uint32_t i) {
+    lqdg::Telemetry<double> t = make_telemetry(i);
+    t.event = {};
+    return t;
+  };
+  const std::int64_t first = pub.flight_id();
+  // Flight 1: steps 0, 1 before the release, 2 arms, 3 after; truth from step 2 on.
+  pub.publish(plain(0));
+  pub.publish(plain(1));
+  pub.publish(arming(2));
+  (void)pub.publish_truth(make_truth(2));
+  pub.publish(plain(3));
+  (void)pub.publish_truth(make_truth(3));
+  // Flight 2: the step counter and clock start again, as lqdg-sil's next controller does.
+  const std::int64_t second = pub.begin_flight();
+  EXPECT_GT(second, first);
+  EXPECT_EQ(pub.flight_id(), second);
+  pub.publish(plain(0));
+  pub.publish(arming(1));
+  (void)pub.publish_truth(make_truth(1));
+  // A third begun at once still gets a larger id (not the same microsecond).
+  const std::int64_t third = pub.begin_flight();
+  EXPECT_GT(third, second);
+  pub.publish(plain(0));
+  pub.stop();
+  c.pump(lcm);
+
+  const std::int64_t t2 = static_cast<std::int64_t>(make_telemetry(2).t_us);
+  const std::int64_t t1 = static_cast<std::int64_t>(make_telemetry(1).t_us);
+  const lqdg_test::Flight f1_before{first, -1}, f1{first, t2}, f2_before{second, -1},
+      f2{second, t1}, f3{third, -1};
+  ASSERT_EQ(c.telemetry.size(), 7U);
+  EXPECT_EQ(lqdg_test::diff(c.telemetry[0], plain(0), 0, &f1_before), "");
+  EXPECT_EQ(lqdg_test::diff(c.telemetry[1], plain(1), 0, &f1_before), "");
+  EXPECT_EQ(lqdg_test::diff(c.telemetry[2], arming(2), 0, &f1), "");
+  EXPECT_EQ(lqdg_test::diff(c.telemetry[3], plain(3), 0, &f1), "");
+  EXPECT_EQ(lqdg_test::diff(c.telemetry[4], plain(0), 0, &f2_before), "");
+  EXPECT_EQ(lqdg_test::diff(c.telemetry[5], arming(1), 0, &f2), "");
+  EXPECT_EQ(lqdg_test::diff(c.telemetry[6], plain(0), 0, &f3), "");
+  ASSERT_EQ(c.truth.size(), 3U);
+  EXPECT_EQ(lqdg_test::diff(c.truth[0], make_truth(2), &f1), "");
+  EXPECT_EQ(lqdg_test::diff(c.truth[1], make_truth(3), &f1), "");
+  EXPECT_EQ(lqdg_test::diff(c.truth[2], make_truth(1), &f2), "");
+  // Truth and telemetry of a step: one clock.
+  EXPECT_EQ(c.truth[0].t_us, c.telemetry[2].t_us);
+  EXPECT_EQ(c.truth[2].t_us, c.telemetry[5].t_us);
+  ASSERT_EQ(c.events.size(), 2U);
+  EXPECT_EQ(lqdg_test::diff(c.events[0], arming(2), &f1), "");
+  EXPECT_EQ(lqdg_test::diff(c.events[1], arming(1), &f2), "");
+  ASSERT_FALSE(c.stats.empty());
+  EXPECT_EQ(c.stats.back().flight_id, third);
+  EXPECT_EQ(c.stats.back().t_us, static_cast<std::int64_t>(make_telemetry(0).t_us));
 }
 
 TEST(TelemetryLcm, RecordsAfterStopAreDroppedNotSent) {

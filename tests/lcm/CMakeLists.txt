@@ -5,6 +5,10 @@
 add_executable(lqdg-lcm-peer lcm_peer.cpp)
 target_link_libraries(lqdg-lcm-peer PRIVATE lqdg::telemetry_lcm lqdg_warnings)
 target_include_directories(lqdg-lcm-peer PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+# lqdg-lcm-logcheck (log_check.cpp): records an LCM log, and joins a recorded SIL log's truth
+# and telemetry on (flight_id, step) into the SIL's CSV (lcm_sil_log_join).
+add_executable(lqdg-lcm-logcheck log_check.cpp)
+target_link_libraries(lqdg-lcm-logcheck PRIVATE lqdg::telemetry_lcm lqdg_warnings)
 add_test(NAME lcm_udpm_netns
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_udpm_netns.sh
                  $<TARGET_FILE:lqdg-lcm-peer> ${CMAKE_CURRENT_BINARY_DIR}/lcm_udpm_netns 1000)
@@ -59,6 +63,14 @@ if(TARGET lqdg-sil)
                    $<TARGET_FILE:lqdg-lcm-peer> $<TARGET_FILE:lqdg-sil>
                    ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_udpm_netns)
   set_tests_properties(lcm_sil_udpm_netns PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
+                       TIMEOUT 120)
+  # A recorded log of two SIL flights: truth and telemetry join on (flight_id, step), and the
+  # pairs give back, byte for byte, the CSVs lqdg-sil wrote (issue 14).
+  add_test(NAME lcm_sil_log_join
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sil_log_join.sh
+                   $<TARGET_FILE:lqdg-lcm-logcheck> $<TARGET_FILE:lqdg-sil>
+                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_log_join)
+  set_tests_properties(lcm_sil_log_join PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
                        TIMEOUT 120)
 endif()
 

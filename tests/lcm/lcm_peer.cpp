@@ -108,10 +108,18 @@ struct Checker {
   std::map<std::int64_t, int> telemetry_seen, truth_seen, events_seen;
   std::uint64_t stats = 0, bad = 0, unexpected = 0;
   std::string first_bad;
+  std::int64_t flight_id = 0;  // the first message's: the publisher flies one flight
 
   void note_bad(const std::string& what) {
     ++bad;
     if (first_bad.empty()) first_bad = what;
+  }
+  void same_flight(const char* what, std::int64_t step, std::int64_t id) {
+    if (flight_id == 0) flight_id = id;
+    if (id <= 0 || id != flight_id) {
+      note_bad(std::string(what) + " " + std::to_string(step) + ": flight_id " +
+               std::to_string(id) + ", the first message's " + std::to_string(flight_id));
+    }
   }
   void on_telemetry(const lqdg_lcm::telemetry_t* m) {
     if (m->step < 0 || m->step >= count) {
@@ -121,6 +129,7 @@ struct Checker {
     const std::string d =
         lqdg_test::diff(*m, lqdg_test::make_telemetry(static_cast<std::uint32_t>(m->step)));
     if (!d.empty()) note_bad("telemetry " + std::to_string(m->step) + ": " + d);
+    same_flight("telemetry", m->step, m->flight_id);
     ++telemetry_seen[m->step];
   }
   void on_event(const lqdg_lcm::event_t* m) {
@@ -131,16 +140,18 @@ struct Checker {
     const std::string d =
         lqdg_test::diff(*m, lqdg_test::make_telemetry(static_cast<std::uint32_t>(m->step)));
     if (!d.empty()) note_bad("event " + std::to_string(m->step) + ": " + d);
+    same_flight("event", m->step, m->flight_id);
     ++events_seen[m->step];
   }
   void on_truth(const lqdg_lcm::sil_truth_t* m) {
-    const std::int64_t i = (m->t_us - 1'000'001) / 2'000;
+    const std::int64_t i = m->step;
     if (i < 0 || i >= count) {
       ++unexpected;
       return;
     }
     const std::string d = lqdg_test::diff(*m, lqdg_test::make_truth(static_cast<std::uint32_t>(i)));
     if (!d.empty()) note_bad("truth " + std::to_string(i) + ": " + d);
+    same_flight("truth", i, m->flight_id);
     ++truth_seen[i];
   }
   void on_stats(const lqdg_lcm::stats_t*) { ++stats; }
@@ -333,9 +344,11 @@ int sample(const Args& a) {
 
   const lqdg::Telemetry<double> t = lqdg_test::make_telemetry(13);  // with a transition
   const lqdg::host::SimTruth s = lqdg_test::make_truth(13);
+  std::int64_t flight_id = 0;  // the publisher's first flight
   {
     auto pub_owner = LcmTelemetry::attach(lcm);
     LcmTelemetry& pub = *pub_owner.value();
+    flight_id = pub.flight_id();
     pub.publish(t);
     (void)pub.publish_truth(s);
     pub.stop();
@@ -352,6 +365,8 @@ int sample(const Args& a) {
   Expected te(lqdg_lcm::telemetry_t::getHash());
   te.line("t_us", t.t_us);
   te.line("step", t.step);
+  te.line("flight_id", flight_id);
+  te.line("armed_us", -1);  // record 13's transition is ARMED -> FAILSAFE: never armed
   te.line("state", static_cast<int>(t.state));
   te.line("controller", static_cast<int>(t.controller));
   te.line("health", t.health);
@@ -378,6 +393,7 @@ int sample(const Args& a) {
   Expected ev(lqdg_lcm::event_t::getHash());
   ev.line("t_us", t.t_us);
   ev.line("step", t.step);
+  ev.line("flight_id", flight_id);
   ev.line("kind", static_cast<int>(t.event.kind));
   ev.line("from_state", static_cast<int>(t.event.from));
   ev.line("to_state", static_cast<int>(t.event.to));
@@ -389,6 +405,9 @@ int sample(const Args& a) {
 
   Expected tr(lqdg_lcm::sil_truth_t::getHash());
   tr.line("t_us", s.t_us);
+  tr.line("step", s.step);
+  tr.line("flight_id", flight_id);
+  tr.line("armed_us", -1);
   tr.array("angle", s.angle);
   tr.array("rate", s.rate);
   tr.array("rotor_speed", s.rotor_speed);
@@ -399,12 +418,15 @@ int sample(const Args& a) {
   lqdg_lcm::stats_t st;
   const std::string& sb = captured["LQDG_STATS"];
   if (st.decode(sb.data(), 0, static_cast<int>(sb.size())) < 0 || st.records_pushed != 2 ||
-      st.records_published != 2 || st.events_published != 1) {
+      st.records_published != 2 || st.events_published != 1 ||
+      st.t_us != static_cast<std::int64_t>(s.t_us) || st.flight_id != flight_id) {
     std::cerr << "lqdg-lcm-peer sample: the final stats are not decodable or not the totals\n";
     return 1;
   }
   Expected sx(lqdg_lcm::stats_t::getHash());
   sx.line("t_us", st.t_us);
+  sx.line("flight_id", st.flight_id);
+  sx.line("wall_us", st.wall_us);
   sx.line("records_pushed", st.records_pushed);
   sx.line("records_dropped", st.records_dropped);
   sx.line("records_published", st.records_published);

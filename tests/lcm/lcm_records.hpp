@@ -57,9 +57,11 @@ inline lqdg::Telemetry<double> make_telemetry(std::uint32_t i) {
   return t;
 }
 
+/// The truth of record i's step: the same loop clock and step as make_telemetry(i).
 inline lqdg::host::SimTruth make_truth(std::uint32_t i) {
   lqdg::host::SimTruth s{};
-  s.t_us = 1'000'000ULL + 2'000ULL * i + 1ULL;
+  s.t_us = 1'000'000ULL + 2'000ULL * i;
+  s.step = i;
   int f = 100;
   for (double& x : s.angle) x = value(i, f++);
   for (double& x : s.rate) x = value(i, f++);
@@ -94,14 +96,27 @@ void array(std::ostringstream& out, const char* name, const A (&got)[N],
 }
 }  // namespace detail
 
+/// The flight stamp a message must carry (LcmTelemetry::begin_flight(); armed_us -1 before the
+/// flight's first transition to ARMED). Not checked where the receiver cannot know it (another
+/// process's publisher): there the messages are compared with each other instead.
+struct Flight {
+  std::int64_t flight_id = 0;
+  std::int64_t armed_us = -1;
+};
+
 /// "" if `m` carries `t` (and `dropped` as dropped_records), else the first field that differs.
+/// With `flight`, flight_id and armed_us are compared too.
 inline std::string diff(const lqdg_lcm::telemetry_t& m, const lqdg::Telemetry<double>& t,
-                        std::int64_t dropped = 0) {
+                        std::int64_t dropped = 0, const Flight* flight = nullptr) {
   std::ostringstream o;
   using detail::array;
   using detail::field;
   field(o, "t_us", m.t_us, static_cast<std::int64_t>(t.t_us));
   field(o, "step", m.step, static_cast<std::int64_t>(t.step));
+  if (flight != nullptr) {
+    field(o, "flight_id", m.flight_id, flight->flight_id);
+    field(o, "armed_us", m.armed_us, flight->armed_us);
+  }
   field(o, "state", m.state, static_cast<std::int8_t>(t.state));
   field(o, "controller", m.controller, static_cast<std::int8_t>(t.controller));
   field(o, "health", m.health, static_cast<std::int32_t>(t.health));
@@ -127,7 +142,8 @@ inline std::string diff(const lqdg_lcm::telemetry_t& m, const lqdg::Telemetry<do
   return o.str();
 }
 
-inline std::string diff(const lqdg_lcm::event_t& m, const lqdg::Telemetry<double>& t) {
+inline std::string diff(const lqdg_lcm::event_t& m, const lqdg::Telemetry<double>& t,
+                        const Flight* flight = nullptr) {
   std::ostringstream o;
   using detail::field;
   const char* kind = t.event.kind == lqdg::LoopEvent::Kind::transition ? "transition"
@@ -135,6 +151,7 @@ inline std::string diff(const lqdg_lcm::event_t& m, const lqdg::Telemetry<double
                                                                        : "none";
   field(o, "t_us", m.t_us, static_cast<std::int64_t>(t.t_us));
   field(o, "step", m.step, static_cast<std::int64_t>(t.step));
+  if (flight != nullptr) field(o, "flight_id", m.flight_id, flight->flight_id);
   field(o, "kind", m.kind, static_cast<std::int8_t>(t.event.kind));
   field(o, "from_state", m.from_state, static_cast<std::int8_t>(t.event.from));
   field(o, "to_state", m.to_state, static_cast<std::int8_t>(t.event.to));
@@ -146,10 +163,16 @@ inline std::string diff(const lqdg_lcm::event_t& m, const lqdg::Telemetry<double
   return o.str();
 }
 
-inline std::string diff(const lqdg_lcm::sil_truth_t& m, const lqdg::host::SimTruth& s) {
+inline std::string diff(const lqdg_lcm::sil_truth_t& m, const lqdg::host::SimTruth& s,
+                        const Flight* flight = nullptr) {
   std::ostringstream o;
   using detail::array;
   detail::field(o, "t_us", m.t_us, static_cast<std::int64_t>(s.t_us));
+  detail::field(o, "step", m.step, static_cast<std::int64_t>(s.step));
+  if (flight != nullptr) {
+    detail::field(o, "flight_id", m.flight_id, flight->flight_id);
+    detail::field(o, "armed_us", m.armed_us, flight->armed_us);
+  }
   array(o, "angle", m.angle, s.angle);
   array(o, "rate", m.rate, s.rate);
   array(o, "rotor_speed", m.rotor_speed, s.rotor_speed);

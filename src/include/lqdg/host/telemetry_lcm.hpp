@@ -11,9 +11,10 @@
 // the record into the queue and return. Each record is stamped with its flight on the way in
 // (begin_flight(): flight_id, and armed_us, the loop clock at the step the flight last entered
 // ARMED), so every channel's messages of one flight carry the same flight_id and join on
-// (flight_id, step) or (flight_id, t_us): every t_us is the loop's clock. LCM's UDP publish takes a mutex and can block in
-// sendmsg, so it happens only on the drain thread (an ordinary std::thread). docs/telemetry.md
-// describes the channels and how to watch, record and replay them.
+// (flight_id, step) or (flight_id, t_us): every t_us is the loop's clock. LCM's UDP publish
+// takes a mutex and can block in sendmsg, so it happens only on the drain thread (an ordinary
+// std::thread). docs/telemetry.md describes the channels and how to watch, record and replay
+// them.
 #pragma once
 
 #include <array>
