@@ -7,6 +7,8 @@
 # Targets:
 #   lqdg::lcm_types   INTERFACE: the generated headers' include directory (as SYSTEM: lcm-gen's
 #                     code is not held to lqdg_warnings) and liblcm (pkg-config "lcm", glib)
+#   lqdg_lcm_python   the Python types (in "all"): <build>/lcm/python/lqdg_lcm/*.py, its
+#                     directory the target property LQDG_PYTHON_DIR (tools/python/lqdg_log.py)
 #   lqdg_lcm_java     the types jar (in "all"); its path is the target property LQDG_JAR.
 #                     Only when Java is there (javac, jar, java and lcm.jar): without it the
 #                     C++ side builds and tests as before, this target does not exist, and a
@@ -93,6 +95,25 @@ target_include_directories(lqdg_lcm_types SYSTEM INTERFACE "${cpp_dir}")
 target_link_libraries(lqdg_lcm_types INTERFACE PkgConfig::LQDG_LCM)
 # Followed transitively: whatever links lqdg::lcm_types waits for the headers.
 add_dependencies(lqdg_lcm_types lqdg_lcm_cpp)
+
+# Python types (lcm-gen -p, package lqdg_lcm in <build>/lcm/python): what tools/python/lqdg_log.py
+# decodes a recorded log with. Plain Python (struct): generating them needs nothing but lcm-gen;
+# reading a log needs the PyPI lcm package (tools/python/requirements.txt).
+set(py_dir "${CMAKE_CURRENT_BINARY_DIR}/python")
+set(lcm_py "")
+foreach(t IN LISTS LQDG_LCM_TYPE_NAMES)
+  list(APPEND lcm_py "${py_dir}/lqdg_lcm/${t}.py")
+endforeach()
+add_custom_command(
+  OUTPUT ${lcm_py}
+  COMMAND ${CMAKE_COMMAND} -E rm -rf "${py_dir}"
+  COMMAND ${CMAKE_COMMAND} -E make_directory "${py_dir}"
+  COMMAND "${LQDG_LCM_GEN}" -p --ppath "${py_dir}" ${lcm_files}
+  DEPENDS ${lcm_files}
+  COMMENT "lcm-gen -p: Python types for lcm/*.lcm"
+  VERBATIM)
+add_custom_target(lqdg_lcm_python ALL DEPENDS ${lcm_py})
+set_target_properties(lqdg_lcm_python PROPERTIES LQDG_PYTHON_DIR "${py_dir}")
 
 # Java types jar (for lcm-spy: tools/lcm-spy puts it on the CLASSPATH).
 if(NOT lqdg_java_missing)

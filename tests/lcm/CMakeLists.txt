@@ -71,6 +71,15 @@ if(TARGET lqdg-sil)
                    $<TARGET_FILE:lqdg-lcm-logcheck> $<TARGET_FILE:lqdg-sil>
                    ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_log_join)
   set_tests_properties(lcm_sil_log_join PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
-                       TIMEOUT 120)
+                       TIMEOUT 120 FIXTURES_SETUP lqdg_sil_log)
+  # tools/python/lqdg_log.py csv on that log gives back lqdg-sil's CSVs byte for byte. Needs a
+  # Python with the PyPI lcm package ($LQDG_PYTHON or <repo>/.venv): skipped (77) without it.
+  get_target_property(lqdg_lcm_py_dir lqdg_lcm_python LQDG_PYTHON_DIR)
+  add_test(NAME lcm_log_csv
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_log_csv.sh ${lqdg_lcm_py_dir}
+                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_log_join
+                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_log_csv)
+  set_tests_properties(lcm_log_csv PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77 TIMEOUT 60
+                       FIXTURES_REQUIRED lqdg_sil_log)
 endif()
 

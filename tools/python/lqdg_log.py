@@ -1,0 +1,207 @@
+#!/usr/bin/env python3
+"""lqdg-log: turn a recorded LCM log of lqdg flights into files people analyse.
+
+    lqdg_log.py csv LOG --out DIR [--types DIR] [--prefix LQDG_]
+
+csv writes one CSV per flight (telemetry_t.flight_id) in exactly the columns and number
+format of the SIL's CSV (sil/outputs.cpp csv_columns(), write_csv: %.9g), so tools/plot_sil.py
+and any script written for lqdg-sil's output read a recorded flight the same way. A row is
+a step from the release on (armed_us >= 0: the flight's last entry into ARMED), with
+t = (t_us - armed_us) 1e-6 s. The truth columns (roll, pitch, yaw, p, q, r, omega1..4,
+d_roll, d_pitch, d_yaw) come from the step's sil_truth_t, joined on (flight_id, step). A flight
+without truth (a real rig) leaves them empty. The file is DIR/<controller>.csv, the controller
+of the flight's first row. When two flights in the log flew the same controller, the files are
+DIR/flight<N>-<controller>.csv, with N the flight's place in the log (1, 2, ...).
+
+The messages are decoded with the Python types lcm-gen makes at build time (<build>/lcm/python,
+target lqdg_lcm_python). By default they are looked for in build/ci, build/dev, build/asan of
+this repository. Reading the log needs the PyPI lcm package (tools/python/requirements.txt;
+source tools/scripts/venv.sh to make .venv).
+
+Exit status: 0 if every flight was written; 1 if the log cannot be read or a flight is
+incomplete (a step missing from the telemetry or the truth, a truth record without its
+telemetry). The CSVs that could be written are still written and the problems are printed.
+2 on bad usage (argparse).
+"""
+from __future__ import annotations
+
+import argparse
+import collections
+import pathlib
+import sys
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+AXES = ("roll", "pitch", "yaw")
+RATES = ("p", "q", "r")
+STATES = ("DISARMED", "ARMING", "ARMED", "FAILSAFE")  # lqdg::LoopState, to_string()
+CONTROLLERS = ("lqdg", "lqir", "lqr", "none")  # lqdg::ControllerKind, to_string()
+
+
+def csv_columns() -> list[str]:
+    """The SIL CSV's header, as sil/outputs.cpp csv_columns() builds it."""
+    c = ["t", *AXES, *RATES]
+    c += [a + "_meas" for a in AXES] + [a + "_meas" for a in RATES]
+    c += [a + "_setpoint" for a in AXES] + [a + "_ref" for a in AXES]
+    c += [a + "_integrator" for a in AXES]
+    c += ["u_" + a + "_demand" for a in AXES] + ["u_" + a for a in AXES]
+    c += [f"omega{i}_cmd" for i in range(1, 5)] + [f"omega{i}" for i in range(1, 5)]
+    c += ["d_" + a for a in AXES] + ["sat_" + a for a in AXES] + ["state"]
+    return c
+
+
+def num(v: float) -> str:
+    return "%.9g" % v  # C's printf %.9g, as write_csv's put()
+
+
+def name_of(table: tuple[str, ...], i: int) -> str:
+    return table[i] if 0 <= i < len(table) else f"unknown({i})"
+
+
+def find_types(explicit: str | None) -> pathlib.Path:
+    candidates = [pathlib.Path(explicit)] if explicit else [
+        REPO / "build" / b / "lcm" / "python" for b in ("ci", "dev", "asan")]
+    for d in candidates:
+        if (d / "lqdg_lcm" / "telemetry_t.py").is_file():
+            return d
+    where = ", ".join(str(d) for d in candidates)
+    sys.exit(f"lqdg-log: no generated LCM Python types in {where} (build the target "
+             "lqdg_lcm_python, or name the directory with --types)")
+
+
+class Flight:
+    def __init__(self, flight_id: int):
+        self.flight_id = flight_id
+        self.telemetry = {}  # step -> telemetry_t
+        self.truth = {}  # step -> sil_truth_t
+        self.duplicates = 0
+
+
+def read_log(path: str, prefix: str, types) -> tuple[list[Flight], int]:
+    import lcm  # the PyPI package: only reading a log needs it
+
+    decoders = {prefix + "TELEMETRY": types.telemetry_t, prefix + "SIL_TRUTH": types.sil_truth_t}
+    flights: dict[int, Flight] = {}
+    undecodable = 0
+    log = lcm.EventLog(path, "r")
+    for event in log:
+        cls = decoders.get(event.channel)
+        if cls is None:
+            continue
+        try:
+            m = cls.decode(event.data)
+        except ValueError:
+            undecodable += 1
+            continue
+        f = flights.setdefault(m.flight_id, Flight(m.flight_id))
+        table = f.telemetry if cls is types.telemetry_t else f.truth
+        if m.step in table:
+            f.duplicates += 1
+        table[m.step] = m
+    log.close()
+    return sorted(flights.values(), key=lambda f: f.flight_id), undecodable
+
+
+def rows(f: Flight, problems: list[str]):
+    """The flight's CSV rows: its steps from the release on, truth joined on the step."""
+    where = f"flight {f.flight_id}"
+    steps = sorted(f.telemetry)
+    if steps and steps != list(range(steps[0], steps[0] + len(steps))):
+        missing = sorted(set(range(steps[0], steps[-1] + 1)) - set(steps))
+        problems.append(f"{where}: {len(missing)} telemetry steps missing (first {missing[0]})")
+    orphans = sorted(set(f.truth) - set(f.telemetry))
+    if orphans:
+        problems.append(f"{where}: {len(orphans)} truth records without their telemetry "
+                        f"(first step {orphans[0]})")
+    have_truth = bool(f.truth)
+    off_clock = []  # steps whose truth is not on its telemetry's clock or release
+    for step in steps:
+        m = f.telemetry[step]
+        if m.armed_us < 0 or m.t_us < m.armed_us:
+            continue
+        s = f.truth.get(step)
+        if have_truth and s is None:
+            problems.append(f"{where}: step {step} has no truth")
+            have_truth = False  # once per flight
+        if s is not None and (s.t_us != m.t_us or s.armed_us != m.armed_us):
+            if not off_clock:
+                problems.append(f"{where}: step {step}: truth at t_us {s.t_us} (armed_us "
+                                f"{s.armed_us}), its telemetry at {m.t_us} ({m.armed_us})")
+            off_clock.append(step)
+        cells = [num((float(m.t_us) - float(m.armed_us)) * 1e-6)]
+        cells += [num(v) for v in s.angle] + [num(v) for v in s.rate] if s else [""] * 6
+        for arr in (m.angle, m.rate, m.setpoint, m.reference, m.integrator, m.torque_demand,
+                    m.torque, m.omega):
+            cells += [num(v) for v in arr]
+        cells += [num(v) for v in s.rotor_speed] + [num(v) for v in s.disturbance] if s \
+            else [""] * 7
+        cells += ["1" if (m.saturation >> (2 * a)) & 3 else "0" for a in range(3)]
+        cells.append(name_of(STATES, m.state))
+        yield m, cells
+    if len(off_clock) > 1:
+        problems.append(f"{where}: {len(off_clock)} truth records off their telemetry's clock")
+
+
+def csv_command(a: argparse.Namespace) -> int:
+    sys.path.insert(0, str(find_types(a.types)))
+    import lqdg_lcm  # noqa: E402  (generated at build time)
+
+    if pathlib.Path(a.log).exists() and not pathlib.Path(a.log).is_file():
+        print(f"lqdg-log: {a.log} is not a regular file (an LCM log is one)", file=sys.stderr)
+        return 1
+    try:
+        flights, undecodable = read_log(a.log, a.prefix, lqdg_lcm)
+    except (OSError, ValueError) as e:
+        print(f"lqdg-log: cannot read {a.log}: {e}", file=sys.stderr)
+        return 1
+    problems = [f"{undecodable} messages did not decode"] if undecodable else []
+    out = pathlib.Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for f in flights:
+        if f.duplicates:
+            problems.append(f"flight {f.flight_id}: {f.duplicates} steps twice")
+        body = list(rows(f, problems))
+        f.controller = name_of(CONTROLLERS, body[0][0].controller) if body else "none"
+        f.lines = [",".join(cells) for _, cells in body]
+    names = [f.controller for f in flights]
+    for k, f in enumerate(flights, 1):
+        if not f.lines:
+            problems.append(f"flight {f.flight_id}: never armed, no rows (not written)")
+            continue
+        stem = f.controller if names.count(f.controller) == 1 else f"flight{k}-{f.controller}"
+        path = out / f"{stem}.csv"
+        with open(path, "w", encoding="ascii", newline="") as fh:
+            fh.write(",".join(csv_columns()) + "\n")
+            fh.writelines(line + "\n" for line in f.lines)
+        truth = "with truth" if f.truth else "no truth"
+        written.append(f"{path} ({len(f.lines)} rows, flight {f.flight_id}, {truth})")
+    for w in written:
+        print(f"wrote {w}")
+    for p in problems:
+        print(f"lqdg-log: {p}", file=sys.stderr)
+    if not flights:
+        print(f"lqdg-log: no {a.prefix}TELEMETRY messages in {a.log}", file=sys.stderr)
+        return 1
+    return 1 if problems else 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog="lqdg-log", description="Recorded LCM logs of lqdg flights, as files to analyse.",
+        epilog="Exit status: 0 done; 1 the log cannot be read or a flight is incomplete "
+               "(what could be written is written); 2 bad usage.")
+    sub = p.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("csv", help="one CSV per flight, in the SIL CSV's columns",
+                       description="One CSV per flight (flight_id) in exactly the SIL CSV's "
+                       "columns (sil/outputs.cpp): DIR/<controller>.csv.")
+    c.add_argument("log", help="an LCM log (lcm-logger, lqdg-lcm-logcheck record)")
+    c.add_argument("--out", required=True, help="directory for the CSVs (created if missing)")
+    c.add_argument("--types", help="directory holding the generated lqdg_lcm Python package "
+                   "(default: build/{ci,dev,asan}/lcm/python of this repository)")
+    c.add_argument("--prefix", default="LQDG_", help="channel prefix (default LQDG_)")
+    a = p.parse_args(argv)
+    return csv_command(a)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
