@@ -77,7 +77,12 @@ class Flight:
 
 
 def read_log(path: str, prefix: str, types) -> tuple[list[Flight], int]:
-    import lcm  # the PyPI package: only reading a log needs it
+    try:
+        import lcm  # the PyPI package: only reading a log needs it
+    except ImportError:
+        sys.exit("lqdg-log: reading an LCM log needs the PyPI lcm package (pinned in "
+                 "tools/python/requirements.txt): source tools/scripts/venv.sh and run this "
+                 "with .venv/bin/python")
 
     decoders = {prefix + "TELEMETRY": types.telemetry_t, prefix + "SIL_TRUTH": types.sil_truth_t}
     flights: dict[int, Flight] = {}
@@ -193,8 +198,11 @@ def main(argv: list[str] | None = None) -> int:
     sub = p.add_subparsers(dest="command", required=True)
     c = sub.add_parser("csv", help="one CSV per flight, in the SIL CSV's columns",
                        description="One CSV per flight (flight_id) in exactly the SIL CSV's "
-                       "columns (sil/outputs.cpp): DIR/<controller>.csv.")
-    c.add_argument("log", help="an LCM log (lcm-logger, lqdg-lcm-logcheck record)")
+                       "columns (sil/outputs.cpp): DIR/<controller>.csv.",
+                       epilog="Exit status: 0 every flight written; 1 the log cannot be read "
+                       "or a flight is incomplete (what could be written is written); 2 bad "
+                       "usage.")
+    c.add_argument("log", help="an LCM log (as lcm-logger writes it)")
     c.add_argument("--out", required=True, help="directory for the CSVs (created if missing)")
     c.add_argument("--types", help="directory holding the generated lqdg_lcm Python package "
                    "(default: build/{ci,dev,asan}/lcm/python of this repository)")
