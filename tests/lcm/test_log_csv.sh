@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
-# tools/python/lqdg_log.py csv on a recorded SIL log (ctest "lcm_log_csv"; issue 14): the log
+# tools/python/lqdg_log.py csv and summary on a recorded SIL log (ctest "lcm_log_csv"; issue
+# 14): the log
 # lcm_sil_log_join recorded (two --realtime flights, lqdg and lqr) becomes one CSV per flight
 # that must equal, byte for byte, the CSV lqdg-sil wrote for that flight (the same columns and
 # the same %.9g numbers). Then the tool's refusals: a missing log, a directory, a log cut before
 # the release (exit 1 with the reason each time, and no CSV for a flight that never armed).
+# summary: the flights, their controllers and counts; a copy of the log with one telemetry
+# message taken out is reported (1 step missing, 1 published message not in the log, exit 1),
+# and csv refuses it naming the step.
 #   usage: test_log_csv.sh <generated Python types dir> <lcm_sil_log_join's scratch directory>
 #          <scratch directory>
 # Python: $LQDG_PYTHON, else <repo>/.venv/bin/python (source tools/scripts/venv.sh to make it);
@@ -49,5 +53,49 @@ expect_refusal "a directory" "is not a regular file" "$WORK"
 head -c 100000 "$REC/flight.lcmlog" >"$WORK/cut.lcmlog"  # the first flight's pre-roll only
 expect_refusal "log cut before the release" "never armed" "$WORK/cut.lcmlog"
 [ -e "$WORK/refused/lqdg.csv" ] && fail "a CSV was written for a flight that never armed"
+# summary: what the log holds, counted independently of lqdg-sil's own numbers: per flight as
+# many truth records as lqdg-sil's CSV has rows, no step missing, nothing lost after publishing.
+if sum=$("$PY" "$TOOL" summary "$REC/flight.lcmlog" --types "$TYPES" --json 2>&1); then
+  rows_lqdg=$(($(wc -l <"$REC/sil/lqdg.csv") - 1)); rows_lqr=$(($(wc -l <"$REC/sil/lqr.csv") - 1))
+  if check=$(printf '%s' "$sum" | "$PY" -c '
+import json, sys
+r = json.load(sys.stdin); want = {"lqdg": int(sys.argv[1]), "lqr": int(sys.argv[2])}
+f = r["flights"]
+assert [x["controllers"] for x in f] == [["lqdg"], ["lqr"]], [x["controllers"] for x in f]
+for x in f:
+    c = x["controllers"][0]
+    assert x["truth"] == want[c], (c, x["truth"], want[c])
+    assert x["first_step"] == 0 and x["last_step"] == x["telemetry"] - 1, x
+    assert x["missing_steps"] == 0 and x["truth_missing_steps"] == 0 and x["duplicate_steps"] == 0, x
+    assert x["dropped_records"] == 0 and x["events"].get("transition", 0) >= 2, x
+assert r["not_in_log"] == 0 and r["publisher"]["records_dropped"] == 0, r
+assert r["flights"][0]["flight_id"] < r["flights"][1]["flight_id"]
+print("flights", len(f), "truth", [x["truth"] for x in f], "telemetry", [x["telemetry"] for x in f])
+' "$rows_lqdg" "$rows_lqr" 2>&1); then echo "ok   summary: $check"
+  else fail "summary --json does not describe the flights: $check"; fi
+else
+  fail "summary of the complete log exited non-zero: $sum"
+fi
+# A log with one telemetry message taken out (flight 1, step 1200): summary and csv say so.
+"$PY" - "$REC/flight.lcmlog" "$WORK/gap.lcmlog" "$TYPES" <<'PY' || fail "could not write the log with a gap"
+import sys
+sys.path.insert(0, sys.argv[3])
+import lcm, lqdg_lcm
+src, dst = lcm.EventLog(sys.argv[1], "r"), lcm.EventLog(sys.argv[2], "w", overwrite=True)
+first = None
+for e in src:
+    if e.channel == "LQDG_TELEMETRY":
+        m = lqdg_lcm.telemetry_t.decode(e.data)
+        first = first or m.flight_id
+        if m.flight_id == first and m.step == 1200:
+            continue
+    dst.write_event(e.timestamp, e.channel, e.data)
+dst.close()
+PY
+msg=$("$PY" "$TOOL" summary "$WORK/gap.lcmlog" --types "$TYPES" 2>&1); rc=$?
+if [ $rc -eq 1 ] && [[ $msg == *"1 missing"* ]] && [[ $msg == *"1 published messages not in the log"* ]]; then
+  echo "ok   summary of a log missing one step: exit 1, 1 missing, 1 not in the log"
+else fail "summary of a log missing one step: exit $rc: $msg"; fi
+expect_refusal "csv of a log missing one step" "1 telemetry steps missing (first 1200)" "$WORK/gap.lcmlog"
 [ $status -eq 0 ] && echo "PASS"
 exit $status

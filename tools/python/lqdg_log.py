@@ -1,7 +1,13 @@
 #!/usr/bin/env python3
-"""lqdg-log: turn a recorded LCM log of lqdg flights into files people analyse.
+"""lqdg-log: recorded LCM logs of lqdg flights: what they hold, and files people analyse.
 
     lqdg_log.py csv LOG --out DIR [--types DIR] [--prefix LQDG_]
+    lqdg_log.py summary LOG [--json] [--types DIR] [--prefix LQDG_]
+
+summary prints, per flight: the controller, the duration, the message counts, the steps
+missing from telemetry and truth, the events, the records the publisher's queue dropped; and
+how many messages the publisher's last stats_t says it published that are not in the log
+(lost on the network or by the recorder).
 
 csv writes one CSV per flight (telemetry_t.flight_id) in exactly the columns and number
 format of the SIL's CSV (sil/outputs.cpp csv_columns(), write_csv: %.9g), so tools/plot_sil.py
@@ -27,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import json
 import pathlib
 import sys
 
@@ -73,10 +80,19 @@ class Flight:
         self.flight_id = flight_id
         self.telemetry = {}  # step -> telemetry_t
         self.truth = {}  # step -> sil_truth_t
+        self.events = []  # event_t, in log order
         self.duplicates = 0
 
 
-def read_log(path: str, prefix: str, types) -> tuple[list[Flight], int]:
+class Log:
+    def __init__(self):
+        self.flights: list[Flight] = []
+        self.undecodable = 0
+        self.channels = collections.Counter()  # channel -> messages
+        self.stats = []  # stats_t, in log order
+
+
+def read_log(path: str, prefix: str, types) -> Log:
     try:
         import lcm  # the PyPI package: only reading a log needs it
     except ImportError:
@@ -84,34 +100,50 @@ def read_log(path: str, prefix: str, types) -> tuple[list[Flight], int]:
                  "tools/python/requirements.txt): source tools/scripts/venv.sh and run this "
                  "with .venv/bin/python")
 
-    decoders = {prefix + "TELEMETRY": types.telemetry_t, prefix + "SIL_TRUTH": types.sil_truth_t}
+    decoders = {prefix + "TELEMETRY": types.telemetry_t, prefix + "SIL_TRUTH": types.sil_truth_t,
+                prefix + "EVENT": types.event_t, prefix + "STATS": types.stats_t}
     flights: dict[int, Flight] = {}
-    undecodable = 0
+    out = Log()
     log = lcm.EventLog(path, "r")
     for event in log:
+        out.channels[event.channel] += 1
         cls = decoders.get(event.channel)
         if cls is None:
             continue
         try:
             m = cls.decode(event.data)
         except ValueError:
-            undecodable += 1
+            out.undecodable += 1
+            continue
+        if cls is types.stats_t:
+            out.stats.append(m)
             continue
         f = flights.setdefault(m.flight_id, Flight(m.flight_id))
+        if cls is types.event_t:
+            f.events.append(m)
+            continue
         table = f.telemetry if cls is types.telemetry_t else f.truth
         if m.step in table:
             f.duplicates += 1
         table[m.step] = m
     log.close()
-    return sorted(flights.values(), key=lambda f: f.flight_id), undecodable
+    out.flights = sorted(flights.values(), key=lambda f: f.flight_id)
+    return out
+
+
+def missing_steps(steps: list[int]) -> list[int]:
+    """The steps absent between the first and the last of the sorted `steps`."""
+    if not steps:
+        return []
+    return sorted(set(range(steps[0], steps[-1] + 1)) - set(steps))
 
 
 def rows(f: Flight, problems: list[str]):
     """The flight's CSV rows: its steps from the release on, truth joined on the step."""
     where = f"flight {f.flight_id}"
     steps = sorted(f.telemetry)
-    if steps and steps != list(range(steps[0], steps[0] + len(steps))):
-        missing = sorted(set(range(steps[0], steps[-1] + 1)) - set(steps))
+    missing = missing_steps(steps)
+    if missing:
         problems.append(f"{where}: {len(missing)} telemetry steps missing (first {missing[0]})")
     orphans = sorted(set(f.truth) - set(f.telemetry))
     if orphans:
@@ -146,19 +178,105 @@ def rows(f: Flight, problems: list[str]):
         problems.append(f"{where}: {len(off_clock)} truth records off their telemetry's clock")
 
 
-def csv_command(a: argparse.Namespace) -> int:
+def open_log(a: argparse.Namespace) -> Log | None:
+    """The log a.log decoded with the generated types, or None (the reason printed)."""
     sys.path.insert(0, str(find_types(a.types)))
     import lqdg_lcm  # noqa: E402  (generated at build time)
 
     if pathlib.Path(a.log).exists() and not pathlib.Path(a.log).is_file():
         print(f"lqdg-log: {a.log} is not a regular file (an LCM log is one)", file=sys.stderr)
-        return 1
+        return None
     try:
-        flights, undecodable = read_log(a.log, a.prefix, lqdg_lcm)
+        return read_log(a.log, a.prefix, lqdg_lcm)
     except (OSError, ValueError) as e:
         print(f"lqdg-log: cannot read {a.log}: {e}", file=sys.stderr)
+        return None
+
+
+def flight_summary(k: int, f: Flight) -> dict:
+    steps = sorted(f.telemetry)
+    tel = [f.telemetry[s] for s in steps]
+    missing = missing_steps(steps)
+    truth_missing = missing_steps(sorted(f.truth))
+    kinds = collections.Counter(e.kind_name for e in f.events)
+    return {
+        "flight": k,
+        "flight_id": f.flight_id,
+        "controllers": sorted({name_of(CONTROLLERS, m.controller) for m in tel}),
+        "duration_s": (tel[-1].t_us - tel[0].t_us) * 1e-6 if tel else 0.0,
+        "armed_s": sum(1 for m in tel if m.state == 2) * ((tel[-1].t_us - tel[0].t_us) /
+                                                           max(1, len(tel) - 1)) * 1e-6
+        if tel else 0.0,
+        "telemetry": len(tel),
+        "first_step": steps[0] if steps else None,
+        "last_step": steps[-1] if steps else None,
+        "missing_steps": len(missing),
+        "first_missing_step": missing[0] if missing else None,
+        "duplicate_steps": f.duplicates,
+        "truth": len(f.truth),
+        "truth_missing_steps": len(truth_missing),
+        "events": dict(sorted(kinds.items())),
+        # The publisher's queue drops during this flight (dropped_records is a running total).
+        "dropped_records": (tel[-1].dropped_records - tel[0].dropped_records) if tel else 0,
+        "late_steps": tel[-1].late_steps if tel else 0,
+    }
+
+
+def summary_command(a: argparse.Namespace) -> int:
+    log = open_log(a)
+    if log is None:
         return 1
-    problems = [f"{undecodable} messages did not decode"] if undecodable else []
+    flights = [flight_summary(k, f) for k, f in enumerate(log.flights, 1)]
+    last = log.stats[-1] if log.stats else None
+    report = {
+        "log": a.log,
+        "messages": dict(sorted(log.channels.items())),
+        "undecodable": log.undecodable,
+        "flights": flights,
+        "publisher": None if last is None else {
+            "records_pushed": last.records_pushed, "records_dropped": last.records_dropped,
+            "telemetry_published": last.telemetry_published,
+            "truth_published": last.truth_published, "events_published": last.events_published,
+            "publish_errors": last.publish_errors},
+    }
+    lost = sum(f["missing_steps"] + f["truth_missing_steps"] for f in flights)
+    if last is not None:  # published but not in the log: lost on the way (network, recorder)
+        lost_by_count = (last.telemetry_published - sum(f["telemetry"] for f in flights) +
+                         last.truth_published - sum(f["truth"] for f in flights))
+        report["not_in_log"] = lost_by_count
+    if a.json:
+        print(json.dumps(report, indent=2))
+    else:
+        print(f"{a.log}: {sum(log.channels.values())} messages, {len(flights)} flights")
+        for ch, n in report["messages"].items():
+            print(f"  {ch:<24} {n}")
+        for f in flights:
+            ev = ", ".join(f"{n} {k}" for k, n in f["events"].items()) or "none"
+            print(f"flight {f['flight']} (flight_id {f['flight_id']}): "
+                  f"{'/'.join(f['controllers'])}, {f['duration_s']:.3f} s "
+                  f"({f['armed_s']:.3f} s ARMED)")
+            print(f"  telemetry {f['telemetry']} (steps {f['first_step']}..{f['last_step']}, "
+                  f"{f['missing_steps']} missing), truth {f['truth']} "
+                  f"({f['truth_missing_steps']} missing), events: {ev}")
+            print(f"  dropped by the publisher's queue {f['dropped_records']}, late steps "
+                  f"{f['late_steps']}")
+        if last is not None:
+            print(f"publisher's last report: {last.records_pushed} pushed, "
+                  f"{last.records_dropped} dropped, {last.publish_errors} publish errors; "
+                  f"{report['not_in_log']} published messages not in the log")
+        else:
+            print("no stats_t in the log (the publisher's report): losses after publishing "
+                  "cannot be counted")
+    incomplete = lost or log.undecodable or (last is not None and report["not_in_log"] != 0)
+    return 1 if incomplete or not flights else 0
+
+
+def csv_command(a: argparse.Namespace) -> int:
+    log = open_log(a)
+    if log is None:
+        return 1
+    flights = log.flights
+    problems = [f"{log.undecodable} messages did not decode"] if log.undecodable else []
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -204,11 +322,21 @@ def main(argv: list[str] | None = None) -> int:
                        "usage.")
     c.add_argument("log", help="an LCM log (as lcm-logger writes it)")
     c.add_argument("--out", required=True, help="directory for the CSVs (created if missing)")
-    c.add_argument("--types", help="directory holding the generated lqdg_lcm Python package "
-                   "(default: build/{ci,dev,asan}/lcm/python of this repository)")
-    c.add_argument("--prefix", default="LQDG_", help="channel prefix (default LQDG_)")
+    m = sub.add_parser("summary", help="flights, durations, controllers, counts, gaps, drops",
+                       description="Per flight (flight_id): controller, duration, message "
+                       "counts, missing steps (telemetry and truth), events, records the "
+                       "publisher's queue dropped; and the messages published but not in the "
+                       "log (from the publisher's last stats_t).",
+                       epilog="Exit status: 0 the log is complete; 1 it cannot be read, holds "
+                       "no flight, or a step or a published message is missing; 2 bad usage.")
+    m.add_argument("log", help="an LCM log (as lcm-logger writes it)")
+    m.add_argument("--json", action="store_true", help="the report as JSON")
+    for x in (c, m):
+        x.add_argument("--types", help="directory holding the generated lqdg_lcm Python "
+                       "package (default: build/{ci,dev,asan}/lcm/python of this repository)")
+        x.add_argument("--prefix", default="LQDG_", help="channel prefix (default LQDG_)")
     a = p.parse_args(argv)
-    return csv_command(a)
+    return csv_command(a) if a.command == "csv" else summary_command(a)
 
 
 if __name__ == "__main__":
