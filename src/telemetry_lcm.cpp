@@ -82,18 +82,18 @@ struct LcmTelemetry::Impl {
   using Record = std::variant<TelemetryItem, TruthItem>;
   static_assert(std::is_trivially_copyable_v<Record>);
 
+  // The producer's own: the flight its records are stamped with.
+  FlightStamp flight{};
+
   // Shared between the producer and the drain thread.
   lqdg::SpscQueue<Record, kQueueCapacity> queue;
+  /// The newest record's loop clock and flight, for <prefix>STATS (written by the producer).
+  std::atomic<std::int64_t> last_t_us{0}, last_flight_id{0};
   std::atomic<bool> accepting{false};       ///< false before start and after stop()
   std::atomic<std::size_t> rejected{0};     ///< records refused while not accepting (producer)
   std::atomic<bool> stop_requested{false};
   std::atomic<std::uint64_t> telemetry_published{0}, truth_published{0}, events_published{0},
       stats_published{0}, publish_errors{0};
-  /// The newest record's loop clock and flight, for <prefix>STATS (written by the producer).
-  std::atomic<std::int64_t> last_t_us{0}, last_flight_id{0};
-
-  // The producer's own: the flight its records are stamped with.
-  FlightStamp flight{};
 
   // The drain thread's own (and the owner's before start / after join).
   std::unique_ptr<lcm::LCM> owned;

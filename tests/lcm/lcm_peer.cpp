@@ -342,15 +342,15 @@ int sample(const Args& a) {
   };
   lcm.subscribeFunction("LQDG_.*", +capture, &captured)->setQueueCapacity(1000);
 
+  std::int64_t flight_id = 0;  // the publisher's first flight
   const lqdg::Telemetry<double> t = lqdg_test::make_telemetry(13);  // with a transition
   const lqdg::host::SimTruth s = lqdg_test::make_truth(13);
-  std::int64_t flight_id = 0;  // the publisher's first flight
   {
     auto pub_owner = LcmTelemetry::attach(lcm);
     LcmTelemetry& pub = *pub_owner.value();
-    flight_id = pub.flight_id();
     pub.publish(t);
     (void)pub.publish_truth(s);
+    flight_id = pub.flight_id();
     pub.stop();
   }
   while (lcm.handleTimeout(200) > 0) {
@@ -418,9 +418,13 @@ int sample(const Args& a) {
   lqdg_lcm::stats_t st;
   const std::string& sb = captured["LQDG_STATS"];
   if (st.decode(sb.data(), 0, static_cast<int>(sb.size())) < 0 || st.records_pushed != 2 ||
-      st.records_published != 2 || st.events_published != 1 ||
-      st.t_us != static_cast<std::int64_t>(s.t_us) || st.flight_id != flight_id) {
+      st.records_published != 2 || st.events_published != 1) {
     std::cerr << "lqdg-lcm-peer sample: the final stats are not decodable or not the totals\n";
+    return 1;
+  }
+  if (st.t_us != static_cast<std::int64_t>(s.t_us) || st.flight_id != flight_id) {
+    std::cerr << "lqdg-lcm-peer sample: the final stats are not on the last record's loop "
+                 "clock and flight\n";
     return 1;
   }
   Expected sx(lqdg_lcm::stats_t::getHash());

@@ -83,13 +83,6 @@ class LcmTelemetry final : public lqdg::TelemetrySink<double> {
   LcmTelemetry(const LcmTelemetry&) = delete;
   LcmTelemetry& operator=(const LcmTelemetry&) = delete;
 
-  /// Real-time safe: copies `record` into the queue (never blocks, never allocates); a full
-  /// queue drops it and counts the drop. Goes to <prefix>TELEMETRY, and to <prefix>EVENT too
-  /// when record.event.kind != none.
-  void publish(const lqdg::Telemetry<double>& record) override;
-  /// As publish(), for the simulator's ground truth (<prefix>SIL_TRUTH); false if dropped.
-  bool publish_truth(const SimTruth& truth);
-
   /// Starts a new flight: the records published from now on carry a new flight_id (the wall
   /// clock in µs since the Unix epoch, and always larger than the previous one) and armed_us
   /// -1 until one of them enters ARMED. The constructor starts the first one; a program that
@@ -98,6 +91,13 @@ class LcmTelemetry final : public lqdg::TelemetrySink<double> {
   std::int64_t begin_flight();
   /// The flight the next record will carry.
   [[nodiscard]] std::int64_t flight_id() const;
+
+  /// Real-time safe: copies `record` into the queue (never blocks, never allocates); a full
+  /// queue drops it and counts the drop. Goes to <prefix>TELEMETRY, and to <prefix>EVENT too
+  /// when record.event.kind != none.
+  void publish(const lqdg::Telemetry<double>& record) override;
+  /// As publish(), for the simulator's ground truth (<prefix>SIL_TRUTH); false if dropped.
+  bool publish_truth(const SimTruth& truth);
 
   /// Publishes everything still queued, a last <prefix>STATS, and joins the drain thread.
   /// Idempotent; records offered afterwards count as dropped. Not real-time safe.
