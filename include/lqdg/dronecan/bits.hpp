@@ -100,7 +100,7 @@ inline constexpr float kFloat16Max = 65504.0F;
       }
     }
     u += 0x1000U;  // the reference's "u -= round_mask": half an f16 ulp, ties away from zero
-    u = std::min(u, 0x0F800000U);  // f16 infinity (31 << 23) if it overflowed
+    u = std::min<std::uint32_t>(u, 0x0F800000U);  // f16 infinity (31 << 23) if it overflowed
     out = u >> 13;
   }
   return static_cast<std::uint16_t>(out | (sign >> 16));
