@@ -114,6 +114,10 @@ add_custom_command(
   VERBATIM)
 add_custom_target(lqdg_lcm_python ALL DEPENDS ${lcm_py})
 set_target_properties(lqdg_lcm_python PROPERTIES LQDG_PYTHON_DIR "${py_dir}")
+# Installed where Debian keeps pure Python modules (/usr/lib/python3/dist-packages/lqdg_lcm in
+# the package): `import lqdg_lcm` with the system python3, for the operator's own decoders.
+install(DIRECTORY "${py_dir}/lqdg_lcm" DESTINATION lib/python3/dist-packages
+        FILES_MATCHING PATTERN "*.py")
 
 # Java types jar (for lcm-spy: tools/lcm-spy puts it on the CLASSPATH).
 if(NOT lqdg_java_missing)

@@ -65,7 +65,9 @@ for f in /usr/bin/lqdg-fw /usr/bin/lqdg-cmd /usr/bin/lqdg-candump /usr/bin/lqdg-
          /usr/bin/lqdg-rig-sim /etc/lqdg/rig.toml /lib/systemd/system/lqdg-fw.service \
          /lib/systemd/system/lqdg-can@.service /usr/share/doc/lqdg-fw/copyright \
          /usr/share/doc/lqdg-fw/firmware.md /usr/share/doc/lqdg-fw/examples/80-lqdg-can0.network \
-         /usr/share/lqdg/lcm/command_t.lcm /usr/lib/lqdg/install-command-key.sh; do
+         /usr/share/lqdg/lcm/command_t.lcm /usr/lib/lqdg/install-command-key.sh \
+         /usr/lib/python3/dist-packages/lqdg_lcm/__init__.py \
+         /usr/lib/python3/dist-packages/lqdg_lcm/telemetry_t.py; do
   check "the package holds $f" grep -qxF "$f" "$WORK/contents"
 done
 check "install-command-key.sh is installed executable" \
@@ -101,6 +103,25 @@ check "lqdg-fw.service gives it /var/lib/lqdg for the counters (StateDirectory=l
   grep -qx 'StateDirectory=lqdg' "$root/lib/systemd/system/lqdg-fw.service"
 check "lqdg-fw.service reads the key at the default --key-file (no --key-file, no --insecure-commands)" \
   bash -c "! grep '^ExecStart=' '$root/lib/systemd/system/lqdg-fw.service' | grep -Eq -- '--(key-file|counter-file|insecure-commands)'"
+
+# The installed Python types work with this machine's python3 (pure Python, any architecture):
+# a telemetry record through encode and decode, and decode refusing another type's bytes.
+if command -v python3 >/dev/null; then
+  check "the installed lqdg_lcm Python types encode and decode a telemetry_t" \
+    env PYTHONPATH="$root/usr/lib/python3/dist-packages" PYTHONDONTWRITEBYTECODE=1 python3 -c '
+import lqdg_lcm
+m = lqdg_lcm.telemetry_t()
+m.step = 12345
+d = lqdg_lcm.telemetry_t.decode(m.encode())
+assert d.step == 12345, d.step
+try:
+    lqdg_lcm.telemetry_t.decode(lqdg_lcm.event_t().encode())
+except ValueError:
+    pass
+else:
+    raise SystemExit("decode took an event_t as a telemetry_t")
+'
+fi
 
 # Every library a program needs comes from a package the Depends name (dpkg's database: this
 # machine's, or the arm64 sysroot's).
