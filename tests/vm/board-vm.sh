@@ -1,13 +1,20 @@
 #!/usr/bin/env bash
-# board-vm.sh: the rig's board in the test bench, for timing: Debian's arm64 PREEMPT_RT kernel
-# (linux-image-rt-arm64) under qemu-system-aarch64 (virt machine, cortex-a72, TCG), the arm64
-# lqdg-fw package unpacked into its root, and tools/board-check run inside it: cyclictest
-# beside lqdg-fw --sim-rig, same priority, same period, same duration (docs/firmware.md
-# "Timing beside cyclictest").
+# board-vm.sh: the rig's board in the test bench: Debian's arm64 PREEMPT_RT kernel
+# (linux-image-rt-arm64) under qemu-system-aarch64 (virt machine, cortex-a72, TCG) with the
+# arm64 lqdg-fw package, in one of two modes:
+#   timing (default)  the package unpacked into the guest's root, and tools/board-check run
+#                     inside it: cyclictest beside lqdg-fw --sim-rig, same priority, same
+#                     period, same duration (docs/firmware.md "Timing beside cyclictest").
+#   --flight          a Debian root (dpkg, adduser, the package's Depends), vcan, and
+#                     tests/vm/guest_board_flight.sh: the package installed with dpkg -i, the
+#                     firmware started with the installed unit's ExecStart against the arm64
+#                     lqdg-rig-sim, armed over LCM with the key the postinst made, level hold,
+#                     a setpoint and the failsafe checked as vm_flight does on x86
+#                     (docs/firmware.md "The board in the test bench").
 #
 # Usage:
 #   tests/vm/board-vm.sh --cache DIR --sysroot DIR (--deb LQDG_FW_ARM64_DEB | --build DIR)
-#                        [--duration S] [--cpus N] [--timeout S] [--log FILE]
+#                        [--flight] [--duration S] [--cpus N] [--timeout S] [--log FILE]
 #
 #   --cache DIR     the kernel, busybox, bash, rt-tests (and their libraries) as arm64 .debs,
 #                   downloaded once with apt-get download (needs the arm64 package lists:
@@ -16,7 +23,8 @@
 #                   package's programs need
 #   --deb FILE      the arm64 package (tools/scripts/make-deb.sh build/aarch64-release out)
 #   --build DIR     or: an arm64 build tree to make the package from first (make-deb.sh)
-#   --duration S    board-check's --duration (default 30)
+#   --flight        the flight instead of the timing run (its packages go into DIR/flight-debs)
+#   --duration S    board-check's --duration (default 30; not used by --flight)
 #   --cpus N        guest CPUs (default 2)
 #   --timeout S     wall-time limit for the VM (default 900)
 #   --log FILE      the guest console (default DIR/board-vm.log)
@@ -26,8 +34,15 @@
 # every shared library those programs need, found by their ELF NEEDED entries in the sysroot
 # and the downloaded packages. The guest runs board-check and prints "LQDG-VM-RESULT <status>".
 #
-# Exit status: board-check's in the guest (0 within the goal, 1 over it, 3 a program failed);
-# 1 when the guest printed no result (timeout, panic); 2 usage; 77 with "SKIP: ..." when
+# With --flight the root is instead every package of the closure (tools/scripts/debs.sh
+# download: dpkg, tar, coreutils, dash, perl-base, adduser, passwd, login, iproute2, libcap2-bin, busybox, bash and
+# the package's Depends, resolved for arm64 against an empty database), unpacked and recorded
+# as installed in the guest's dpkg database (their maintainer scripts do not run), merged /usr
+# as on Debian 12, with the kernel's CAN modules and the package itself in /opt/lqdg.
+#
+# Exit status: the guest's: board-check's (0 within the goal, 1 over it, 3 a program failed),
+# or the flight's (0 passed, 1 failed, 77 the emulated CPU did not keep real time); 1 when the
+# guest printed no result (timeout, panic); 2 usage; 77 with "SKIP: ..." when
 # qemu-system-aarch64, the cross objdump or the packages cannot be had.
 set -euo pipefail
 
@@ -37,7 +52,7 @@ fail() { echo "board-vm: error: $*" >&2; exit 1; }
 skip() { echo "SKIP: $*" >&2; exit 77; }
 usage_error() { echo "board-vm: $*" >&2; echo "try: $0 --help" >&2; exit 2; }
 
-cache="" sysroot="" deb="" build="" duration=30 cpus=2 timeout_s=900 log=""
+cache="" sysroot="" deb="" build="" duration=30 cpus=2 timeout_s=900 log="" flight=0
 need() { [[ $# -ge 2 && -n $2 ]] || usage_error "$1 needs a value"; }
 while (($#)); do
   case $1 in
@@ -46,6 +61,7 @@ while (($#)); do
     --sysroot) need "$@"; sysroot=$2; shift 2 ;;
     --deb) need "$@"; deb=$2; shift 2 ;;
     --build) need "$@"; build=$2; shift 2 ;;
+    --flight) flight=1; shift ;;
     --duration) need "$@"; duration=$2; shift 2 ;;
     --cpus) need "$@"; cpus=$2; shift 2 ;;
     --timeout) need "$@"; timeout_s=$2; shift 2 ;;
@@ -104,26 +120,44 @@ work=$(mktemp -d "${TMPDIR:-/tmp}/lqdg-board-vm.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 root=$work/root
 x=$work/unpack
-mkdir -p "$root"/{bin,sbin,usr/bin,usr/lib,proc,sys,dev,tmp,root,etc,opt/lqdg} "$x"
+mkdir -p "$root"/{proc,sys,dev,tmp,root,etc,opt/lqdg} "$x"
 
-dpkg-deb --fsys-tarfile "$(deb_of "$kpkg")" | tar -x -C "$x" --wildcards './boot/vmlinuz-*'
+# The kernel's CAN modules, in insertion order (vcan needs can-dev), for --flight.
+kmods=(kernel/net/can/can.ko kernel/net/can/can-raw.ko kernel/drivers/net/can/dev/can-dev.ko
+       kernel/drivers/net/can/vcan.ko)
+patterns=('./boot/vmlinuz-*')
+if ((flight)); then for m in "${kmods[@]}"; do patterns+=("*/modules/*/$m"); done; fi
+dpkg-deb --fsys-tarfile "$(deb_of "$kpkg")" | tar -x -C "$x" --wildcards "${patterns[@]}"
 vmlinuz=$(compgen -G "$x/boot/vmlinuz-*" | head -n1) || true
 [[ -n $vmlinuz ]] || skip "no boot/vmlinuz-* in $(basename "$(deb_of "$kpkg")")"
-for p in busybox-static bash libtinfo6 rt-tests libnuma1; do dpkg-deb -x "$(deb_of "$p")" "$x"; done
-# the package itself, as dpkg would lay it out; merged /usr (/lib -> usr/lib) as on Debian 12
-dpkg-deb -x "$deb" "$root"
-if [[ -d $root/lib ]]; then cp -a "$root/lib/." "$root/usr/lib/" && rm -rf "$root/lib"; fi
-ln -s usr/lib "$root/lib"
 
-cp "$x/bin/busybox" "$root/bin/busybox"
-cp "$x/bin/bash" "$root/bin/bash"
-cp "$x/usr/bin/cyclictest" "$root/usr/bin/cyclictest"
-cp "$board_check" "$root/opt/lqdg/board-check"
+# timing_root: busybox, bash, cyclictest, the package unpacked (dpkg-deb -x) and the libraries.
+timing_root() {
+  mkdir -p "$root"/{bin,sbin,usr/bin,usr/lib}
+  local p
+  for p in busybox-static bash libtinfo6 rt-tests libnuma1; do dpkg-deb -x "$(deb_of "$p")" "$x"; done
+  # the package itself, as dpkg would lay it out; merged /usr (/lib -> usr/lib) as on Debian 12
+  dpkg-deb -x "$deb" "$root"
+  if [[ -d $root/lib ]]; then cp -a "$root/lib/." "$root/usr/lib/" && rm -rf "$root/lib"; fi
+  ln -s usr/lib "$root/lib"
 
-# Shared libraries: NEEDED entries, resolved in the sysroot and the unpacked packages.
-libdirs=("$x/lib/aarch64-linux-gnu" "$x/usr/lib/aarch64-linux-gnu"
-         "$sysroot/lib/aarch64-linux-gnu" "$sysroot/usr/lib/aarch64-linux-gnu")
-declare -A done_libs=()
+  cp "$x/bin/busybox" "$root/bin/busybox"
+  cp "$x/bin/bash" "$root/bin/bash"
+  cp "$x/usr/bin/cyclictest" "$root/usr/bin/cyclictest"
+  cp "$board_check" "$root/opt/lqdg/board-check"
+
+  # Shared libraries: NEEDED entries, resolved in the sysroot and the unpacked packages.
+  libdirs=("$x/lib/aarch64-linux-gnu" "$x/usr/lib/aarch64-linux-gnu"
+           "$sysroot/lib/aarch64-linux-gnu" "$sysroot/usr/lib/aarch64-linux-gnu")
+  declare -gA done_libs=()
+  local elf
+  for elf in "$root/bin/bash" "$root/usr/bin/cyclictest" "$root"/usr/bin/lqdg-*; do
+    add_libs "$elf"
+  done
+  # the dynamic loader at the path the programs name (/lib/ld-linux-aarch64.so.1)
+  cp -L "$sysroot/lib/ld-linux-aarch64.so.1" "$root/usr/lib/ld-linux-aarch64.so.1" 2>/dev/null ||
+    cp -L "$sysroot/usr/lib/ld-linux-aarch64.so.1" "$root/usr/lib/ld-linux-aarch64.so.1"
+}
 add_libs() {  # add_libs <elf>
   local lib d found
   while read -r lib; do
@@ -139,29 +173,121 @@ add_libs() {  # add_libs <elf>
     add_libs "$found"
   done < <($objdump -p "$1" | awk '$1 == "NEEDED" { print $2 }')
 }
-for elf in "$root/bin/bash" "$root/usr/bin/cyclictest" "$root"/usr/bin/lqdg-*; do
-  add_libs "$elf"
-done
-# the dynamic loader at the path the programs name (/lib/ld-linux-aarch64.so.1)
-cp -L "$sysroot/lib/ld-linux-aarch64.so.1" "$root/usr/lib/ld-linux-aarch64.so.1" 2>/dev/null ||
-  cp -L "$sysroot/usr/lib/ld-linux-aarch64.so.1" "$root/usr/lib/ld-linux-aarch64.so.1"
 
-cat >"$root/init" <<EOF
+# flight_root: a small Debian system. What dpkg -i, the postinst (adduser, getent,
+# install-command-key.sh) and the flight need, and what the package depends on, resolved for
+# arm64 against an empty database: the packages a fresh board would have to install.
+flight_root() {
+  local debs_sh=$here/../../tools/scripts/debs.sh
+  local base=(dpkg tar libc-bin coreutils dash bash busybox-static perl-base adduser passwd login usr-is-merged
+              init-system-helpers iproute2 libcap2-bin)
+  local depends
+  # the package's Depends, as names: alternatives reduced to the first, versions dropped
+  depends=$(dpkg-deb -f "$deb" Depends | tr ',' '\n' |
+    sed -e 's/|.*//' -e 's/(.*)//' -e 's/:any//' -e 's/[[:space:]]//g' | grep -v '^$' | sort -u)
+  local want
+  want="${base[*]} $(echo $depends)"
+  local fdl=$cache/flight-debs
+  if [[ ! -f $fdl/.want || $(cat "$fdl/.want") != "$want" ]]; then
+    rm -rf "$fdl"
+    info "resolving and downloading the guest's packages for arm64: $want"
+    # shellcheck disable=SC2086
+    bash "$debs_sh" download --arch arm64 --dest "$fdl" "${base[@]}" $depends >&2 ||
+      skip "the guest's arm64 packages cannot be had (tools/scripts/debs.sh download; log in $fdl/.apt/apt.log)"
+    echo "$want" >"$fdl/.want"
+  fi
+  local n
+  n=$(bash "$debs_sh" unpack --root "$root" "$fdl"/*.deb)
+  # Merged /usr, as Debian 12 (usr-is-merged) has it: /bin, /sbin, /lib are links into /usr.
+  local d
+  for d in bin sbin lib; do
+    if [[ -d $root/$d && ! -L $root/$d ]]; then
+      mkdir -p "$root/usr/$d"
+      cp -a "$root/$d/." "$root/usr/$d/"
+      rm -rf "$root/$d"
+    fi
+    ln -sfn "usr/$d" "$root/$d"
+  done
+  # What base-passwd's maintainer scripts would have made.
+  printf 'root:x:0:0:root:/root:/bin/bash\n' >"$root/etc/passwd"
+  printf 'root:x:0:\n' >"$root/etc/group"
+  printf 'root:*:19000:0:99999:7:::\n' >"$root/etc/shadow"
+  printf 'root:*::\n' >"$root/etc/gshadow"
+  chmod 640 "$root/etc/shadow" "$root/etc/gshadow"
+  printf 'passwd: files\ngroup: files\nshadow: files\n' >"$root/etc/nsswitch.conf"
+  # libpam-runtime's (pam-auth-update with its one profile, unix: adduser's chfn goes through
+  # PAM): the templates in /usr/share/pam with the placeholders filled in.
+  local f t
+  for t in auth account session password; do
+    f=$root/usr/share/pam/common-$t
+    [[ -f $f ]] || skip "no $f in libpam-runtime"
+    sed -e 's/^\$auth_primary$/auth [success=1 default=ignore] pam_unix.so nullok/' \
+        -e 's/^\$account_primary$/account [success=1 new_authtok_reqd=done default=ignore] pam_unix.so/' \
+        -e 's/^\$session_primary$/session [default=1] pam_permit.so/' \
+        -e 's/^\$password_primary$/password [success=1 default=ignore] pam_unix.so obscure yescrypt/' \
+        -e 's/^\$session_additional$/session required pam_unix.so/' \
+        -e '/^\$[a-z_]*$/d' "$f" >"$root/etc/pam.d/common-$t"
+  done
+  cp "$root/etc/pam.d/common-session" "$root/etc/pam.d/common-session-noninteractive"
+  mkdir -p "$root"/{run,var/log,var/tmp,var/cache,opt/lqdg/modules}
+  local m ko
+  for m in "${kmods[@]}"; do
+    ko=$(compgen -G "$x/*/modules/*/$m" || compgen -G "$x/usr/*/modules/*/$m") || true
+    [[ -n $ko ]] || skip "module $m not found in $(basename "$(deb_of "$kpkg")")"
+    cp "$ko" "$root/opt/lqdg/modules/"
+  done
+  cp "$deb" "$root/opt/lqdg/"
+  cp "$here/guest_board_flight.sh" "$root/opt/lqdg/guest.sh"
+  cp "$here/guest_flight.sh" "$root/opt/lqdg/guest_flight.sh"
+  info "$n arm64 packages unpacked into the guest's root and its dpkg database"
+}
+
+if ((flight)); then flight_root; else timing_root; fi
+
+{
+  cat <<EOF2
 #!/bin/busybox sh
 # Generated by tests/vm/board-vm.sh.
 /bin/busybox mount -t proc proc /proc
 /bin/busybox mount -t sysfs sysfs /sys
 /bin/busybox mount -t devtmpfs devtmpfs /dev
 /bin/busybox mount -t tmpfs tmpfs /tmp
+/bin/busybox mount -t tmpfs tmpfs /run
+# applet links for what no package provides (existing files stay)
 /bin/busybox --install -s /bin
-export PATH=/usr/bin:/bin HOME=/root TMPDIR=/tmp
+export PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root TMPDIR=/tmp
 echo "lqdg-vm: \$(uname -srvm)"
-/bin/bash /opt/lqdg/board-check --fw /usr/bin/lqdg-fw --cyclictest /usr/bin/cyclictest \
+EOF2
+  if ((flight)); then
+    # busybox's ip knows no vcan: iproute2's, by its path. The vcan interface is named can0,
+    # as the unit's ExecStart (--can can0) expects on the board.
+    cat <<EOF2
+status=1
+setup() {
+  for m in ${kmods[*]##*/}; do
+    insmod /opt/lqdg/modules/\$m || { echo "lqdg-vm: insmod \$m failed"; return 1; }
+  done
+  /usr/bin/ip link set lo up && /usr/bin/ip link add dev can0 type vcan &&
+    /usr/bin/ip link set can0 up || { echo "lqdg-vm: cannot create the vcan interface can0"; return 1; }
+}
+if setup; then
+  echo "lqdg-vm: can0 (vcan) up, running guest.sh"
+  cd /opt/lqdg && /bin/dash ./guest.sh </dev/null
+  status=\$?
+fi
+EOF2
+  else
+    cat <<EOF2
+/bin/bash /opt/lqdg/board-check --fw /usr/bin/lqdg-fw --cyclictest /usr/bin/cyclictest \\
   --duration $duration </dev/null
 status=\$?
-printf '\nLQDG-VM-RESULT %s\n' "\$status"
+EOF2
+  fi
+  cat <<'EOF2'
+printf '\nLQDG-VM-RESULT %s\n' "$status"
 poweroff -f
-EOF
+EOF2
+} >"$root/init"
 chmod 755 "$root/init"
 (cd "$root" && find . -print0 | LC_ALL=C sort -z | cpio --null -o -H newc -R 0:0 --quiet) |
   gzip -1 >"$work/initrd.gz"

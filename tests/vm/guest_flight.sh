@@ -19,45 +19,71 @@ ip route add 224.0.0.0/4 dev lo 2>/dev/null || true
 PATH=/opt/lqdg:$PATH
 
 # The guest's one vCPU is emulated (TCG) and shared by both programs, so a step is now and then
-# tens of ms late, which on the rig rightly means FAILSAFE (loop_late); telemetry goes out at
-# 50 Hz (--telemetry-every 10) to leave the CPU to the two loops. The VM's copy of the
+# tens of ms late, which on the rig rightly means FAILSAFE (loop_late); the VM's copy of the
 # configuration widens the timing limits to 0.25 s; everything else is the shipped rig.toml.
-# The firmware's loop runs SCHED_FIFO as on the board; the simulated rig at normal priority.
-sed -e 's/^loop_late_s = [0-9.]*/loop_late_s = 0.25/' \
-    -e 's/^ahrs_timeout_s = [0-9.]*/ahrs_timeout_s = 0.25/' \
-    -e 's/^esc_timeout_s = [0-9.]*/esc_timeout_s = 0.25/' \
-    -e 's/^ahrs_max_age_s = [0-9.]*/ahrs_max_age_s = 0.25/' \
-    -e 's/^operator_timeout_s = [0-9.]*/operator_timeout_s = 1.0/' ./rig.toml >/tmp/rig.toml
-grep -E '^(loop_late_s|ahrs_timeout_s|esc_timeout_s|ahrs_max_age_s|operator_timeout_s) ' /tmp/rig.toml
+# widen_limits <in> <out>
+widen_limits() {
+  sed -e 's/^loop_late_s = [0-9.]*/loop_late_s = 0.25/' \
+      -e 's/^ahrs_timeout_s = [0-9.]*/ahrs_timeout_s = 0.25/' \
+      -e 's/^esc_timeout_s = [0-9.]*/esc_timeout_s = 0.25/' \
+      -e 's/^ahrs_max_age_s = [0-9.]*/ahrs_max_age_s = 0.25/' \
+      -e 's/^operator_timeout_s = [0-9.]*/operator_timeout_s = 1.0/' "$1" >"$2" || return 1
+  grep -E '^(loop_late_s|ahrs_timeout_s|esc_timeout_s|ahrs_max_age_s|operator_timeout_s) ' "$2"
+}
 
-# The operator's key (in a private HOME) and the board's copy of it (mode 640): the firmware
-# obeys only commands signed with it (docs/security.md).
+# The operator's key lives in a private HOME (lqdg-cmd's default key file).
 export HOME=/tmp/operator XDG_CONFIG_HOME=/tmp/operator/config XDG_STATE_HOME=/tmp/operator/state
-./lqdg-cmd keygen || { echo "guest_flight: FAIL: lqdg-cmd keygen"; exit 1; }
-cp "$XDG_CONFIG_HOME/lqdg/command.key" /tmp/board.key && chmod 640 /tmp/board.key
+
+# What differs between benches. A caller that sources this file may define, before it:
+#   flight_prepare   makes the configuration $flight_config and the keys (operator, board)
+#   flight_start_fw  starts lqdg-fw in the background on $flight_can, its JSON summary in
+#                    /tmp/fw.json, its log in /tmp/fw.err, its pid in $fw
+#   flight_stop_fw   run when the simulated rig has ended: ends the firmware if it does not
+#                    end by itself
+# and may set flight_rig_step, the simulated rig's step in s (default 0.002, the shipped loop
+# period).
+# tests/vm/guest_board_flight.sh does (the arm64 board: the installed package, the unit's
+# ExecStart). The defaults below are vm_flight's: the build's programs in /opt/lqdg.
+if ! command -v flight_start_fw >/dev/null 2>&1; then
+  flight_can=vcan0 flight_config=/tmp/rig.toml
+  # The operator's key (lqdg-cmd keygen) and the board's copy of it (mode 640): the firmware
+  # obeys only commands signed with it (docs/security.md).
+  flight_prepare() {
+    widen_limits ./rig.toml /tmp/rig.toml || return 1
+    lqdg-cmd keygen || { echo "guest_flight: FAIL: lqdg-cmd keygen"; return 1; }
+    cp "$XDG_CONFIG_HOME/lqdg/command.key" /tmp/board.key && chmod 640 /tmp/board.key
+  }
+  # The firmware's loop runs SCHED_FIFO as on the board; telemetry goes out at 50 Hz
+  # (--telemetry-every 10) to leave the CPU to the two loops.
+  flight_start_fw() {
+    rm -f /tmp/fw-counters
+    lqdg-fw --config /tmp/rig.toml --can vcan0 --lcm-url "$url" --telemetry-every 10 \
+      --key-file /tmp/board.key --counter-file /tmp/fw-counters \
+      --duration 14.5 >/tmp/fw.json 2>/tmp/fw.err &
+    fw=$!
+  }
+  flight_stop_fw() { :; }
+fi
+flight_prepare || { echo "guest_flight: FAIL: the preparation failed"; exit 1; }
 
 # fly: one flight; its verdict in $verdict (pass, fail or slow) and why in $why.
 fly() {
   verdict=fail why=""
-  ./lqdg-rig-sim --config /tmp/rig.toml --step 0.002 --can vcan0 --initial roll:10 \
+  lqdg-rig-sim --config "$flight_config" --step "${flight_rig_step:-0.002}" --can "$flight_can" --initial roll:10 \
     --initial pitch:-8 --duration 14 --ahrs-stop 8 --csv /tmp/rig.csv >/tmp/rig.json 2>/tmp/rig.err &
   rig=$!
-  rm -f /tmp/fw-counters
-  ./lqdg-fw --config /tmp/rig.toml --can vcan0 --lcm-url "$url" --telemetry-every 10 \
-    --key-file /tmp/board.key --counter-file /tmp/fw-counters \
-    --duration 14.5 >/tmp/fw.json 2>/tmp/fw.err &
-  fw=$!
+  flight_start_fw
   # The operator holds (heartbeats, 10 a second) and arms, and asks again while the firmware
   # refuses (exit 1: until the AHRS and every ESC have been heard from).
   sleep 1
-  ./lqdg-cmd --lcm-url "$url" hold --status-period 0 >/tmp/hold.err 2>&1 &
+  lqdg-cmd --lcm-url "$url" hold --status-period 0 >/tmp/hold.err 2>&1 &
   hold=$!
   sleep 0.5
   i=0 released=no
   while [ "$i" -le 100 ]; do
     if grep -q released /tmp/rig.err; then released=yes; break; fi
     if [ $((i % 20)) -eq 0 ]; then
-      ./lqdg-cmd --lcm-url "$url" arm; rc=$?
+      lqdg-cmd --lcm-url "$url" arm; rc=$?
       [ "$rc" -eq 2 ] && why="lqdg-cmd arm: exit 2 (bad usage or key)"
     fi
     i=$((i + 1))
@@ -65,9 +91,10 @@ fly() {
   done
   if [ "$released" = yes ]; then
     sleep 3
-    ./lqdg-cmd --lcm-url "$url" setpoint roll:5 || why="lqdg-cmd setpoint was not accepted"
+    lqdg-cmd --lcm-url "$url" setpoint roll:5 || why="lqdg-cmd setpoint was not accepted"
   fi
   wait "$rig"; rig_status=$?
+  flight_stop_fw
   wait "$fw"; fw_status=$?
   kill -INT "$hold" 2>/dev/null; wait "$hold"
   echo "--- lqdg-cmd hold log"; cat /tmp/hold.err

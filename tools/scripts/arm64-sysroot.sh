@@ -27,7 +27,7 @@ mkdir -p "$dir"
 dir=$(cd "$dir" && pwd)
 
 # What is compiled against (and their runtime libraries, for qemu-user and dpkg-shlibdeps).
-packages=(liblcm-dev libtomlplusplus-dev libglib2.0-dev libgtest-dev liblcm-java
+packages=(liblcm-dev libtomlplusplus-dev libglib2.0-dev libgtest-dev liblcm-java libsodium-dev
           libc6 libstdc++6 libgcc-s1)
 # Header-only, from the host (their -dev packages are "Architecture: all").
 host_packages=(libeigen3-dev libcli11-dev nlohmann-json3-dev)
@@ -54,49 +54,14 @@ for p in "${host_packages[@]}"; do
     { echo "arm64-sysroot: the host package $p is not installed (apt-get install $p)" >&2; exit 2; }
 done
 
-work="$dir/.apt"
-rm -rf "$work"
-mkdir -p "$work/cache/archives/partial" "$dir/debs"
-: >"$work/status"
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 echo "arm64-sysroot: resolving ${packages[*]} for arm64 (against an empty package database)"
-apt-get -q -o Dir::State::status="$work/status" -o APT::Architecture=arm64 \
-  -o APT::Architectures::=arm64 -o Dir::Cache="$work/cache" -o Debug::NoLocking=1 \
-  -o Dir::Cache::archives="$dir/debs" \
-  --download-only --no-install-recommends -y install "${packages[@]}" >"$work/apt.log" 2>&1 ||
-  { cat "$work/apt.log" >&2; echo "arm64-sysroot: apt-get could not resolve the packages" >&2; exit 1; }
-rm -rf "$dir/debs/partial"
+bash "$here/debs.sh" download --arch arm64 --dest "$dir/debs" "${packages[@]}"
 
-admin="$dir/var/lib/dpkg"
-rm -rf "$admin"
-mkdir -p "$admin/info" "$admin/updates" "$admin/triggers"
-: >"$admin/status"
-: >"$admin/available"
-# The info directory's layout: 1 = multiarch names ("libc6:arm64.list" for Multi-Arch: same
-# packages); without it dpkg looks for the old names and finds no files of those packages.
-echo 1 >"$admin/info/format"
-n=0
-for deb in "$dir"/debs/*.deb; do
-  pkg=$(dpkg-deb -f "$deb" Package)
-  [[ $pkg =~ $skip_re ]] && continue
-  arch=$(dpkg-deb -f "$deb" Architecture)
-  ma=$(dpkg-deb -f "$deb" Multi-Arch)
-  dpkg-deb -x "$deb" "$dir"
-  # the database: the package's control stanza, installed; its files (as paths under $dir, so
-  # that dpkg-query --search finds the libraries where dpkg-shlibdeps finds them); its
-  # shlibs and symbols
-  name=$pkg
-  [[ $ma == same ]] && name="$pkg:$arch"
-  { dpkg-deb -f "$deb"; echo "Status: install ok installed"; echo; } >>"$admin/status"
-  dpkg-deb --fsys-tarfile "$deb" | tar -t | sed -e 's|^\./|/|' -e 's|/$||' | grep -v '^/*$' |
-    sed "s|^|$dir|" >"$admin/info/$name.list"
-  ctl=$(mktemp -d)
-  dpkg-deb -e "$deb" "$ctl"
-  for f in shlibs symbols; do
-    [[ -f $ctl/$f ]] && cp "$ctl/$f" "$admin/info/$name.$f"
-  done
-  rm -rf "$ctl"
-  n=$((n + 1))
-done
+# A fresh dpkg database of what is unpacked, its file lists as paths under $dir.
+rm -rf "$dir/var/lib/dpkg"
+n=$(bash "$here/debs.sh" unpack --root "$dir" --list-prefix "$dir" --skip "$skip_re" \
+      "$dir"/debs/*.deb)
 
 # Absolute links inside the packages (libfoo.so -> /lib/aarch64-linux-gnu/libfoo.so.1) point
 # into this machine's root; make them relative, inside the sysroot.
