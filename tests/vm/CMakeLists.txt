@@ -104,12 +104,12 @@ if(CMAKE_CROSSCOMPILING AND LQDG_TARGET_SYSROOT AND TARGET lqdg-fw)
   # the package installed with dpkg -i in the guest, lqdg-fw started with the installed unit's
   # ExecStart as the user lqdg, the package's lqdg-rig-sim on vcan, armed over LCM with the key
   # the postinst made; level hold, a setpoint and the failsafe checked as vm_flight does.
-  # Label board_vm too (it needs the arm64 build; docs/firmware.md "The board in the test
-  # bench"):
+  # Four vCPUs, as the Raspberry Pi 4 / CM4 class board has cores. Label board_vm too (it needs
+  # the arm64 build; docs/firmware.md "The board in the test bench"):
   #   ctest --test-dir build/aarch64 -R board_vm_flight --output-on-failure
   if(TARGET lqdg-rig-sim AND TARGET lqdg-cmd)
     add_test(NAME board_vm_flight
-             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/board-vm.sh --flight
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/board-vm.sh --flight --cpus 4
                      --cache ${PROJECT_BINARY_DIR}/board-vm-cache --sysroot ${LQDG_TARGET_SYSROOT}
                      --build ${PROJECT_BINARY_DIR}
                      --log ${CMAKE_CURRENT_BINARY_DIR}/board_vm_flight.log --timeout 900)

@@ -58,6 +58,9 @@ ip link show "$flight_can" >/dev/null || fail "no interface $flight_can (the uni
 
 # The operator edits the conffile and takes a copy of the board's key.
 flight_rig_step=0.01
+# Arming and the spin-up take longer on the emulated arm64 CPU (the release came 4 to 7 s in):
+# 4 s more, so that the AHRS stop 8 s after the release always falls inside the flight.
+flight_rig_duration=18
 flight_prepare() {
   widen_limits "$flight_config" /tmp/rig.widened || return 1
   sed -e "s/^period_s = [0-9.]*/period_s = $flight_rig_step/" /tmp/rig.widened >/tmp/rig.edited

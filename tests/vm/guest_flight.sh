@@ -41,7 +41,8 @@ export HOME=/tmp/operator XDG_CONFIG_HOME=/tmp/operator/config XDG_STATE_HOME=/t
 #   flight_stop_fw   run when the simulated rig has ended: ends the firmware if it does not
 #                    end by itself
 # and may set flight_rig_step, the simulated rig's step in s (default 0.002, the shipped loop
-# period).
+# period), and flight_rig_duration, how long it flies in s (default 14; the AHRS stops 8 s
+# after the release, which comes once the firmware has armed and spun the rotors up).
 # tests/vm/guest_board_flight.sh does (the arm64 board: the installed package, the unit's
 # ExecStart). The defaults below are vm_flight's: the build's programs in /opt/lqdg.
 if ! command -v flight_start_fw >/dev/null 2>&1; then
@@ -70,7 +71,7 @@ flight_prepare || { echo "guest_flight: FAIL: the preparation failed"; exit 1; }
 fly() {
   verdict=fail why=""
   lqdg-rig-sim --config "$flight_config" --step "${flight_rig_step:-0.002}" --can "$flight_can" --initial roll:10 \
-    --initial pitch:-8 --duration 14 --ahrs-stop 8 --csv /tmp/rig.csv >/tmp/rig.json 2>/tmp/rig.err &
+    --initial pitch:-8 --duration "${flight_rig_duration:-14}" --ahrs-stop 8 --csv /tmp/rig.csv >/tmp/rig.json 2>/tmp/rig.err &
   rig=$!
   flight_start_fw
   # The operator holds (heartbeats, 10 a second) and arms, and asks again while the firmware
