@@ -23,6 +23,28 @@ function(lqdg_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()
 
+# lqdg_program(<var> <target>): how a bash test starts <target>. Natively its file; in a cross
+# build (the aarch64 preset) a generated wrapper that starts it under
+# CMAKE_CROSSCOMPILING_EMULATOR (qemu-aarch64 -L <sysroot>), so the same scripts test the
+# arm64 programs. Empty when a cross build has no emulator (the test is then not added). The
+# wrappers are <calling folder's build dir>/emulated/<target>: a directory of programs by their
+# names, as cli_readme wants one.
+function(lqdg_program var target)
+  if(NOT CMAKE_CROSSCOMPILING)
+    set(${var} $<TARGET_FILE:${target}> PARENT_SCOPE)
+  elseif(CMAKE_CROSSCOMPILING_EMULATOR)
+    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "\" \"" emulator)
+    set(wrapper ${CMAKE_CURRENT_BINARY_DIR}/emulated/${target})
+    file(GENERATE OUTPUT ${wrapper}
+         CONTENT "#!/bin/sh\nexec \"${emulator}\" \"$<TARGET_FILE:${target}>\" \"$@\"\n"
+         FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
+                          WORLD_READ WORLD_EXECUTE)
+    set(${var} ${wrapper} PARENT_SCOPE)
+  else()
+    set(${var} "" PARENT_SCOPE)
+  endif()
+endfunction()
+
 add_subdirectory(base)
 add_subdirectory(config)
 add_subdirectory(design)

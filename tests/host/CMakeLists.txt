@@ -21,7 +21,7 @@ target_include_directories(test_command_lcm PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_test(NAME test_command_lcm
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/support/in_netns.sh
                  $<TARGET_FILE:test_command_lcm>)
-set_tests_properties(test_command_lcm PROPERTIES LABELS "firmware;lcm" SKIP_RETURN_CODE 77
+set_tests_properties(test_command_lcm PROPERTIES LABELS "firmware;lcm;netns" SKIP_RETURN_CODE 77
                      TIMEOUT 120)
 # The loop's timing histograms (header-only; lqdg-fw records into them, LQDG_STATS reports).
 lqdg_add_test(test_latency_histogram SOURCES test_latency_histogram.cpp LIBS lqdg_rt

@@ -12,14 +12,16 @@ target_link_libraries(lqdg-lcm-logcheck PRIVATE lqdg::telemetry_lcm lqdg_warning
 add_test(NAME lcm_udpm_netns
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_udpm_netns.sh
                  $<TARGET_FILE:lqdg-lcm-peer> ${CMAKE_CURRENT_BINARY_DIR}/lcm_udpm_netns 1000)
-set_tests_properties(lcm_udpm_netns PROPERTIES LABELS "lcm" SKIP_RETURN_CODE 77 TIMEOUT 60)
+set_tests_properties(lcm_udpm_netns PROPERTIES LABELS "lcm;netns" SKIP_RETURN_CODE 77 TIMEOUT 60)
 
 # The Java side (lcm_java_decode, lcm_spy_script) needs the types jar (lcm/CMakeLists.txt builds
 # it when javac, jar, java and lcm.jar are there) and jchart2d.jar (lcm-spy's classpath: spy's
 # type database scans lcm.jar's own classes). Without them those two tests are not defined and
 # the configure says which Debian packages would add them; everything else here is C++.
 # -DLQDG_JCHART2D_JAR=/nonexistent (or -DLQDG_JAVAC=/nonexistent) configures as without them.
-find_file(LQDG_JCHART2D_JAR jchart2d.jar PATHS /usr/share/java NO_DEFAULT_PATH)
+# This machine's jar in a cross build too (Java is not the target's; the tests are labelled java).
+find_file(LQDG_JCHART2D_JAR jchart2d.jar PATHS /usr/share/java NO_DEFAULT_PATH
+          NO_CMAKE_FIND_ROOT_PATH)
 set(lqdg_java_tests_missing "")
 if(NOT TARGET lqdg_lcm_java)
   get_property(lqdg_java_tests_missing GLOBAL PROPERTY LQDG_JAVA_PACKAGES_MISSING)
@@ -50,27 +52,30 @@ else()
                    $<TARGET_FILE:lqdg-lcm-peer> ${LQDG_JAVA}
                    ${LQDG_LCM_JAVA_JAR}:${LQDG_JCHART2D_JAR}:${lqdg_types_jar}:${lqdg_decode_dir}
                    ${CMAKE_CURRENT_BINARY_DIR}/lcm_java_decode)
-  set_tests_properties(lcm_java_decode PROPERTIES LABELS "lcm" TIMEOUT 120)
+  set_tests_properties(lcm_java_decode PROPERTIES LABELS "lcm;java" TIMEOUT 120)
   add_test(NAME lcm_spy_script
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lcm_spy_script.sh
                    ${PROJECT_SOURCE_DIR}/tools/lcm-spy ${lqdg_types_jar})
-  set_tests_properties(lcm_spy_script PROPERTIES LABELS "lcm" TIMEOUT 120)
+  set_tests_properties(lcm_spy_script PROPERTIES LABELS "lcm;java" TIMEOUT 120)
 endif()
 if(TARGET lqdg-sil)
+  lqdg_program(logcheck lqdg-lcm-logcheck)
+  lqdg_program(sil lqdg-sil)
+endif()
+if(sil AND logcheck)
   # lqdg-sil itself publishing, received by a subscriber built from the same .lcm files.
   add_test(NAME lcm_sil_udpm_netns
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sil_udpm_netns.sh
                    $<TARGET_FILE:lqdg-lcm-peer> $<TARGET_FILE:lqdg-sil>
                    ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_udpm_netns)
-  set_tests_properties(lcm_sil_udpm_netns PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
+  set_tests_properties(lcm_sil_udpm_netns PROPERTIES LABELS "lcm;sil;netns" SKIP_RETURN_CODE 77
                        TIMEOUT 120)
   # A recorded log of two SIL flights: truth and telemetry join on (flight_id, step), and the
   # pairs give back, byte for byte, the CSVs lqdg-sil wrote (issue 14).
   add_test(NAME lcm_sil_log_join
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sil_log_join.sh
-                   $<TARGET_FILE:lqdg-lcm-logcheck> $<TARGET_FILE:lqdg-sil>
-                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_log_join)
-  set_tests_properties(lcm_sil_log_join PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
+                   ${logcheck} ${sil} ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_log_join)
+  set_tests_properties(lcm_sil_log_join PROPERTIES LABELS "lcm;sil;netns" SKIP_RETURN_CODE 77
                        TIMEOUT 120 FIXTURES_SETUP lqdg_sil_log)
   # tools/python/lqdg_log.py csv on that log gives back lqdg-sil's CSVs byte for byte. Needs a
   # Python with the PyPI lcm package ($LQDG_PYTHON or <repo>/.venv): skipped (77) without it.
@@ -79,7 +84,7 @@ if(TARGET lqdg-sil)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_log_csv.sh ${lqdg_lcm_py_dir}
                    ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_log_join
                    ${CMAKE_CURRENT_BINARY_DIR}/lcm_log_csv)
-  set_tests_properties(lcm_log_csv PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77 TIMEOUT 60
+  set_tests_properties(lcm_log_csv PROPERTIES LABELS "lcm;sil;netns" SKIP_RETURN_CODE 77 TIMEOUT 60
                        FIXTURES_REQUIRED lqdg_sil_log)
 endif()
 

@@ -25,6 +25,6 @@ if(TARGET lqdg-cmd AND TARGET lqdg_sil_host AND NOT LQDG_SANITIZE)
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_command_netns.sh
                    $<TARGET_FILE:lqdg-command-rig> $<TARGET_FILE:lqdg-cmd>
                    $<TARGET_FILE:lqdg-cmd-forge> ${CMAKE_CURRENT_BINARY_DIR}/net_commands)
-  set_tests_properties(net_commands PROPERTIES LABELS "net;firmware" SKIP_RETURN_CODE 77
+  set_tests_properties(net_commands PROPERTIES LABELS "net;firmware;netns" SKIP_RETURN_CODE 77
                        TIMEOUT 300)
 endif()
