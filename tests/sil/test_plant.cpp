@@ -306,10 +306,13 @@ TEST(PlantDynamics, TorqueStepFromRestIsAParabola) {
       const double angle = tau[ax] * t * t / (2.0 * inertia);
       worst = std::max(worst, std::abs(plant.state().euler[ax] - angle) / angle);
       EXPECT_NEAR(plant.state().rate[ax], tau[ax] * t / inertia, 1e-12);
+      // The other axes stay at rest: exactly 0 on x86-64; on aarch64 GCC contracts a*b - c*d
+      // into a fused multiply-add, which leaves rounding residue (1e-27 .. 1e-21 seen), so
+      // "at rest" is within 1e-12 rad and rad/s, the tolerance of the driven axis's rate.
       for (std::size_t o = 0; o < 3; ++o) {
         if (o == ax) continue;
-        EXPECT_EQ(plant.state().euler[o], 0.0);
-        EXPECT_EQ(plant.state().rate[o], 0.0);
+        EXPECT_NEAR(plant.state().euler[o], 0.0, 1e-12);
+        EXPECT_NEAR(plant.state().rate[o], 0.0, 1e-12);
       }
     }
     EXPECT_LT(worst, 1e-10) << "axis " << ax;
