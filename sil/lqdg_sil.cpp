@@ -49,7 +49,7 @@ struct Options {
   std::string scenario;
   std::string controller;
   double duration = 0.0;
-  std::vector<std::string> initial, setpoints, disturbances;
+  std::vector<std::string> initial, setpoints, disturbances, excitations;
   std::int64_t seed = -1;
   std::int64_t sweep_seed = -1, draw = -1;  // replay draw `draw` of an lqdg-sweep with that seed
   std::string sweep_file;
@@ -162,6 +162,15 @@ int run(const Options& o) {
       return 2;
     }
     sc.disturbances.push_back(*d);
+  }
+  if (!o.excitations.empty()) sc.excitations.clear();
+  for (const std::string& s : o.excitations) {
+    const auto e = lqdg::sil::parse_excitation(s);
+    if (!e) {
+      std::cerr << "lqdg-sil: " << e.message() << "\n";
+      return 2;
+    }
+    sc.excitations.push_back(*e);
   }
   if ((o.draw >= 0) != (o.sweep_seed >= 0)) {
     std::cerr << "lqdg-sil: --draw and --sweep-seed go together (the replay of an lqdg-sweep "
@@ -335,6 +344,13 @@ int main(int argc, char** argv) {
                  "disturbance AXIS:KIND:VALUE@T[:DURATION] with KIND step|impulse|sine|random "
                  "(N m; N m s for impulse, whose DURATION is its width), e.g. pitch:step:0.05@2 "
                  "(repeatable); |VALUE| <= 10, T in [0, duration), at most 8 of each KIND");
+  app.add_option("--excitation", o.excitations,
+                 "identification excitation added to one axis' setpoint (replaces the file's): "
+                 "AXIS:chirp:AMP_DEG:F0-F1@T[:DURATION] (logarithmic sweep F0..F1 Hz) or "
+                 "AXIS:prbs:AMP_DEG:BIT_S@T[:DURATION] (random +-AMP, bit time BIT_S), e.g. "
+                 "roll:chirp:2:0.1-1.5@1:30; AMP in (0, 10] deg, one per axis, it must end by "
+                 "the end of the flight and stay within the slew and angle limits of the config "
+                 "(docs/identification.md)");
   app.add_option("--seed", o.seed, "random seed (sensor noise, random disturbances)")
       ->check(cli::integer(0, std::numeric_limits<std::int64_t>::max()));
   app.add_option("--sweep-seed", o.sweep_seed,

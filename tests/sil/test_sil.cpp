@@ -45,7 +45,7 @@ Scenario scenario_file(const std::string& name) {
 
 TEST(SilScenario, ShippedFilesLoad) {
   for (const char* f : {"default.toml", "setpoint-steps.toml", "sine-disturbance.toml",
-                        "random-disturbance.toml"}) {
+                        "random-disturbance.toml", "ident-chirp.toml", "ident-prbs.toml"}) {
     SCOPED_TRACE(f);
     const Scenario sc = scenario_file(f);
     EXPECT_FALSE(sc.name.empty());
@@ -152,6 +152,111 @@ TEST(SilScenario, BadFilesAreRefusedWithTheKeyAndItsPosition) {
   const auto missing = load_scenario_file("/nonexistent/s.toml");
   EXPECT_FALSE(missing.ok());
   EXPECT_EQ(missing.message(), "/nonexistent/s.toml: cannot read scenario file: no such file");
+}
+
+TEST(SilScenario, ExcitationSignalsAreTheDocumentedOnes) {
+  Excitation e = parse_excitation("roll:chirp:2:0.1-1.5@1:30").value();
+  EXPECT_EQ(e.axis, 0);
+  EXPECT_EQ(e.kind, ExcitationKind::chirp);
+  EXPECT_EQ(e.amplitude_deg, 2.0);
+  EXPECT_EQ(e.f0_hz, 0.1);
+  EXPECT_EQ(e.f1_hz, 1.5);
+  EXPECT_EQ(e.t_s, 1.0);
+  EXPECT_EQ(e.duration_s, 30.0);
+  e.taper_s = 0.0;
+  // Outside [t_s, t_s + duration_s) nothing; inside A sin(2π f0 T (k^(τ/T) - 1) / ln k).
+  EXPECT_EQ(excitation_at(e, 1, 0.999), 0.0);
+  EXPECT_EQ(excitation_at(e, 1, 31.0), 0.0);
+  const double k = 15.0, T = 30.0;
+  for (const double tau : {0.3, 7.7, 21.0, 29.9}) {
+    const double phase = 2.0 * kPi * 0.1 * T * (std::pow(k, tau / T) - 1.0) / std::log(k);
+    EXPECT_NEAR(excitation_at(e, 1, 1.0 + tau), 2.0 * std::sin(phase), 1e-9) << tau;
+  }
+  // The taper fades the ends in and out: no setpoint step at the start or the end.
+  e.taper_s = 0.5;
+  EXPECT_LT(std::abs(excitation_at(e, 1, 1.001)), 1e-4);
+  EXPECT_LT(std::abs(excitation_at(e, 1, 30.999)), 1e-4);
+  // PRBS: exactly +-A, constant within a bit, both signs, depends on the seed.
+  const Excitation p = parse_excitation("pitch:prbs:1.5:0.25@2:20").value();
+  EXPECT_EQ(p.kind, ExcitationKind::prbs);
+  EXPECT_EQ(p.bit_s, 0.25);
+  int plus = 0, differ = 0;
+  for (int bit = 0; bit < 80; ++bit) {
+    const double t0 = 2.0 + 0.25 * bit;
+    const double v = excitation_at(p, 1, t0 + 0.01);
+    EXPECT_EQ(std::abs(v), 1.5);
+    EXPECT_EQ(excitation_at(p, 1, t0 + 0.24), v);
+    plus += v > 0.0 ? 1 : 0;
+    differ += v != excitation_at(p, 2, t0 + 0.01) ? 1 : 0;
+  }
+  EXPECT_GT(plus, 20);
+  EXPECT_LT(plus, 60);
+  EXPECT_GT(differ, 20);
+  // setpoint_at adds it to the setpoint changes.
+  Scenario sc;
+  sc.duration_s = 40.0;
+  sc.setpoints.push_back({1, 3.0, 0.0});
+  sc.excitations.push_back(p);
+  EXPECT_EQ(setpoint_at(sc, 1, 5.01), 3.0 + excitation_at(p, sc.seed, 5.01));
+  EXPECT_EQ(setpoint_at(sc, 0, 5.01), 0.0);
+  for (const char* bad : {"roll:chirp:2:0.1@1", "roll:sine:2:0.1-1@1", "roll:prbs:2:x@1",
+                          "roll:chirp:2:0.1-1", "tilt:prbs:2:0.25@1", "roll:prbs:2:0.25@1:y"}) {
+    const auto r = parse_excitation(bad);
+    EXPECT_FALSE(r.ok()) << bad;
+    EXPECT_NE(r.message().find("AXIS:chirp:AMPLITUDE_DEG:F0-F1@START"), std::string::npos);
+  }
+}
+
+/// check_flight's refusal of `sc` with the shipped config ("" if it may be flown).
+std::string flight_refusal(const Scenario& sc) {
+  if (const ScenarioCheck c = check_scenario(sc); !c.ok()) return c.key + ": " + c.reason;
+  const ScenarioCheck c = check_flight(sc, config());
+  return c.ok() ? std::string() : c.key + ": " + c.reason;
+}
+
+TEST(SilScenario, ExcitationOutOfRangeIsRefusedWithTheReason) {
+  Scenario sc;
+  sc.duration_s = 32.0;
+  sc.excitations.push_back(parse_excitation("roll:chirp:2:0.1-1.5@1:30").value());
+  EXPECT_EQ(flight_refusal(sc), "");
+  sc.excitations[0].f1_hz = 3.0;  // 2π 3 Hz 2 deg = 37.7 deg/s > 20 deg/s
+  EXPECT_NE(flight_refusal(sc).find("excitation[0].f1_hz: at 3 Hz a 2 deg chirp slews at "
+                                    "37.6991 deg/s, faster than control.rate_limit_dps[0] = 20"),
+            std::string::npos)
+      << flight_refusal(sc);
+  sc.excitations[0].f1_hz = 1.5;
+  sc.excitations[0].amplitude_deg = 10.5;
+  EXPECT_NE(flight_refusal(sc).find("excitation[0].amplitude_deg: must be in (0, 10] deg"),
+            std::string::npos);
+  sc.excitations[0].amplitude_deg = 2.0;
+  sc.setpoints.push_back({0, 29.0, 0.0});  // 29 + 2 > angle_limit_deg 30
+  EXPECT_NE(flight_refusal(sc).find("reaches beyond control.angle_limit_deg[0] = 30"),
+            std::string::npos)
+      << flight_refusal(sc);
+  sc.setpoints.clear();
+  sc.excitations[0].duration_s = 40.0;
+  EXPECT_NE(flight_refusal(sc).find("excitation[0].duration_s: the excitation ends at 41 s"),
+            std::string::npos);
+  sc.excitations[0] = parse_excitation("yaw:prbs:2:0.1@1:30").value();  // 4 deg takes 0.2 s
+  EXPECT_NE(flight_refusal(sc).find("excitation[0].bit_s: 0.1 s is shorter than the 0.2 s"),
+            std::string::npos)
+      << flight_refusal(sc);
+  sc.excitations[0].bit_s = 0.2;
+  EXPECT_EQ(flight_refusal(sc), "");
+  sc.excitations.push_back(parse_excitation("yaw:chirp:1:0.1-1@1:30").value());
+  EXPECT_NE(flight_refusal(sc).find("excitation[1].axis: a second excitation on yaw"),
+            std::string::npos);
+  // A file's key of the other kind would be ignored: refused.
+  EXPECT_NE(scenario_error("[scenario]\nduration_s = 30\n[[excitation]]\naxis = \"roll\"\n"
+                           "kind = \"prbs\"\namplitude_deg = 1\nduration_s = 20\nf1_hz = 2\n")
+                .find("x.toml:8:9: excitation[0].f1_hz: applies to chirp excitations only"),
+            std::string::npos)
+      << scenario_error("[scenario]\nduration_s = 30\n[[excitation]]\naxis = \"roll\"\n"
+                        "kind = \"prbs\"\namplitude_deg = 1\nduration_s = 20\nf1_hz = 2\n");
+  EXPECT_NE(scenario_error("[[excitation]]\naxis = \"roll\"\nkind = \"chirp\"\n"
+                           "duration_s = 5\n")
+                .find("excitation[0].amplitude_deg"),
+            std::string::npos);
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -370,6 +475,33 @@ TEST(SilFlight, SetpointStepsSettleOnTheNonlinearPlant) {
   }
   // yaw at 30 deg from t = 7 s until the end
   EXPECT_NEAR(r.rows.back().angle[2], 30.0 * kRadPerDeg, 0.5 * kRadPerDeg);
+}
+
+TEST(SilFlight, ExcitationKeepsTheRigNearLevelAndMovesTheRotors) {
+  Scenario sc = scenario_file("ident-prbs.toml");
+  sc.duration_s = 8.0;
+  for (Excitation& e : sc.excitations) e.duration_s = 6.0;
+  const RunResult r = run_scenario(config(), setup(), sc, ControllerKind::lqdg);
+  ASSERT_TRUE(r.ok) << r.failure;
+  std::array<double, 3> peak{}, torque_peak{};
+  double omega_lo = 1e9, omega_hi = 0.0;
+  for (const Row& x : r.rows) {
+    for (std::size_t a = 0; a < 3; ++a) {
+      EXPECT_EQ(x.setpoint[a], setpoint_at(sc, static_cast<int>(a), x.t) * kRadPerDeg);
+      peak[a] = std::max(peak[a], std::abs(x.angle[a]));
+      torque_peak[a] = std::max(torque_peak[a], std::abs(x.torque_demand[a]));
+    }
+    for (const double w : x.omega) {
+      omega_lo = std::min(omega_lo, w);
+      omega_hi = std::max(omega_hi, w);
+    }
+  }
+  for (std::size_t a = 0; a < 3; ++a) {
+    EXPECT_GT(peak[a], 1.5 * kRadPerDeg) << a;  // it follows the +-2 deg bits ...
+    EXPECT_LT(peak[a], 3.0 * kRadPerDeg) << a;  // ... and stays near level
+    EXPECT_GT(torque_peak[a], 0.01) << a;
+  }
+  EXPECT_GT(omega_hi - omega_lo, 20.0);  // the rotors move: something to identify
 }
 
 TEST(SilFlight, DeterministicForASeedAndNoiseChangesWithIt) {

@@ -25,6 +25,6 @@ for line in open(sys.argv[1]):
 PY
 then
   echo "installing $requirements into $venv" >&2
-  "$py" -m pip install --disable-pip-version-check --only-binary=numpy,scipy,slycot,control,lcm \
+  "$py" -m pip install --disable-pip-version-check --only-binary=numpy,scipy,slycot,control,lcm,matplotlib \
     -r "$requirements"
 fi
