@@ -1,0 +1,5 @@
+import sys
+
+from lqdg_ident.cli import main
+
+sys.exit(main())
