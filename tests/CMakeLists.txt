@@ -32,6 +32,8 @@ add_subdirectory(host)
 add_subdirectory(sil)
 add_subdirectory(cli)
 add_subdirectory(lcm)
+# lqdg-ident, the rig identification (label ident; Python, skipped without the venv).
+add_subdirectory(ident)
 # Operator commands across two network namespaces (label net).
 add_subdirectory(net)
 # The fuzz targets' seed corpora, replayed once (the fuzz preset runs libFuzzer on them).

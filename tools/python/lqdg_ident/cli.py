@@ -106,6 +106,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--cutoff-hz", type=ranged(1.0, 100.0, "Hz"), default=10.0,
                    help="least squares: the zero-phase low-pass on both sides of the equation, "
                         "in [1, 100] Hz, at most 0.4 x the loop rate (default 10)")
+    p.add_argument("--max-ci", type=ranged(0.01, 100.0, "%"), default=3.0,
+                   help="an axis counts as identified only if its inertia's (or coefficient "
+                        "scale's) 95 %% interval is at most this share of it, in [0.01, 100] %% "
+                        "(default 3), and its model explains at least half of the measured rate")
     p.add_argument("--min-fit", type=ranged(0.0, 100.0, "%"), default=80.0,
                    help="validation: the smallest acceptable fit of rate and angle, in [0, 100] "
                         "%% (default 80)")
@@ -165,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
             + f"; rotor speeds {'measured' if x.omega is not None else 'not recorded'}")
     axes = a.axes or [0, 1, 2]
     try:
-        rotors, fits, _ = fit.identify(f, rig, axes, a.segment_s, a.cutoff_hz)
+        rotors, fits, _ = fit.identify(f, rig, axes, a.segment_s, a.cutoff_hz, a.max_ci)
     except fit.IdentError as e:
         return fail(f"{a.flight}: {e}")
     res = report.Result(rig, rotors, fits, a.solve, f.name)

@@ -376,7 +376,10 @@ def output_error(prep: Prepared, rig: Rig, axis: int, start: AxisModel, s: float
 
 
 def identify(f: Flight, rig: Rig, axes: list[int], segment_s: float = 1.0,
-             cutoff_hz: float = 10.0):
+             cutoff_hz: float = 10.0, max_ci_pct: float = 3.0, min_fit_pct: float = 50.0):
+    """Identifies `axes`; an axis whose inertia's 95 % interval is wider than max_ci_pct of it,
+    or whose model explains less than min_fit_pct of the measured rate, is returned as an
+    IdentError (not excited enough: closed-loop noise alone gives an estimate, not a good one)."""
     rotors = fit_rotors(f, rig)
     s = rotors.s if rotors.measured else 1.0
     inertia = list(rig.inertia)
@@ -420,8 +423,17 @@ def identify(f: Flight, rig: Rig, axes: list[int], segment_s: float = 1.0,
             ci.tau = rotors.tau_ci[axis]
         W, X = prep.run(rig, axis, m, s)
         Wm, Xm = prep.measured(axis)
+        fr = nrmse_fit(Wm, W)
+        rel = 100.0 * ci.inertia / m.inertia
+        if not (rel <= max_ci_pct and fr >= min_fit_pct):
+            fits.append(IdentError(
+                f"{AXES[axis]}: the 95 % interval of the inertia is +-{rel:.2g} % (at most "
+                f"{max_ci_pct:g} % accepted, --max-ci) and the model explains {fr:.0f} % of the "
+                f"measured rate (at least {min_fit_pct:g} %): too little excitation on this "
+                "axis (fly an excitation on it, sil/scenarios/ident-chirp.toml)"))
+            continue
         fits.append(AxisFit(axis=axis, ls=e, model=m, ci=ci, rotor_tau_ls=rotors.tau[axis],
-                            sigma_rate=sw, sigma_angle=sx, fit_rate=nrmse_fit(Wm, W),
+                            sigma_rate=sw, sigma_angle=sx, fit_rate=fr,
                             fit_angle=nrmse_fit(Xm, X), ok=True))
     return rotors, fits, prep
 

@@ -1,0 +1,27 @@
+# lqdg-ident (tools/python/lqdg_ident; docs/identification.md), label ident: the command end
+# to end on SIL flights with its refusals (ident_cli, ~50 s), the recovery of perturbed rigs'
+# parameters and the redesign (ident_sil_recovery: tools/scripts/ident-validate.sh --quick,
+# ~15 s; the full table is the documented command without --quick), and an LCM log of a
+# --realtime flight read through lqdg_log (ident_lcm, ~20 s, network namespace). They skip
+# (77) without a Python that has the packages of tools/python/requirements.txt
+# ($LQDG_PYTHON, else <repo>/.venv: tools/scripts/venv.sh).
+if(TARGET lqdg-sil)
+  add_test(NAME ident_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ident_cli.sh $<TARGET_FILE:lqdg-sil>
+                   ${CMAKE_CURRENT_BINARY_DIR}/ident_cli)
+  set_tests_properties(ident_cli PROPERTIES LABELS "ident;sil" SKIP_RETURN_CODE 77 TIMEOUT 300)
+  add_test(NAME ident_sil_recovery
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ident_recovery.sh $<TARGET_FILE:lqdg-sil>
+                   ${CMAKE_CURRENT_BINARY_DIR}/ident_sil_recovery)
+  set_tests_properties(ident_sil_recovery PROPERTIES LABELS "ident;sil" SKIP_RETURN_CODE 77
+                       TIMEOUT 300)
+  if(TARGET lqdg-lcm-logcheck AND TARGET lqdg_lcm_python)
+    get_target_property(ident_lcm_py_dir lqdg_lcm_python LQDG_PYTHON_DIR)
+    add_test(NAME ident_lcm
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ident_lcm.sh
+                     $<TARGET_FILE:lqdg-lcm-logcheck> $<TARGET_FILE:lqdg-sil>
+                     ${ident_lcm_py_dir} ${CMAKE_CURRENT_BINARY_DIR}/ident_lcm)
+    set_tests_properties(ident_lcm PROPERTIES LABELS "ident;lcm;sil" SKIP_RETURN_CODE 77
+                         TIMEOUT 300 RUN_SERIAL TRUE)
+  endif()
+endif()
