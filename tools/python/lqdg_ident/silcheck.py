@@ -87,6 +87,27 @@ def truth(cfg: dict, plant: dict) -> dict:
             "full_scale_rpm": cfg["esc"]["full_scale_rpm"] * plant.get("esc_full_scale_scale", 1.0)}
 
 
+def rechoose_rd(design: str, config: pathlib.Path, out: pathlib.Path, log) -> dict:
+    """config with each axis' game R_d set to twice its smallest admissible value on the
+    model the loop flies (lqdg-design rig --json: delay_aware.rd_min), the config's own rule."""
+    import tomlkit
+
+    r = run([design, "rig", "--config", config, "--json"], log)
+    try:
+        d = json.loads(r.stdout)
+    except ValueError:
+        raise RuntimeError(f"lqdg-design rig failed (exit {r.returncode}): {r.stderr.strip()}")
+    doc = tomlkit.parse(config.read_text(encoding="utf-8"))
+    rds = {}
+    for ax in AXES:
+        a = d["axes"][ax]
+        rd_min = (a.get("delay_aware") or {}).get("rd_min") or a["rd_min"]
+        rds[ax] = round(2.0 * rd_min, 3)
+        doc["design"]["game"][ax]["rd"] = rds[ax]
+    out.write_text(tomlkit.dumps(doc), encoding="utf-8")
+    return rds
+
+
 def distance(m: dict, nominal: dict) -> float:
     """Mean relative distance of the lqdg flight's metrics from the nominal flight's."""
     d, n = 0.0, 0
@@ -106,6 +127,9 @@ def main(argv=None) -> int:
     p.add_argument("--sil", required=True, help="the lqdg-sil executable")
     p.add_argument("--out", required=True, help="scratch/output directory")
     p.add_argument("--config", default=str(REPO / "config" / "rig.toml"))
+    p.add_argument("--design", default=None,
+                   help="the lqdg-design executable: also redesign with R_d re-chosen by the "
+                        "config's rule (twice the smallest admissible on the identified model)")
     p.add_argument("--quick", action="store_true",
                    help=f"CI: the cases {', '.join(QUICK)} with half-length flights")
     p.add_argument("--cases", default=None, help="comma list of case numbers (1..) to run")
@@ -210,6 +234,12 @@ def main(argv=None) -> int:
                 "distance_redesigned": distance(mr, nominal_metrics),
                 "mismatched": mm["lqdg"], "redesigned": mr["lqdg"],
                 "nominal": nominal_metrics["lqdg"]}
+            if a.design:
+                rds = rechoose_rd(a.design, d / "identified.toml", d / "identified-rd.toml", log)
+                fly(a.sil, str(d / "identified-rd.toml"), str(rd), d / "redesigned-rd", log)
+                mrd = json.loads((d / "redesigned-rd" / "metrics.json").read_text())
+                entry["closed_loop"].update({"distance_redesigned_rd": distance(mrd, nominal_metrics),
+                                             "redesigned_rd": mrd["lqdg"], "rd": rds})
         except (RuntimeError, OSError, ValueError, KeyError) as e:
             entry["closed_loop_error"] = str(e)
             ok = entry["ok"] = False
@@ -228,15 +258,16 @@ def main(argv=None) -> int:
 def table(results: list, quick: bool, seconds: float) -> str:
     L = [f"Recovery on the SIL ({'quick: half-length flights' if quick else 'full'}; "
          f"{seconds:.0f} s). Tolerances: inertia and coefficient scale 3 %, rotor tau 10 %.", "",
-         "| case | axis | quantity | true | identified | ±95 % | error | rotor τ true | identified | ±95 % | error | friction true | identified | ±95 % | ok |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "| case | axis | quantity | true | identified | ±95 % | error | in interval | rotor τ true | identified | ±95 % | error | friction true | identified | ±95 % | ok |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for e in results:
         if "error" in e:
-            L.append(f"| {e['case']} | — | — | — | — | — | — | — | — | — | — | — | — | — | FAIL: {e['error']} |")
+            L.append(f"| {e['case']} | — | — | — | — | — | — | — | — | — | — | — | — | — | — | FAIL: {e['error']} |")
             continue
         for r in e["axes"]:
             L.append(f"| {e['case']} | {r['axis']} | {r['quantity']} | {r['true']:.5g} | "
                      f"{r['identified']:.5g} | {r['ci95']:.2g} | {r['error_pct']:+.2f} % | "
+                     f"{'yes' if r['covered'] else 'no'} | "
                      f"{r['tau_true']:.4g} | {r['tau']:.4g} | {r['tau_ci95']:.2g} | "
                      f"{r['tau_error_pct']:+.2f} % | {r['friction_true']:.3g} | "
                      f"{r['friction']:.3g} | {r['friction_ci95']:.2g} | "
@@ -246,13 +277,16 @@ def table(results: list, quick: bool, seconds: float) -> str:
         for e in results if "error" not in e), ""]
     L += ["Closed loop, default scenario (lqdg): mean relative distance of settling time, "
           "overshoot, peak deviation and IAE from the nominal flight", "",
-          "| case | config gains on the true rig | gains from the identified config |",
-          "|---|---|---|"]
+          "| case | config gains on the true rig | gains from the identified config | identified config, R_d = 2 x smallest admissible |",
+          "|---|---|---|---|"]
     for e in results:
         c = e.get("closed_loop")
         if c:
+            rd = (f"{100 * c['distance_redesigned_rd']:.1f} % (R_d " +
+                  ", ".join(f"{v:g}" for v in c["rd"].values()) + ")"
+                  if "distance_redesigned_rd" in c else "—")
             L.append(f"| {e['case']} | {100 * c['distance_mismatched']:.1f} % | "
-                     f"{100 * c['distance_redesigned']:.1f} % |")
+                     f"{100 * c['distance_redesigned']:.1f} % | {rd} |")
     return "\n".join(L) + "\n"
 
 
