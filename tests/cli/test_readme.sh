@@ -10,7 +10,9 @@
 # cannot have are recognised and skipped, each with its reason printed:
 #   - a CAN interface (can0, vcan0, ...): hardware;
 #   - cmake / ctest: a build of the whole project, which this test runs inside of;
-#   - tools/quickstart, apt-get, sudo: installing packages.
+#   - tools/quickstart, apt-get, sudo: installing packages;
+#   - .venv/bin/...: the checkout's venv (tools/scripts/venv.sh), when it has no lqdg-ident.
+#     When it has, .venv/bin/ is replaced by the checkout's.
 # The script fails naming every command that failed, and also if it found no command to run
 # (the blocks would no longer be recognised). Needs bash, coreutils and tar.
 set -u
@@ -39,6 +41,8 @@ skip_reason() {
     echo "builds or tests the whole project; this test runs inside such a build"
   elif [[ $cmd == *tools/quickstart* || $first == sudo || $first == apt-get || $first == apt ]]; then
     echo "installs packages and builds (the README's first command)"
+  elif [[ $cmd == *.venv/bin/* && ! -x $ROOT/.venv/bin/lqdg-ident ]]; then
+    echo "needs the checkout's venv with lqdg-ident (tools/scripts/venv.sh), which is not there"
   fi
 }
 
@@ -103,6 +107,7 @@ for cmd in "${commands[@]}"; do
     continue
   fi
   run=${cmd//build\/dev\/bin\//$BIN/}
+  run=${run//.venv\/bin\//$ROOT/.venv/bin/}
   echo "run  $cmd"
   out="$WORK/command-$n.log"
   (cd "$TREE" && timeout 300 bash -o pipefail -c "$run") >"$out" 2>&1
