@@ -12,7 +12,6 @@
 #include "lqdg/host/text_file.hpp"
 #include "lqdg/host/text_format.hpp"
 #include "lqdg/host/toml_reader.hpp"
-#include "lqdg/base/units.hpp"
 
 namespace lqdg::sil {
 
@@ -306,76 +305,6 @@ host::Result<ScenarioDisturbance> parse_disturbance(std::string_view s) {
   return d;
 }
 
-host::Result<Excitation> parse_excitation(std::string_view s) {
-  // AXIS:KIND:AMPLITUDE:BAND@START[:DURATION], BAND = F0-F1 (chirp) or BIT_S (prbs)
-  const auto fail = [&]() -> host::Result<Excitation> {
-    return host::error("--excitation " + quoted_prefix(s) +
-                       ": expected AXIS:chirp:AMPLITUDE_DEG:F0-F1@START[:DURATION] or "
-                       "AXIS:prbs:AMPLITUDE_DEG:BIT_S@START[:DURATION], e.g. "
-                       "roll:chirp:2:0.1-1.5@1:30");
-  };
-  const std::size_t c1 = s.find(':');
-  const std::size_t c2 = c1 == std::string_view::npos ? c1 : s.find(':', c1 + 1);
-  const std::size_t c3 = c2 == std::string_view::npos ? c2 : s.find(':', c2 + 1);
-  const std::size_t at = c3 == std::string_view::npos ? c3 : s.find('@', c3 + 1);
-  if (at == std::string_view::npos) return fail();
-  const std::size_t c4 = s.find(':', at + 1);
-  const auto axis = parse_axis(s.substr(0, c1));
-  const std::string_view kind = s.substr(c1 + 1, c2 - c1 - 1);
-  Excitation e;
-  if (!axis || !parse_number(s.substr(c2 + 1, c3 - c2 - 1), e.amplitude_deg)) return fail();
-  e.axis = *axis;
-  const std::string_view band = s.substr(c3 + 1, at - c3 - 1);
-  if (kind == "chirp") {
-    e.kind = ExcitationKind::chirp;
-    const std::size_t dash = band.find('-');
-    if (dash == std::string_view::npos || !parse_number(band.substr(0, dash), e.f0_hz) ||
-        !parse_number(band.substr(dash + 1), e.f1_hz)) {
-      return fail();
-    }
-  } else if (kind == "prbs") {
-    e.kind = ExcitationKind::prbs;
-    if (!parse_number(band, e.bit_s)) return fail();
-  } else {
-    return fail();
-  }
-  const std::string_view t = c4 == std::string_view::npos ? s.substr(at + 1)
-                                                          : s.substr(at + 1, c4 - at - 1);
-  if (!parse_number(t, e.t_s)) return fail();
-  if (c4 != std::string_view::npos && !parse_number(s.substr(c4 + 1), e.duration_s)) return fail();
-  return e;
-}
-
-namespace {
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30U)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27U)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31U);
-}
-}  // namespace
-
-double excitation_at(const Excitation& e, std::uint64_t seed, double t_s) {
-  const double tau = t_s - e.t_s;
-  if (!(tau >= 0.0) || !(tau < e.duration_s)) return 0.0;
-  if (e.kind == ExcitationKind::prbs) {
-    const auto bit = static_cast<std::uint64_t>(std::floor(tau / e.bit_s));
-    const std::uint64_t h =
-        splitmix64(splitmix64(seed ^ (0x5EED0000ULL + static_cast<std::uint64_t>(e.axis))) ^ bit);
-    return (h >> 63U) != 0U ? e.amplitude_deg : -e.amplitude_deg;
-  }
-  // logarithmic sweep: f(τ) = f0 k^(τ/T), k = f1/f0; φ = 2π f0 T (k^(τ/T) - 1) / ln k
-  const double T = e.duration_s;
-  const double lnk = std::log(e.f1_hz / e.f0_hz);
-  const double phase = 2.0 * kPi * e.f0_hz * T * (std::exp(lnk * tau / T) - 1.0) / lnk;
-  double w = 1.0;
-  if (e.taper_s > 0.0) {
-    const double edge = std::min(tau, T - tau);
-    if (edge < e.taper_s) w = 0.5 - 0.5 * std::cos(kPi * edge / e.taper_s);
-  }
-  return w * e.amplitude_deg * std::sin(phase);
-}
-
 ScenarioCheck check_scenario(const Scenario& sc) {
   ScenarioCheck c;
   const auto bad = [&](std::string key, const char* why) {
@@ -474,33 +403,10 @@ ScenarioCheck check_scenario(const Scenario& sc) {
   }
   for (std::size_t i = 0; i < sc.excitations.size(); ++i) {
     const Excitation& e = sc.excitations[i];
-    if (!std::isfinite(e.amplitude_deg) || !(e.amplitude_deg > 0.0) ||
-        e.amplitude_deg > kMaxExcitationDeg) {
-      return bad(at("excitation", i, "amplitude_deg"),
-                 "must be in (0, 10] deg: the rig must stay near level, where the gains were "
-                 "designed");
-    }
-    if (!std::isfinite(e.t_s) || e.t_s < 0.0) return bad(at("excitation", i, "t_s"), "must be finite and >= 0");
-    if (!std::isfinite(e.duration_s) || !(e.duration_s > 0.0)) {
-      return bad(at("excitation", i, "duration_s"), "must be finite and > 0");
-    }
-    if (e.t_s + e.duration_s > end * (1.0 + 1e-12)) {
-      c.key = at("excitation", i, "duration_s");
-      c.reason = host::format("the excitation ends at %g s, after the end of the flight "
-                              "(scenario.duration_s = %g s); end it by then",
-                              e.t_s + e.duration_s, end);
+    if (const host::ExcitationCheck x = host::check_excitation(e, end); !x.ok()) {
+      c.key = at("excitation", i, x.key.c_str());
+      c.reason = x.reason;
       return c;
-    }
-    if (e.kind == ExcitationKind::chirp) {
-      if (!std::isfinite(e.f0_hz) || !(e.f0_hz > 0.0)) return bad(at("excitation", i, "f0_hz"), "must be > 0");
-      if (!std::isfinite(e.f1_hz) || !(e.f1_hz > e.f0_hz) || e.f1_hz > 50.0) {
-        return bad(at("excitation", i, "f1_hz"), "must be above f0_hz and at most 50 Hz");
-      }
-      if (!std::isfinite(e.taper_s) || e.taper_s < 0.0 || e.taper_s > 0.5 * e.duration_s) {
-        return bad(at("excitation", i, "taper_s"), "must be in [0, duration_s / 2]");
-      }
-    } else if (!std::isfinite(e.bit_s) || !(e.bit_s > 0.0) || e.bit_s > e.duration_s) {
-      return bad(at("excitation", i, "bit_s"), "must be in (0, duration_s]");
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (sc.excitations[j].axis == e.axis) {
@@ -616,45 +522,14 @@ ScenarioCheck check_flight(const Scenario& sc, const RigConfig& cfg) {
   for (std::size_t i = 0; i < sc.excitations.size(); ++i) {
     const Excitation& e = sc.excitations[i];
     const auto a = static_cast<std::size_t>(e.axis);
-    const double limit = cfg.control.angle_limit_deg[a];
     double base = 0.0;  // the largest setpoint the excitation rides on
     for (const SetpointChange& p : sc.setpoints) {
       if (p.axis == e.axis) base = std::max(base, std::abs(a == 2 ? std::remainder(p.deg, 360.0) : p.deg));
     }
-    if (base + e.amplitude_deg > limit * (1.0 + 1e-12)) {
-      c.key = "excitation[" + std::to_string(i) + "].amplitude_deg";
-      c.reason = host::format("%g deg on a setpoint of up to %g deg reaches beyond "
-                              "control.angle_limit_deg[%zu] = %g deg; the loop would clamp it",
-                              e.amplitude_deg, base, a, limit);
+    if (const host::ExcitationCheck x = host::check_excitation_flight(e, base, cfg); !x.ok()) {
+      c.key = "excitation[" + std::to_string(i) + "]." + x.key;
+      c.reason = x.reason;
       return c;
-    }
-    const double slew = cfg.control.rate_limit_dps[a];
-    if (e.kind == ExcitationKind::chirp) {
-      const double fastest = 2.0 * kPi * e.f1_hz * e.amplitude_deg;
-      if (fastest > slew * (1.0 + 1e-12)) {
-        c.key = "excitation[" + std::to_string(i) + "].f1_hz";
-        c.reason = host::format("at %g Hz a %g deg chirp slews at %g deg/s, faster than "
-                                "control.rate_limit_dps[%zu] = %g deg/s, so the loop would flatten "
-                                "it; lower f1_hz to at most %g Hz or the amplitude",
-                                e.f1_hz, e.amplitude_deg, fastest, a, slew,
-                                slew / (2.0 * kPi * e.amplitude_deg));
-        return c;
-      }
-      if (e.f1_hz > 0.1 / dt) {
-        c.key = "excitation[" + std::to_string(i) + "].f1_hz";
-        c.reason = host::format("%g Hz is above a tenth of the loop rate (%g Hz)", e.f1_hz, 0.1 / dt);
-        return c;
-      }
-    } else {
-      const double ramp = 2.0 * e.amplitude_deg / slew;
-      if (e.bit_s < ramp * (1.0 - 1e-12) || e.bit_s < 2.0 * dt) {
-        c.key = "excitation[" + std::to_string(i) + "].bit_s";
-        c.reason = host::format("%g s is shorter than the %g s the loop takes to slew a %g deg "
-                                "step at control.rate_limit_dps[%zu] = %g deg/s (or than two loop "
-                                "periods); each bit would end before its level is reached",
-                                e.bit_s, ramp, 2.0 * e.amplitude_deg, a, slew);
-        return c;
-      }
     }
   }
   return c;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "lqdg/config/rig_config.hpp"
+#include "lqdg/host/excitation.hpp"
 #include "lqdg/host/result.hpp"
 
 namespace lqdg::sil {
@@ -41,33 +42,14 @@ struct ScenarioDisturbance {
   double cutoff_hz = 5.0;    ///< random: band limit
 };
 
-/// A bounded excitation added to one axis' setpoint (for identification, docs/identification.md):
-///   chirp: amplitude_deg sin(φ(t)), a logarithmic sweep from f0_hz to f1_hz over duration_s,
-///          faded in and out over taper_s (raised cosine) so the setpoint has no step;
-///   prbs:  ±amplitude_deg, a pseudo-random binary sequence whose sign can change every bit_s
-///          (the bits come from splitmix64 of the scenario seed, the axis and the bit index).
-/// The loop's setpoint slew (control.rate_limit_dps) must be able to follow it: check_flight
-/// refuses a chirp with 2π f1 A above the slew limit and a PRBS whose 2A step takes longer than
-/// one bit to slew, and an excitation that would reach control.angle_limit_deg.
-enum class ExcitationKind : std::uint8_t { chirp, prbs };
-inline constexpr std::array<const char*, 2> kExcitationKindNames{"chirp", "prbs"};
-
-struct Excitation {
-  int axis = 0;
-  ExcitationKind kind = ExcitationKind::chirp;
-  double amplitude_deg = 2.0;  ///< (0, kMaxExcitationDeg]
-  double t_s = 0.0;            ///< start
-  double duration_s = 20.0;    ///< > 0, must end by the end of the flight
-  double f0_hz = 0.1;          ///< chirp: start frequency, > 0
-  double f1_hz = 1.0;          ///< chirp: end frequency, > f0_hz
-  double taper_s = 0.5;        ///< chirp: fade in/out, >= 0, at most duration_s / 2
-  double bit_s = 0.25;         ///< prbs: bit time, >= 2 loop periods
-};
-/// The largest excitation amplitude: the rig stays near level, where the gains were designed.
-inline constexpr double kMaxExcitationDeg = 10.0;
-
-/// The excitation's value at time t (deg; 0 outside [t_s, t_s + duration_s)).
-double excitation_at(const Excitation& e, std::uint64_t seed, double t_s);
+/// A bounded excitation added to one axis' setpoint (for identification; the signal, its
+/// text form and its checks are lqdg/host/excitation.hpp, shared with `lqdg-cmd hold --excite`).
+using host::Excitation;
+using host::excitation_at;
+using host::ExcitationKind;
+using host::kExcitationKindNames;
+using host::kMaxExcitationDeg;
+using host::parse_excitation;
 
 struct SensorSpec {
   double angle_noise_deg = 0.05;  ///< 1 sigma, per axis
@@ -168,11 +150,6 @@ ScenarioCheck check_flight(const Scenario& sc, const RigConfig& cfg);
 /// The control steps flown after the release: duration_s in whole loop periods, rounded up
 /// so that the whole duration is flown (exactly duration_s / period_s when it divides).
 std::uint64_t flight_steps(const Scenario& sc, double period_s);
-
-/// "roll:chirp:2:0.1-1.5@1:30" (AXIS:chirp:AMPLITUDE_DEG:F0-F1@START[:DURATION]) or
-/// "pitch:prbs:2:0.25@1:30" (AXIS:prbs:AMPLITUDE_DEG:BIT_S@START[:DURATION]); DURATION defaults
-/// to the Excitation default.
-host::Result<Excitation> parse_excitation(std::string_view s);
 
 /// The setpoint of `axis` at time t (deg): the latest setpoint change plus the excitation.
 double setpoint_at(const Scenario& sc, int axis, double t_s);

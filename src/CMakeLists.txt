@@ -17,6 +17,11 @@ target_link_libraries(lqdg_host_io PUBLIC tomlplusplus::tomlplusplus PRIVATE lqd
 set_source_files_properties(install_paths.cpp PROPERTIES COMPILE_DEFINITIONS
   "LQDG_INSTALL_SYSCONFDIR=\"${CMAKE_INSTALL_FULL_SYSCONFDIR}\";LQDG_INSTALL_DATADIR=\"${CMAKE_INSTALL_FULL_DATADIR}\"")
 
+# Identification excitation signals (chirp, PRBS) and their checks: the SIL's [[excitation]]
+# scenarios and `lqdg-cmd hold --excite` (docs/identification.md).
+add_library(lqdg_excitation STATIC excitation.cpp)
+target_link_libraries(lqdg_excitation PUBLIC lqdg_host_io lqdg::core PRIVATE lqdg_warnings)
+
 # The build's identity for --version: version, git revision (re-read at every build by
 # tools/cmake/build_info.cmake into a generated header), build type, target, compiler.
 set(LQDG_GIT_REVISION "" CACHE STRING "git revision for --version when the tree has no .git")
@@ -114,7 +119,7 @@ target_link_libraries(lqdg_command_lcm PUBLIC lqdg_command_auth lqdg_telemetry_l
                       PRIVATE lqdg_warnings)
 add_library(lqdg_operator_link STATIC operator_link.cpp)
 target_include_directories(lqdg_operator_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(lqdg_operator_link PUBLIC lqdg_command_lcm PRIVATE lqdg_warnings)
+target_link_libraries(lqdg_operator_link PUBLIC lqdg_command_lcm lqdg_excitation PRIVATE lqdg_warnings)
 
 # The real-time thread set-up (SCHED_FIFO, mlockall, absolute-deadline periodic timer).
 add_library(lqdg_rt STATIC rt.cpp)

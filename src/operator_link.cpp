@@ -437,12 +437,43 @@ int run_hold(OperatorLink& link, const HoldOptions& o, const std::atomic<bool>& 
     }
   };
   CommandFields heartbeat;  // request none, controller -1, no setpoint
+  // The excitation: from the first answer that reports ARMED until the last one ends.
+  double excite_end_s = 0.0;
+  for (const Excitation& e : o.excite) excite_end_s = std::max(excite_end_s, e.t_s + e.duration_s);
+  enum class Excite : std::uint8_t { waiting, running, done };
+  Excite excite = o.excite.empty() ? Excite::done : Excite::waiting;
+  std::int64_t excite_t0 = 0;
   int rc = kExitAccepted;
   while (!stop.load(std::memory_order_relaxed)) {
     const std::int64_t now = steady_us();
     if (o.duration_s > 0 && now - t0 >= static_cast<std::int64_t>(o.duration_s * 1e6)) break;
+    if (excite == Excite::waiting && have_state && state == LoopState::armed) {
+      excite = Excite::running;
+      excite_t0 = now;
+      std::fprintf(out, "lqdg-cmd hold: ARMED: excitation starts (%zu axes, %.1f s)\n",
+                   o.excite.size(), excite_end_s);
+    }
+    if (excite == Excite::running && have_state && state != LoopState::armed) {
+      excite = Excite::done;
+      std::fprintf(out, "lqdg-cmd hold: the loop left ARMED (%s): excitation stopped\n",
+                   to_string(state));
+    }
     if (now >= next) {
-      const Result<std::uint64_t> c = link.send(heartbeat);
+      CommandFields body = heartbeat;
+      if (excite == Excite::running) {
+        const double t = static_cast<double>(now - excite_t0) * 1e-6;
+        body.set_setpoint = 1;
+        for (const Excitation& e : o.excite) {
+          body.setpoint[static_cast<std::size_t>(e.axis)] =
+              excitation_at(e, o.excite_seed, t) * kRadPerDeg;
+        }
+        if (t >= excite_end_s) {  // this one is level: the excitation is over
+          body.setpoint = {};
+          excite = Excite::done;
+          std::fprintf(out, "lqdg-cmd hold: excitation done after %.1f s; holding level\n", t);
+        }
+      }
+      const Result<std::uint64_t> c = link.send(body);
       if (!c) {
         std::fprintf(out, "lqdg-cmd hold: %s\n", c.message().c_str());
         rc = kExitNoAnswer;

@@ -3,11 +3,13 @@
 //
 //   lqdg-cmd keygen                       a key in ~/.config/lqdg/command.key
 //   lqdg-cmd hold --arm                   heartbeats (the operator watchdog), arm; Ctrl-C disarms
+//   lqdg-cmd hold --arm --excite roll:chirp:2:0.1-1.5@1:30   an identification flight
 //   lqdg-cmd setpoint roll:5 pitch:-3     (degrees; axes not named are 0)
 //   lqdg-cmd controller lqr | disarm | reset | console
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,9 @@
 #include "lqdg/base/units.hpp"
 #include "lqdg/config/rig_config.hpp"
 #include "lqdg/host/command_auth.hpp"
+#include "lqdg/host/config_toml.hpp"
+#include "lqdg/host/excitation.hpp"
+#include "lqdg/host/install_paths.hpp"
 #include "lqdg/host/operator_link.hpp"
 #include "lqdg/host/rt.hpp"
 #include "lqdg/host/text_format.hpp"
@@ -156,6 +161,23 @@ int main(int argc, char** argv) {
                    "seconds between status lines, 0..3600 (0: none)")
       ->check(finite_in(0.0, 3600.0))
       ->capture_default_str();
+  std::vector<std::string> excite_args;
+  std::string excite_config = lqdg::host::default_config_path();
+  auto* excite_opt = hold->add_option(
+      "--excite", excite_args,
+      "identification excitation on one axis' setpoint, from the first answer that reports "
+      "ARMED (docs/identification.md): AXIS:chirp:AMP_DEG:F0-F1@T[:DURATION] or "
+      "AXIS:prbs:AMP_DEG:BIT_S@T[:DURATION], e.g. roll:chirp:2:0.1-1.5@1:30; repeatable, one per "
+      "axis; AMP in (0, 10] deg and within the --config's slew and angle limits. Every "
+      "heartbeat then carries the setpoint (--rate 50 unless given)");
+  hold->add_option("--config", excite_config,
+                   "with --excite: the rig config the excitation is checked against (the "
+                   "board's; default " + excite_config + ")")
+      ->needs(excite_opt);
+  std::int64_t excite_seed = 1;
+  hold->add_option("--excite-seed", excite_seed, "with --excite: the PRBS bits' seed")
+      ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))
+      ->needs(excite_opt);
 
   lqdg::host::ConsoleOptions console_o;
   auto* console = app.add_subcommand(
@@ -228,6 +250,42 @@ int main(int argc, char** argv) {
     f.controller = static_cast<std::int8_t>(k);
   }
 
+  if (hold->parsed() && !excite_args.empty()) {
+    if (hold->get_option("--rate")->count() == 0) hold_o.rate_hz = 50.0;
+    const auto cfg = lqdg::host::load_config_file(excite_config);
+    if (!cfg) {
+      std::cerr << "lqdg-cmd: --config: " << cfg.message() << "\n";
+      return lqdg::host::kExitUsage;
+    }
+    for (const std::string& a : excite_args) {
+      const auto e = lqdg::host::parse_excitation(a, "--excite");
+      if (!e) {
+        std::cerr << "lqdg-cmd: " << e.message() << "\n";
+        return lqdg::host::kExitUsage;
+      }
+      lqdg::host::ExcitationCheck c = lqdg::host::check_excitation(*e, 1e300);
+      if (c.ok()) c = lqdg::host::check_excitation_flight(*e, 0.0, *cfg);
+      for (const lqdg::host::Excitation& x : hold_o.excite) {
+        if (c.ok() && x.axis == e->axis) c = {"axis", "a second excitation on this axis"};
+      }
+      const bool chirp = e->kind == lqdg::host::ExcitationKind::chirp;
+      if (c.ok() && chirp && 20.0 * e->f1_hz > hold_o.rate_hz) {
+        c = {"f1_hz", lqdg::host::format("a %g Hz chirp needs at least %g setpoints per second "
+                                         "(--rate %g)", e->f1_hz, 20.0 * e->f1_hz, hold_o.rate_hz)};
+      }
+      if (c.ok() && !chirp && e->bit_s * hold_o.rate_hz < 2.0) {
+        c = {"bit_s", lqdg::host::format("%g s bits need at least %g setpoints per second "
+                                         "(--rate %g)", e->bit_s, 2.0 / e->bit_s, hold_o.rate_hz)};
+      }
+      if (!c.ok()) {
+        std::cerr << "lqdg-cmd: --excite " << safe_quote(a) << ": " << c.key << ": " << c.reason
+                  << "\n";
+        return lqdg::host::kExitUsage;
+      }
+      hold_o.excite.push_back(*e);
+    }
+    hold_o.excite_seed = static_cast<std::uint64_t>(excite_seed);
+  }
   auto link = lqdg::host::OperatorLink::open(o);
   if (!link) {
     std::cerr << "lqdg-cmd: " << link.message() << "\n";

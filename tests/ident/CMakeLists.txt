@@ -2,7 +2,8 @@
 # to end on SIL flights with its refusals (ident_cli, ~50 s), the recovery of perturbed rigs'
 # parameters and the redesign (ident_sil_recovery: tools/scripts/ident-validate.sh --quick,
 # ~15 s; the full table is the documented command without --quick), and an LCM log of a
-# --realtime flight read through lqdg_log (ident_lcm, ~20 s, network namespace). They skip
+# --realtime flight read through lqdg_log (ident_lcm, ~20 s, network namespace), and the rig's
+# path: lqdg-cmd hold --excite flying lqdg-fw --sim-rig, identified from its log (ident_fw). They skip
 # (77) without a Python that has the packages of tools/python/requirements.txt
 # ($LQDG_PYTHON, else <repo>/.venv: tools/scripts/venv.sh).
 if(TARGET lqdg-sil)
@@ -23,5 +24,16 @@ if(TARGET lqdg-sil)
                      ${ident_lcm_py_dir} ${CMAKE_CURRENT_BINARY_DIR}/ident_lcm)
     set_tests_properties(ident_lcm PROPERTIES LABELS "ident;lcm;sil" SKIP_RETURN_CODE 77
                          TIMEOUT 300 RUN_SERIAL TRUE)
+    if(LQDG_LONG_TESTS AND TARGET lqdg-fw AND TARGET lqdg-cmd)
+      # The rig path: lqdg-cmd hold --excite -> lqdg-fw --sim-rig -> a log -> lqdg-ident (~25 s).
+      # Real time without RT priority: a loaded machine's late steps make it fail safe or fit
+      # worse, so it is not in CI (label long): cmake --preset ci -DLQDG_LONG_TESTS=ON.
+      add_test(NAME ident_fw
+               COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ident_fw.sh $<TARGET_FILE:lqdg-fw>
+                       $<TARGET_FILE:lqdg-cmd> $<TARGET_FILE:lqdg-lcm-logcheck>
+                       ${ident_lcm_py_dir} ${CMAKE_CURRENT_BINARY_DIR}/ident_fw)
+      set_tests_properties(ident_fw PROPERTIES LABELS "long;ident;lcm" SKIP_RETURN_CODE 77
+                           TIMEOUT 300 RUN_SERIAL TRUE)
+    endif()
   endif()
 endif()

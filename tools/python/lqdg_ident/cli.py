@@ -12,6 +12,15 @@ import time
 EXIT_OK, EXIT_INPUT, EXIT_USAGE, EXIT_VALIDATION = 0, 1, 2, 3
 REPO_CONFIG = pathlib.Path(__file__).resolve().parents[3] / "config" / "rig.toml"
 
+
+def default_config() -> str | None:
+    """The rig config the programs use when none is given: this source tree's (when run from
+    it), a checkout's in the current directory, else the installed /etc/lqdg/rig.toml."""
+    for c in (REPO_CONFIG, pathlib.Path("config") / "rig.toml", pathlib.Path("/etc/lqdg/rig.toml")):
+        if c.is_file():
+            return str(c)
+    return None
+
 DESCRIPTION = """\
 Identify the rig's parameters from a recorded flight: per axis the inertia (or the scale of
 the thrust/drag coefficients), the viscous bearing friction, the rotor time constant and the
@@ -83,8 +92,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--validate", metavar="FLIGHT2",
                    help="a second flight, not used for the fit, to check the prediction on")
     p.add_argument("--config", default=None,
-                   help=f"the rig config the flight was flown with (default: {REPO_CONFIG} "
-                        "when run from the source tree)")
+                   help="the rig config the flight was flown with (default: the source tree's "
+                        "config/rig.toml, else ./config/rig.toml, else /etc/lqdg/rig.toml)")
     p.add_argument("--axes", type=axes_arg, default=None,
                    help="comma list of roll, pitch, yaw to identify (default: every axis the "
                         "flight excites; one asked for here and not excited is an error)")
@@ -145,7 +154,7 @@ def main(argv: list[str] | None = None) -> int:
     from lqdg_ident.flight import FlightError, read_flight
     from lqdg_ident.rig import AXES, ConfigError, load_rig
 
-    config = a.config or (str(REPO_CONFIG) if REPO_CONFIG.is_file() else None)
+    config = a.config or default_config()
     if config is None:
         return fail("no config: give --config (the rig config the flight was flown with)",
                     EXIT_USAGE)

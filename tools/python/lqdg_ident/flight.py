@@ -181,11 +181,12 @@ def read_lcm(path: str, flight_index: int | None, types_dir: str | None,
     if not ms:
         raise FlightError(f"{path}: flight {k} never reached ARMED")
     t = np.array([(float(m.t_us) - float(m.armed_us)) * 1e-6 for m in ms])
+    steps = np.array([m.step for m in ms], float)
     angle = np.array([list(m.angle) for m in ms], float)
     rate = np.array([list(m.rate) for m in ms], float)
     cmd = np.array([list(m.omega) for m in ms], float)
     rpm = np.array([list(m.esc_rpm) for m in ms], float)
-    return _lcm_flight(path, k, names[k - 1], t, angle, rate, cmd, rpm)
+    return _lcm_flight(path, k, names[k - 1], t, steps, angle, rate, cmd, rpm)
 
 
 def _choose(path: str, flight_index: int | None, names: list[str], prefix: str) -> int:
@@ -217,13 +218,27 @@ def _read_lcm_frames(ll, path, flight_index, types_dir, prefix) -> Flight:
     if d.empty:
         raise FlightError(f"{path}: flight {k} never reached ARMED")
     col = lambda names: d[list(names)].to_numpy(float)  # noqa: E731
-    return _lcm_flight(path, k, fl.controller, d["t"].to_numpy(float),
+    return _lcm_flight(path, k, fl.controller, d["t"].to_numpy(float), d["step"].to_numpy(float),
                        col(a + "_meas" for a in AXES), col(r + "_meas" for r in RATES),
                        col(f"omega{i}_cmd" for i in range(1, 5)),
                        col(f"esc_rpm{i}" for i in range(1, 5)))
 
 
-def _lcm_flight(path, k, controller, t, angle, rate, cmd, rpm) -> Flight:
+def _lcm_flight(path, k, controller, t, steps, angle, rate, cmd, rpm) -> Flight:
+    """The loop is periodic: a step's time is its number times the period (the median of the
+    loop clock's steps), so a real-time loop's jitter (a late step, the next one early) does
+    not split the flight; a missing step number is a gap. (Resampling onto the loop clock
+    instead fitted lqdg-fw --sim-rig's flights worse: its rig advances one period a step.)"""
+    if len(t) > 1:
+        ds = np.diff(steps)
+        if np.any(ds <= 0):
+            i = int(np.flatnonzero(ds <= 0)[0])
+            raise FlightError(f"{path} flight {k}: step {int(steps[i + 1])} after step "
+                              f"{int(steps[i])}")
+        period = float(np.median(np.diff(t) / ds))
+        if not period > 0:
+            raise FlightError(f"{path} flight {k}: the loop clock does not advance")
+        t = t[0] + (steps - steps[0]) * period
     omega = omega_new = None
     if np.any(rpm > 0):
         omega = rpm * RPM

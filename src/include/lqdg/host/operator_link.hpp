@@ -19,9 +19,11 @@
 #include <memory>
 #include <string>
 #include <vector>
+#include <vector>
 
 #include "lqdg/control/loop.hpp"
 #include "lqdg/host/command_auth.hpp"
+#include "lqdg/host/excitation.hpp"
 #include "lqdg/host/result.hpp"
 
 namespace lcm {
@@ -146,11 +148,18 @@ inline constexpr int kExitNoAnswer = 3;
 [[nodiscard]] int answer_exit(const Answer& a);
 
 struct HoldOptions {
-  double rate_hz = 10.0;        ///< heartbeats per second
+  double rate_hz = 10.0;        ///< heartbeats per second (with `excite`: setpoints per second)
   bool arm = false;             ///< arm once the first heartbeats are answered
   double duration_s = 0.0;      ///< 0: until stopped
   double timeout_s = 1.0;       ///< for the arm and the final disarm's answers
   double status_period_s = 1.0; ///< status line on `out` (0: none)
+  /// Identification excitation (docs/identification.md), checked by the caller: from the
+  /// first answer that reports ARMED, every heartbeat is a setpoint command carrying the
+  /// excitation of each axis named here (0 on the others: the rig is held level), timed from
+  /// that answer; once every excitation has ended, a level setpoint and plain heartbeats again.
+  /// Leaving ARMED stops it.
+  std::vector<Excitation> excite;
+  std::uint64_t excite_seed = 1;  ///< the PRBS bits' seed
 };
 /// `lqdg-cmd hold`: heartbeats at `rate_hz` until `stop` (SIGINT/SIGTERM) or the duration,
 /// then a disarm. Returns the exit status: that of the disarm's answer.
