@@ -31,9 +31,20 @@ AXES = ["roll", "pitch", "yaw"]
 
 
 def load(path):
+    """The CSV's numeric columns. A recorded flight without ground truth (a real rig's log,
+    `lqdg-log csv`) has the truth columns empty: the plots then show what the loop measured
+    (roll_meas.., the commanded rotor speeds omega1_cmd..) and no disturbance."""
     with open(path) as f:
         rows = list(csv.DictReader(f))
-    cols = {k: [float(r[k]) for r in rows] for k in rows[0] if k != "state"} if rows else {}
+    cols = {k: [float(r[k]) if r[k] != "" else math.nan for r in rows]
+            for k in rows[0] if k != "state"} if rows else {}
+    for truth, measured in [(a, a + "_meas") for a in AXES + ["p", "q", "r"]] + \
+            [("omega%d" % i, "omega%d_cmd" % i) for i in range(1, 5)]:
+        if truth in cols and all(math.isnan(v) for v in cols[truth]) and measured in cols:
+            cols[truth] = cols[measured]
+    for a in AXES:
+        if "d_" + a in cols:
+            cols["d_" + a] = [0.0 if math.isnan(v) else v for v in cols["d_" + a]]
     return cols
 
 

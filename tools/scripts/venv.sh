@@ -1,6 +1,12 @@
-# Sourced by the reference-data scripts: makes sure <repo>/.venv exists and holds the pinned
-# PyPI packages of tools/python/requirements.txt. Idempotent: the virtualenv is created only if
-# missing, and pip runs only when a pin is not already installed. Sets $repo, $venv, $py.
+# Sourced by the reference-data scripts and by `tools/quickstart test`: makes sure <repo>/.venv
+# exists, holds the pinned PyPI packages of tools/python/requirements.txt (binary wheels only:
+# no compiler, no sdist builds), and the project's own package lqdg-tools (tools/python:
+# lqdg-log, with the LCM Python types generated from lcm/*.lcm). Idempotent: the virtualenv is
+# created only if missing, pip runs only when a pin is not installed, and lqdg-tools is
+# reinstalled only when its sources or lcm/*.lcm changed (their sha256 is kept in
+# .venv/lqdg-tools.sha256). Sets $repo, $venv, $py. 30-60 s the first time (network, about 110 MB
+# of wheels; 64 s measured with no pip cache on a loaded 2-core machine), well
+# under 1 s after that.
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 venv="$repo/.venv"
 requirements="$repo/tools/python/requirements.txt"
@@ -25,6 +31,27 @@ for line in open(sys.argv[1]):
 PY
 then
   echo "installing $requirements into $venv" >&2
-  "$py" -m pip install --disable-pip-version-check --only-binary=numpy,scipy,slycot,control,lcm \
-    -r "$requirements"
+  "$py" -m pip install --disable-pip-version-check -q --only-binary=:all: -r "$requirements"
+fi
+# lqdg-tools: built from a copy of its sources, so that no build/ or *.egg-info lands in the
+# checkout (setup.py runs lcm-gen on $LQDG_LCM_DIR).
+lqdg_tools_sum=$(cd "$repo" && cat tools/python/pyproject.toml tools/python/setup.py lcm/*.lcm \
+  $(find tools/python -path '*/lqdg_*' -name '*.py' -not -path '*/__pycache__/*' | sort) |
+  sha256sum | cut -d' ' -f1)
+if [[ "$(cat "$venv/lqdg-tools.sha256" 2>/dev/null)" != "$lqdg_tools_sum" ]] ||
+   [[ ! -x "$venv/bin/lqdg-log" ]]; then
+  echo "installing lqdg-tools (tools/python) into $venv" >&2
+  lqdg_tools_src=$(mktemp -d)
+  cp -r "$repo/tools/python/pyproject.toml" "$repo/tools/python/setup.py" "$lqdg_tools_src/"
+  find "$repo/tools/python" -mindepth 1 -maxdepth 1 -type d -name 'lqdg_*' \
+    -exec cp -r {} "$lqdg_tools_src/" \;
+  if LQDG_LCM_DIR="$repo/lcm" "$py" -m pip install --disable-pip-version-check -q --no-deps \
+       --force-reinstall "$lqdg_tools_src"; then
+    echo "$lqdg_tools_sum" >"$venv/lqdg-tools.sha256"
+  else
+    rm -rf "$lqdg_tools_src"
+    echo "venv.sh: installing lqdg-tools failed" >&2
+    return 1 2>/dev/null || exit 1
+  fi
+  rm -rf "$lqdg_tools_src"
 fi
