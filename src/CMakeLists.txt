@@ -86,6 +86,12 @@ target_include_directories(lqdg_telemetry_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(lqdg_telemetry_lcm PUBLIC lqdg::core lqdg::lcm_types Threads::Threads
                       PRIVATE lqdg_warnings)
 
+# The flight recorder (lqdg-log record, issue 14): LCM channels into a standard LCM log with a
+# large receive queue, and the lost messages per channel from step numbers and stats_t.
+add_library(lqdg_log_recorder STATIC log_recorder.cpp)
+target_include_directories(lqdg_log_recorder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lqdg_log_recorder PUBLIC lqdg::lcm_types lqdg_host_io PRIVATE lqdg_warnings)
+
 # SocketCAN driver (issue 5; docs/socketcan.md): the core's CanBus on a Linux CAN_RAW socket.
 add_library(lqdg_socketcan STATIC socketcan.cpp)
 add_library(lqdg::socketcan ALIAS lqdg_socketcan)

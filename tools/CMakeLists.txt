@@ -24,4 +24,12 @@ if(TARGET lqdg::lcm_types)
   target_link_libraries(lqdg-cmd PRIVATE lqdg_operator_link lqdg_rt CLI11::CLI11 lqdg_warnings)
   set_target_properties(lqdg-cmd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
   install(TARGETS lqdg-cmd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+  # lqdg-log-record: `lqdg-log record` (the Python lqdg-log runs it): LCM channels into a
+  # standard LCM log, with the lost messages per channel (src/log_recorder.cpp).
+  add_executable(lqdg-log-record lqdg_log_record.cpp)
+  target_link_libraries(lqdg-log-record PRIVATE lqdg_log_recorder lqdg_rt lqdg_cli lqdg_host_io
+                        lqdg_warnings)
+  set_target_properties(lqdg-log-record PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  install(TARGETS lqdg-log-record RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

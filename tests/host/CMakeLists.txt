@@ -8,6 +8,9 @@ lqdg_add_test(test_candump SOURCES test_candump.cpp
 lqdg_add_test(test_socketcan SOURCES test_socketcan.cpp LIBS lqdg::socketcan LABELS can)
 lqdg_add_test(test_telemetry_lcm SOURCES test_telemetry_lcm.cpp LIBS lqdg::telemetry_lcm
               LABELS lcm)
+# lqdg-log record's loss counting (step numbers per flight, the publisher's stats_t counts).
+lqdg_add_test(test_log_recorder SOURCES test_log_recorder.cpp LIBS lqdg_log_recorder
+              LABELS lcm)
 # Operator commands (docs/security.md): the MAC, keys, replay guard and verifier against the
 # reference vectors of tools/python/make_command_vectors.py; the reader and lqdg-cmd's link
 # against each other over UDP multicast in a private network namespace (one ctest, run by

@@ -72,6 +72,16 @@ if(TARGET lqdg-sil)
                    ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_log_join)
   set_tests_properties(lcm_sil_log_join PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
                        TIMEOUT 120 FIXTURES_SETUP lqdg_sil_log)
+  # lqdg-log record (tools/lqdg_log_record.cpp) on two SIL flights: 0 lost, the log joins into
+  # lqdg-sil's CSVs, lcm-logplayer plays it, a partial playback is reported, refusals.
+  if(TARGET lqdg-log-record)
+    add_test(NAME lcm_log_record
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_log_record.sh
+                     $<TARGET_FILE:lqdg-log-record> $<TARGET_FILE:lqdg-lcm-logcheck>
+                     $<TARGET_FILE:lqdg-sil> ${CMAKE_CURRENT_BINARY_DIR}/lcm_log_record)
+    set_tests_properties(lcm_log_record PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
+                         TIMEOUT 120)
+  endif()
   # lqdg-log csv (tools/python/lqdg_log) on that log gives back lqdg-sil's CSVs byte for byte;
   # lqdg-log mcap's file, read back with the mcap package's reader, holds every message. Need a
   # Python with the PyPI packages ($LQDG_PYTHON, which tools/quickstart test sets, or

@@ -1,9 +1,14 @@
 """lqdg-log: recorded LCM logs of lqdg flights: what they hold, and files people analyse.
 
+    lqdg-log record LOG [--url URL] [--idle-stop S] ...   (runs the C++ lqdg-log-record)
     lqdg-log summary LOG [--json]
     lqdg-log csv LOG --out DIR
     lqdg-log mcap LOG --out FILE.mcap
     (each also takes --types DIR and --prefix LQDG_; `python -m lqdg_log` is the same)
+
+record is the C++ recorder lqdg-log-record (tools/lqdg_log_record.cpp): every argument goes to
+it (lqdg-log record --help). It is looked for as $LQDG_LOG_RECORD, on PATH, then in this
+repository's build/{dev,release,ci,asan}/bin.
 
 summary prints, per flight (telemetry_t.flight_id): the controller, the duration, the message
 counts, the gaps (steps missing from telemetry and truth), the events, the records the
@@ -32,12 +37,14 @@ from __future__ import annotations
 import argparse
 import collections
 import json
+import os
 import pathlib
+import shutil
 import sys
 
 import pandas as pd
 
-from .reader import CONTROLLERS, Flight, Log, LogError, csv_columns, load_types, read_log
+from .reader import REPO, Flight, Log, LogError, csv_columns, load_types, read_log
 
 EXIT = ("Exit status: 0 done, the log complete; 1 the log cannot be read or is incomplete (a "
         "step missing, a message lost or undecodable; what could be written is written, the "
@@ -264,11 +271,43 @@ def mcap_command(a: argparse.Namespace) -> int:
     return 1 if problems else 0
 
 
+def find_recorder() -> str | None:
+    explicit = os.environ.get("LQDG_LOG_RECORD")
+    if explicit:
+        return explicit
+    found = shutil.which("lqdg-log-record")
+    if found:
+        return found
+    for b in ("dev", "release", "ci", "asan"):
+        p = REPO / "build" / b / "bin" / "lqdg-log-record"
+        if p.is_file() and os.access(p, os.X_OK):
+            return str(p)
+    return None
+
+
+def record_command(args: list[str]) -> int:
+    exe = find_recorder()
+    if exe is None:
+        print("lqdg-log: lqdg-log-record not found (set LQDG_LOG_RECORD, put it on PATH, or "
+              "build it: cmake --build --preset dev --target lqdg-log-record)", file=sys.stderr)
+        return 3
+    try:
+        os.execv(exe, [exe, *args])
+    except OSError as e:
+        print(f"lqdg-log: cannot run {exe}: {e}", file=sys.stderr)
+        return 3
+
+
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "record":  # the C++ recorder parses its own flags
+        return record_command(argv[1:])
     p = argparse.ArgumentParser(
         prog="lqdg-log", description="Recorded LCM logs of lqdg flights (lqdg-log record, "
         "lcm-logger): summary, SIL-format CSVs, MCAP for Foxglove/PlotJuggler.", epilog=EXIT)
     sub = p.add_subparsers(dest="command", required=True)
+    sub.add_parser("record", help="record LCM channels into a log, counting what is lost (the "
+                   "C++ lqdg-log-record; lqdg-log record --help)", add_help=False)
     m = sub.add_parser("summary", help="flights, durations, controllers, counts, gaps, drops",
                        description="Per flight (flight_id): controller, duration, message "
                        "counts, gaps (missing steps, telemetry and truth), events, records the "
