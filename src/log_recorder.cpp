@@ -210,6 +210,24 @@ Result<RecordReport> record(const RecordOptions& o, std::ostream& progress,
   return report;
 }
 
+Result<RecordReport> count_log(const std::string& path, const std::string& prefix) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return error(path + ": no such file");
+  if (!S_ISREG(st.st_mode)) return error(path + " is not a regular file (an LCM log is one)");
+  lcm::LogFile log(path, "r");
+  if (!log.good()) return error("cannot read " + path + " as an LCM log");
+  RecordReport report{LossCounter(prefix), 0, 0, 0.0, "end of log"};
+  std::int64_t first = -1, last = -1;
+  for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
+    if (first < 0) first = e->timestamp;
+    last = e->timestamp;
+    ++report.written;
+    report.counts.add(e->channel, e->data, static_cast<std::size_t>(std::max(0, e->datalen)));
+  }
+  report.seconds = first < 0 ? 0.0 : static_cast<double>(last - first) * 1e-6;
+  return report;
+}
+
 std::string format_report(const RecordReport& r, const std::string& out) {
   std::ostringstream s;
   char line[400];

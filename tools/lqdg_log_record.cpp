@@ -27,10 +27,10 @@ constexpr int kExitLost = 1;
 constexpr int kExitCannotRecord = 3;
 
 constexpr const char* kFooter =
-    "Exit status: 0 recorded, nothing lost; 1 recorded, but messages were lost (by the step\n"
+    "Exit status: 0 recorded (--count: counted), nothing lost; 1 recorded, but messages were lost (by the step\n"
     "numbers or the publisher's counts) or could not be written: the report says which; 2 a bad\n"
     "option or config file; 3 cannot record (the LCM URL cannot be opened, the log cannot be\n"
-    "created or exists without --force).\n"
+    "created or exists without --force; --count: the log cannot be read).\n"
     "Stops on Ctrl-C (SIGINT) or SIGTERM, after --duration, or --idle-stop seconds after the\n"
     "last message. The log is a standard LCM log: lcm-logplayer, lcm-spy\n"
     "(--lcm-url 'file://LOG?speed=1') and lqdg-log summary|csv|mcap read it.\n"
@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
   lqdg::host::RecordOptions o;
   std::string config;
   bool quiet = false;
-  app.add_option("log", o.out, "the LCM log to write")->required();
+  auto* log_arg = app.add_option("log", o.out, "the LCM log to write");
   app.add_option("--config", config,
                  "a TOML file with a [record] table: url, channels, queue, duration_s, "
                  "idle_stop_s, progress_s, prefix (flags given here win)");
@@ -106,8 +106,29 @@ int main(int argc, char** argv) {
   auto* prefix = app.add_option("--prefix", o.prefix, "the lqdg channels' prefix")
                      ->capture_default_str();
   app.add_flag("-f,--force", o.overwrite, "replace the log if it exists");
+  std::string count;
+  app.add_option("--count", count,
+                 "record nothing: count the log LOG (e.g. lcm-logger's) as a recording would have, "
+                 "and report its losses the same way (then the positional log is not needed)");
   app.add_flag("-q,--quiet", quiet, "no progress lines and no report unless something was lost");
   if (const auto rc = cli::parse(app, argc, argv)) return *rc;
+  if (!count.empty()) {
+    if (log_arg->count() > 0) {
+      std::cerr << "lqdg-log record: --count reads a log and records nothing: give no log to write\n";
+      return cli::kExitUsage;
+    }
+    auto report = lqdg::host::count_log(count, o.prefix);
+    if (!report) {
+      std::cerr << "lqdg-log record: " << report.message() << "\n";
+      return kExitCannotRecord;
+    }
+    std::cout << lqdg::host::format_report(*report, count) << std::flush;
+    return report->counts.lost() > 0 ? kExitLost : kExitComplete;
+  }
+  if (log_arg->count() == 0) {
+    std::cerr << "lqdg-log record: the log to write is required (or --count LOG)\n";
+    return cli::kExitUsage;
+  }
 
   if (!config.empty()) {
     lqdg::host::RecordOptions from_file;

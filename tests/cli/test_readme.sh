@@ -10,7 +10,12 @@
 # cannot have are recognised and skipped, each with its reason printed:
 #   - a CAN interface (can0, vcan0, ...): hardware;
 #   - cmake / ctest: a build of the whole project, which this test runs inside of;
-#   - tools/quickstart, apt-get, sudo: installing packages.
+#   - tools/quickstart, apt-get, sudo, tools/scripts/venv.sh: installing packages;
+#   - .venv/bin/...: the checkout's venv (tools/scripts/venv.sh; `tools/quickstart test` makes
+#     it), when it is not there. When it is, .venv/bin/ is replaced by the checkout's.
+# Each command runs in a private network namespace (tests/support/in_netns.sh: loopback with
+# the multicast route) where one can be made, so the examples that publish or record LCM over
+# UDP multicast stay inside it; lqdg-log record runs the build's lqdg-log-record.
 # The script fails naming every command that failed, and also if it found no command to run
 # (the blocks would no longer be recognised). Needs bash, coreutils and tar.
 set -u
@@ -39,6 +44,10 @@ skip_reason() {
     echo "builds or tests the whole project; this test runs inside such a build"
   elif [[ $cmd == *tools/quickstart* || $first == sudo || $first == apt-get || $first == apt ]]; then
     echo "installs packages and builds (the README's first command)"
+  elif [[ $cmd == *tools/scripts/venv.sh* ]]; then
+    echo "installs PyPI packages into the checkout's .venv (tools/quickstart test does)"
+  elif [[ $cmd == *.venv/bin/* && ! -x $ROOT/.venv/bin/lqdg-log ]]; then
+    echo "needs the checkout's venv with lqdg-log (tools/scripts/venv.sh), which is not there"
   fi
 }
 
@@ -89,6 +98,13 @@ while IFS= read -r line || [[ -n $line ]]; do
   buf=""
 done <"$README"
 
+# A private network namespace per command where one can be made (else the host's network).
+netns=()
+if bash "$ROOT/tests/support/in_netns.sh" true >/dev/null 2>&1; then
+  netns=(bash "$ROOT/tests/support/in_netns.sh")
+else
+  echo "note: no private network namespace here: the commands run in the host's network"
+fi
 ran=0
 skipped=0
 failed=()
@@ -103,9 +119,11 @@ for cmd in "${commands[@]}"; do
     continue
   fi
   run=${cmd//build\/dev\/bin\//$BIN/}
+  run=${run//.venv\/bin\//$ROOT/.venv/bin/}
   echo "run  $cmd"
   out="$WORK/command-$n.log"
-  (cd "$TREE" && timeout 300 bash -o pipefail -c "$run") >"$out" 2>&1
+  (cd "$TREE" && LQDG_LOG_RECORD="$BIN/lqdg-log-record" timeout 300 "${netns[@]}" \
+     bash -o pipefail -c "$run") >"$out" 2>&1
   rc=$?
   ran=$((ran + 1))
   if ((rc == 0)); then

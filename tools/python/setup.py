@@ -4,7 +4,8 @@ build_py also runs `lcm-gen -p` on the repository's lcm/*.lcm (the command of th
 lqdg_lcm_python) and puts the generated package lqdg_lcm into the build, so the installed
 package carries the message types of this checkout. lcm-gen is Debian's liblcm-bin
 (tools/quickstart installs it). $LQDG_LCM_DIR names another directory of .lcm files (for a
-build outside the repository).
+build outside the repository); $LQDG_REPO, the checkout the package comes from, is written
+into lqdg_log/_installed_from.py (where `lqdg-log record` looks for the C++ recorder).
 """
 import os
 import pathlib
@@ -34,6 +35,13 @@ class build_py_with_lcm_types(build_py):
         shutil.rmtree(out / "lqdg_lcm", ignore_errors=True)
         out.mkdir(parents=True, exist_ok=True)
         subprocess.run([gen, "-p", "--ppath", str(out), *files], check=True)
+        # The checkout this package was installed from ($LQDG_REPO, set by venv.sh): where
+        # `lqdg-log record` finds the C++ recorder (<repo>/build/*/bin/lqdg-log-record).
+        repo = os.environ.get("LQDG_REPO")
+        (out / "lqdg_log").mkdir(exist_ok=True)
+        (out / "lqdg_log" / "_installed_from.py").write_text(
+            "# Written by setup.py when the package was built.\n"
+            f"REPO = {repo!r}\n", encoding="utf-8")
 
 
 setup(cmdclass={"build_py": build_py_with_lcm_types})

@@ -45,7 +45,7 @@ if [[ "$(cat "$venv/lqdg-tools.sha256" 2>/dev/null)" != "$lqdg_tools_sum" ]] ||
   cp -r "$repo/tools/python/pyproject.toml" "$repo/tools/python/setup.py" "$lqdg_tools_src/"
   find "$repo/tools/python" -mindepth 1 -maxdepth 1 -type d -name 'lqdg_*' \
     -exec cp -r {} "$lqdg_tools_src/" \;
-  if LQDG_LCM_DIR="$repo/lcm" "$py" -m pip install --disable-pip-version-check -q --no-deps \
+  if LQDG_LCM_DIR="$repo/lcm" LQDG_REPO="$repo" "$py" -m pip install --disable-pip-version-check -q --no-deps \
        --force-reinstall "$lqdg_tools_src"; then
     echo "$lqdg_tools_sum" >"$venv/lqdg-tools.sha256"
   else

@@ -7,13 +7,14 @@
     (each also takes --types DIR and --prefix LQDG_; `python -m lqdg_log` is the same)
 
 record is the C++ recorder lqdg-log-record (tools/lqdg_log_record.cpp): every argument goes to
-it (lqdg-log record --help). It is looked for as $LQDG_LOG_RECORD, on PATH, then in this
-repository's build/{dev,release,ci,asan}/bin.
+it (lqdg-log record --help). It is looked for as $LQDG_LOG_RECORD, on PATH, then in
+build/{dev,release,ci,asan}/bin of the checkout the package was installed from.
 
 summary prints, per flight (telemetry_t.flight_id): the controller, the duration, the message
 counts, the gaps (steps missing from telemetry and truth), the events, the records the
-publisher's queue dropped; and how many messages the publisher's last stats_t says it
-published that are not in the log (lost on the network or by the recorder).
+publisher's queue dropped; and how many messages the publisher's stats_t counts say it
+published, between its first and last report in the log, that the log does not hold (lost on
+the network or by the recorder).
 
 csv writes one CSV per flight in exactly the columns and number format of the SIL's CSV
 (sil/outputs.cpp csv_columns(), write_csv: %.9g), so tools/python/plot_sil.py and any script
@@ -42,9 +43,9 @@ import pathlib
 import shutil
 import sys
 
-import pandas as pd
-
-from .reader import REPO, Flight, Log, LogError, csv_columns, load_types, read_log
+# Not imported here: pandas and the reader (pandas takes a second or two to import, and
+# `lqdg-log record` must start the recorder before the flight does).
+REPO = pathlib.Path(__file__).resolve().parents[3]
 
 EXIT = ("Exit status: 0 done, the log complete; 1 the log cannot be read or is incomplete (a "
         "step missing, a message lost or undecodable; what could be written is written, the "
@@ -61,7 +62,7 @@ def count(ranges) -> int:
     return sum(b - a + 1 for a, b in ranges)
 
 
-def flight_problems(f: Flight) -> list[str]:
+def flight_problems(f) -> list[str]:
     """What keeps the flight from being a complete SIL-format CSV."""
     where = f"flight {f.flight_id}"
     p = []
@@ -96,18 +97,20 @@ def flight_problems(f: Flight) -> list[str]:
     return p
 
 
-def sil_csv(f: Flight) -> pd.DataFrame:
+def sil_csv(f):
     """The flight's rows in the SIL CSV's columns."""
+    from .reader import csv_columns
     return f.joined()[csv_columns()]
 
 
-def write_sil_csv(frame: pd.DataFrame, path: pathlib.Path) -> None:
+def write_sil_csv(frame, path: pathlib.Path) -> None:
     # %.9g: write_csv's put() (C printf); an empty cell where a flight has no truth.
     frame.to_csv(path, index=False, float_format="%.9g", na_rep="", lineterminator="\n",
                  encoding="ascii")
 
 
-def open_log(a: argparse.Namespace) -> Log | None:
+def open_log(a: argparse.Namespace):
+    from .reader import LogError, load_types, read_log
     try:
         return read_log(a.log, a.prefix, load_types(a.types))
     except LogError as e:
@@ -115,7 +118,7 @@ def open_log(a: argparse.Namespace) -> Log | None:
         return None
 
 
-def undecodable_problem(log: Log) -> list[str]:
+def undecodable_problem(log) -> list[str]:
     if not log.undecodable:
         return []
     what = ", ".join(f"{n} on {c}" for c, n in sorted(log.undecodable.items()))
@@ -123,7 +126,7 @@ def undecodable_problem(log: Log) -> list[str]:
             "from another version of lcm/*.lcm than these types (--types)"]
 
 
-def flight_summary(f: Flight) -> dict:
+def flight_summary(f) -> dict:
     tel = f.telemetry.sort_values("step", kind="stable")
     gaps = missing_ranges(tel["step"])
     truth_gaps = missing_ranges(f.truth["step"])
@@ -172,8 +175,9 @@ def summary_command(a: argparse.Namespace) -> int:
                                       "truth_published", "events_published", "publish_errors")},
     }
     if last is not None:  # published but not in the log: lost on the way (network, recorder)
-        report["not_in_log"] = int(last["telemetry_published"] - sum(f["telemetry"] for f in flights)
-                                   + last["truth_published"] - sum(f["truth"] for f in flights))
+        accounts = {log.prefix + k: v for k, v in log.publisher_accounts().items()}
+        report["publisher_accounts"] = accounts
+        report["not_in_log"] = sum(v["not_in_log"] for v in accounts.values())
     lost = sum(f["missing_steps"] + f["truth_missing_steps"] for f in flights)
     if a.json:
         print(json.dumps(report, indent=2))
@@ -200,7 +204,10 @@ def summary_command(a: argparse.Namespace) -> int:
             print(f"publisher's last report: {report['publisher']['records_pushed']} pushed, "
                   f"{report['publisher']['records_dropped']} dropped, "
                   f"{report['publisher']['publish_errors']} publish errors; "
-                  f"{report['not_in_log']} published messages not in the log")
+                  f"{report['not_in_log']} published messages not in the log (between its "
+                  "first and last report: " + ", ".join(
+                      f"{ch} {v['not_in_log']} of {v['published']}"
+                      for ch, v in report["publisher_accounts"].items()) + ")")
         else:
             print("no stats_t in the log (the publisher's report): losses after publishing "
                   "cannot be counted")
@@ -246,6 +253,7 @@ def csv_command(a: argparse.Namespace) -> int:
 
 def mcap_command(a: argparse.Namespace) -> int:
     from . import mcap_export
+    from .reader import LogError, load_types
 
     try:
         types = load_types(a.types)
@@ -260,6 +268,8 @@ def mcap_command(a: argparse.Namespace) -> int:
         print(f"  {ch:<24} {k} messages")
     print(f"wrote {a.out}: {sum(n.written.values())} messages on {len(n.written)} channels")
     problems = []
+    if not n.written:
+        problems.append(f"no lqdg messages in {a.log}: the MCAP file is empty")
     if n.undecodable:
         problems.append(f"{sum(n.undecodable.values())} messages did not decode (not written): "
                         + ", ".join(f"{k} on {c}" for c, k in sorted(n.undecodable.items())))
@@ -278,10 +288,18 @@ def find_recorder() -> str | None:
     found = shutil.which("lqdg-log-record")
     if found:
         return found
-    for b in ("dev", "release", "ci", "asan"):
-        p = REPO / "build" / b / "bin" / "lqdg-log-record"
-        if p.is_file() and os.access(p, os.X_OK):
-            return str(p)
+    repos = [REPO]
+    try:  # the checkout the installed package was built from (setup.py writes it)
+        from ._installed_from import REPO as installed_from
+        if installed_from:
+            repos.insert(0, pathlib.Path(installed_from))
+    except ImportError:
+        pass
+    for repo in repos:
+        for b in ("dev", "release", "ci", "asan"):
+            p = repo / "build" / b / "bin" / "lqdg-log-record"
+            if p.is_file() and os.access(p, os.X_OK):
+                return str(p)
     return None
 
 

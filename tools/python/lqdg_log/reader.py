@@ -14,7 +14,8 @@ attitude is roll..r, its rotor speeds omega1..omega4, the disturbance d_roll... 
 does not have keep a name built the same way (p_ref for the rate feed-forward,
 u_roll_unallocated, esc_rpm1..4) or their LCM name (health, late_steps, ...). Every frame has
 t_us, step (not stats), flight_id, armed_us (telemetry, truth), t = (t_us - armed_us) 1e-6 s
-(NaN before the flight's release, armed_us < 0) and log_us (the recorder's receive time).
+(NaN before the flight's release, armed_us < 0), log_us (the recorder's receive time) and
+log_index (the message's place in the log).
 """
 from __future__ import annotations
 
@@ -185,6 +186,38 @@ class Log:
     undecodable: collections.Counter  # channel -> messages that did not decode
     stats: pd.DataFrame  # every stats_t, in log order
 
+    def publisher_accounts(self) -> dict[str, dict]:
+        """Per counted channel (TELEMETRY, SIL_TRUTH, EVENT): how many messages the publisher's
+        stats_t counts rose by between its first and its last report in the log, and how many
+        of those the log does not hold. A report whose counts went back (a new or restarted
+        publisher) starts a new account. Messages before the first report or after the last
+        are not counted: recording may have started late or stopped early."""
+        import bisect
+        fields = {"TELEMETRY": "telemetry_published", "SIL_TRUTH": "truth_published",
+                  "EVENT": "events_published"}
+        frames = {"TELEMETRY": [f.telemetry for f in self.flights],
+                  "SIL_TRUTH": [f.truth for f in self.flights],
+                  "EVENT": [f.events for f in self.flights]}
+        out = {}
+        for ch, field in fields.items():
+            indices = sorted(int(i) for fr in frames[ch] for i in fr["log_index"])
+            published = missing = 0
+            first = prev = None  # (published count, messages received before it)
+            for _, s in self.stats.sort_values("log_index").iterrows():
+                now = (int(s[field]), bisect.bisect_left(indices, int(s["log_index"])))
+                if first is not None and now[0] < prev[0]:  # counts went back: a new publisher
+                    published += prev[0] - first[0]
+                    missing += (prev[0] - first[0]) - (prev[1] - first[1])
+                    first = None
+                if first is None:
+                    first = now
+                prev = now
+            if first is not None:
+                published += prev[0] - first[0]
+                missing += (prev[0] - first[0]) - (prev[1] - first[1])
+            out[ch] = {"published": published, "not_in_log": missing}
+        return out
+
     def flight(self, flight_id: int) -> Flight:
         for f in self.flights:
             if f.flight_id == flight_id:
@@ -198,10 +231,10 @@ def _frame(rows: list[dict], columns: list[str]) -> pd.DataFrame:
 
 def _columns(types) -> dict[str, list[str]]:
     """The columns of each channel's frame, from a zero message of each type."""
-    return {"TELEMETRY": list(_telemetry_row(types.telemetry_t(), 0)),
-            "SIL_TRUTH": list(_truth_row(types.sil_truth_t(), 0)),
-            "EVENT": list(_fields_row(types.event_t(), 0)) + ["t"],
-            "STATS": list(_fields_row(types.stats_t(), 0))}
+    return {"TELEMETRY": list(_telemetry_row(types.telemetry_t(), 0)) + ["log_index"],
+            "SIL_TRUTH": list(_truth_row(types.sil_truth_t(), 0)) + ["log_index"],
+            "EVENT": list(_fields_row(types.event_t(), 0)) + ["log_index", "t"],
+            "STATS": list(_fields_row(types.stats_t(), 0)) + ["log_index"]}
 
 
 def iter_events(path: str):
@@ -240,7 +273,7 @@ def read_log(path: str, prefix: str = "LQDG_", types=None) -> Log:
     messages, undecodable = collections.Counter(), collections.Counter()
     rows = collections.defaultdict(lambda: collections.defaultdict(list))  # flight -> ch -> rows
     stats_rows = []
-    for ts, channel, data in iter_events(path):
+    for index, (ts, channel, data) in enumerate(iter_events(path)):
         messages[channel] += 1
         cls = dec.get(channel)
         if cls is None:
@@ -251,9 +284,11 @@ def read_log(path: str, prefix: str = "LQDG_", types=None) -> Log:
             undecodable[channel] += 1
             continue
         if cls is types.telemetry_t:
-            rows[m.flight_id]["TELEMETRY"].append(_telemetry_row(m, ts))
+            r = _telemetry_row(m, ts)
+            rows[m.flight_id]["TELEMETRY"].append(r)
         elif cls is types.sil_truth_t:
-            rows[m.flight_id]["SIL_TRUTH"].append(_truth_row(m, ts))
+            r = _truth_row(m, ts)
+            rows[m.flight_id]["SIL_TRUTH"].append(r)
         elif cls is types.event_t:
             r = _fields_row(m, ts)
             rows[m.flight_id]["EVENT"].append(r)
@@ -262,6 +297,7 @@ def read_log(path: str, prefix: str = "LQDG_", types=None) -> Log:
             stats_rows.append(r)
             if m.flight_id != 0:
                 rows[m.flight_id]["STATS"].append(r)
+        r["log_index"] = index  # the message's place in the log (0, 1, ...)
     cols = _columns(types)
     flights = []
     for k, fid in enumerate(sorted(i for i in rows if rows[i]["TELEMETRY"] or rows[i]["SIL_TRUTH"]

@@ -104,6 +104,11 @@ struct RecordReport {
 [[nodiscard]] Result<RecordReport> record(const RecordOptions& options, std::ostream& progress,
                                           const std::atomic<bool>& stop);
 
+/// Counts an existing LCM log (lcm-logger's, or one of ours) as record() would have counted it
+/// live: the same report, stopped_by "end of log". Errors if it cannot be opened; a log cut
+/// short (a torn last record) ends the count there.
+[[nodiscard]] Result<RecordReport> count_log(const std::string& path, const std::string& prefix);
+
 /// The report as a table, one line per channel, and a last line saying what was lost.
 [[nodiscard]] std::string format_report(const RecordReport& report, const std::string& out);
 
