@@ -51,6 +51,26 @@ else()
                    ${LQDG_LCM_JAVA_JAR}:${LQDG_JCHART2D_JAR}:${lqdg_types_jar}:${lqdg_decode_dir}
                    ${CMAKE_CURRENT_BINARY_DIR}/lcm_java_decode)
   set_tests_properties(lcm_java_decode PROPERTIES LABELS "lcm" TIMEOUT 120)
+  # lcm-spy's window under Xvfb against a live SIL flight: every channel decoded (SpyCheck.java
+  # reads spy's channel table in its JVM); skipped (77) without Xvfb or a JRE with AWT.
+  if(TARGET lqdg-sil)
+    add_custom_command(
+      OUTPUT ${lqdg_decode_dir}/SpyCheck.class
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${lqdg_decode_dir}
+      COMMAND ${LQDG_JAVAC} -encoding UTF-8 -Xlint:all -Werror
+              -cp ${LQDG_LCM_JAVA_JAR}:${LQDG_JCHART2D_JAR} -d ${lqdg_decode_dir}
+              ${CMAKE_CURRENT_SOURCE_DIR}/SpyCheck.java
+      DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/SpyCheck.java
+      COMMENT "javac SpyCheck.java"
+      VERBATIM)
+    add_custom_target(lqdg_lcm_spy_check ALL DEPENDS ${lqdg_decode_dir}/SpyCheck.class)
+    add_test(NAME lcm_spy_xvfb
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lcm_spy_xvfb.sh ${LQDG_JAVA}
+                     ${LQDG_LCM_JAVA_JAR}:${LQDG_JCHART2D_JAR}:${lqdg_types_jar}:${lqdg_decode_dir}
+                     $<TARGET_FILE:lqdg-sil> ${CMAKE_CURRENT_BINARY_DIR}/lcm_spy_xvfb)
+    set_tests_properties(lcm_spy_xvfb PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
+                         TIMEOUT 180)
+  endif()
   add_test(NAME lcm_spy_script
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lcm_spy_script.sh
                    ${PROJECT_SOURCE_DIR}/tools/lcm-spy ${lqdg_types_jar})
