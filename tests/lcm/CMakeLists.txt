@@ -100,24 +100,25 @@ if(TARGET lqdg-sil)
                      $<TARGET_FILE:lqdg-log-record> $<TARGET_FILE:lqdg-lcm-logcheck>
                      $<TARGET_FILE:lqdg-sil> ${CMAKE_CURRENT_BINARY_DIR}/lcm_log_record)
     set_tests_properties(lcm_log_record PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
-                         TIMEOUT 120)
+                         TIMEOUT 120 FIXTURES_SETUP lqdg_recorded_log)
   endif()
   # lqdg-log csv (tools/python/lqdg_log) on that log gives back lqdg-sil's CSVs byte for byte;
   # lqdg-log mcap's file, read back with the mcap package's reader, holds every message. Need a
   # Python with the PyPI packages ($LQDG_PYTHON, which tools/quickstart test sets, or
   # <repo>/.venv): skipped (77) without one, failed if $LQDG_PYTHON lacks them.
   get_target_property(lqdg_lcm_py_dir lqdg_lcm_python LQDG_PYTHON_DIR)
+  # The log is the one lqdg-log record wrote in lcm_log_record (two flights, lqdg and lqr).
   add_test(NAME lcm_log_csv
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_log_csv.sh ${lqdg_lcm_py_dir}
-                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_log_join
+                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_log_record
                    ${CMAKE_CURRENT_BINARY_DIR}/lcm_log_csv)
-  set_tests_properties(lcm_log_csv PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77 TIMEOUT 60
-                       FIXTURES_REQUIRED lqdg_sil_log)
+  set_tests_properties(lcm_log_csv PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77 TIMEOUT 90
+                       FIXTURES_REQUIRED lqdg_recorded_log)
   add_test(NAME lcm_log_mcap
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_log_mcap.sh ${lqdg_lcm_py_dir}
-                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_log_join
+                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_log_record
                    ${CMAKE_CURRENT_BINARY_DIR}/lcm_log_mcap)
   set_tests_properties(lcm_log_mcap PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77 TIMEOUT 60
-                       FIXTURES_REQUIRED lqdg_sil_log)
+                       FIXTURES_REQUIRED lqdg_recorded_log)
 endif()
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # lqdg-log csv and summary (the Python package tools/python/lqdg_log, pip-installed by
 # tools/scripts/venv.sh) on a recorded SIL log (ctest "lcm_log_csv"; issue 14): the log
-# lcm_sil_log_join recorded (two --realtime flights, lqdg and lqr) becomes one CSV per flight
+# lqdg-log record wrote in lcm_log_record (two --realtime flights, lqdg and lqr) becomes one CSV per flight
 # that must equal, byte for byte, the CSV lqdg-sil wrote for that flight (the same columns and
 # the same %.9g numbers), both from this checkout's sources (python -m lqdg_log with the build's
 # generated types) and from the installed `lqdg-log` command with the types its package carries.
@@ -11,13 +11,13 @@
 # reported (1 step missing, 1 published message not in the log, exit 1), and csv refuses it
 # naming the step. A copy without the truth channel (what a real rig's log holds) gives CSVs
 # with the truth columns empty that tools/python/plot_sil.py still plots.
-#   usage: test_log_csv.sh <generated Python types dir> <lcm_sil_log_join's scratch directory>
+#   usage: test_log_csv.sh <generated Python types dir> <lcm_log_record's scratch directory>
 #          <scratch directory>
 # Python: $LQDG_PYTHON (tools/quickstart test sets it: then a Python without the packages is a
 # failure), else <repo>/.venv/bin/python; exit 77 (skipped) if neither has the PyPI packages.
 set -u
 TYPES=${1:?types dir}
-REC=${2:?lcm_sil_log_join scratch directory}
+REC=${2:?lcm_log_record scratch directory}
 WORK=${3:?scratch directory}
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 PY=${LQDG_PYTHON:-$REPO/.venv/bin/python}
@@ -29,7 +29,7 @@ if ! [ -x "$PY" ] || ! "$PY" -c 'import lcm, pandas, mcap' 2>/dev/null; then
 fi
 export PYTHONPATH="$REPO/tools/python"  # this checkout's lqdg_log, not the installed copy
 TOOL=(-m lqdg_log)
-[ -s "$REC/flight.lcmlog" ] || { echo "FAIL: no recorded log in $REC (lcm_sil_log_join did not run?)"; exit 1; }
+[ -s "$REC/flight.lcmlog" ] || { echo "FAIL: no recorded log in $REC (lcm_log_record did not run?)"; exit 1; }
 rm -rf "$WORK"
 mkdir -p "$WORK"
 status=0
