@@ -138,6 +138,16 @@ void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Sink
 
 }  // namespace
 
+std::string recording_url(const RecordOptions& o) {
+  std::string url = o.url;
+  if (o.recv_buffer_bytes > 0 && url.rfind("udpm://", 0) == 0 &&
+      url.find("recv_buf_size=") == std::string::npos) {
+    url += url.find('?') == std::string::npos ? '?' : '&';
+    url += "recv_buf_size=" + std::to_string(o.recv_buffer_bytes);
+  }
+  return url;
+}
+
 Result<RecordReport> record(const RecordOptions& o, std::ostream& progress,
                             const std::atomic<bool>& stop) {
   if (o.out.empty()) return error("no output log given");
@@ -146,9 +156,10 @@ Result<RecordReport> record(const RecordOptions& o, std::ostream& progress,
     if (!S_ISREG(st.st_mode)) return error(o.out + " exists and is not a regular file");
     if (!o.overwrite) return error(o.out + " exists (--force replaces it)");
   }
-  lcm::LCM lcm(o.url);
+  const std::string url = recording_url(o);
+  lcm::LCM lcm(url);
   if (!lcm.good()) {
-    return error("liblcm cannot open " + o.url +
+    return error("liblcm cannot open " + url +
                  " (a machine without a default route needs the multicast route: "
                  "ip route add 224.0.0.0/4 dev lo)");
   }
@@ -159,7 +170,7 @@ Result<RecordReport> record(const RecordOptions& o, std::ostream& progress,
   lcm::Subscription* sub = lcm.subscribeFunction(o.channels, &on_message, &sink);
   if (sub == nullptr) return error("liblcm refused the channel pattern " + o.channels);
   sub->setQueueCapacity(o.queue_capacity);
-  progress << "lqdg-log record: recording " << o.url << " channels " << o.channels << " into "
+  progress << "lqdg-log record: recording " << url << " channels " << o.channels << " into "
            << o.out << " (queue " << o.queue_capacity << " messages)" << std::endl;
 
   using clock = std::chrono::steady_clock;

@@ -48,16 +48,19 @@ lqdg::host::Result<void> read_config(const std::string& path, lqdg::host::Record
   lqdg::host::TomlTable root = doc->root();
   lqdg::host::TomlTable t = root.table("record", Need::required);
   if (root.only({"record"}) &&
-      t.only({"url", "channels", "queue", "duration_s", "idle_stop_s", "progress_s", "prefix"}) &&
+      t.only({"url", "channels", "queue", "recv_buffer", "duration_s", "idle_stop_s", "progress_s", "prefix"}) &&
       t.string("url", o.url, Need::optional, "an LCM URL") &&
       t.string("channels", o.channels, Need::optional, "a channel regex") &&
       t.integer("queue", o.queue_capacity, Need::optional, "messages") &&
+      t.integer("recv_buffer", o.recv_buffer_bytes, Need::optional, "bytes") &&
       t.number("duration_s", o.duration_s, Need::optional, "s") &&
       t.number("idle_stop_s", o.idle_stop_s, Need::optional, "s") &&
       t.number("progress_s", o.progress_s, Need::optional, "s") &&
       t.string("prefix", o.prefix, Need::optional, "a channel prefix")) {
     if (o.queue_capacity < 100 || o.queue_capacity > 100'000'000) {
       t.fail("queue", "must be in [100, 100000000] messages");
+    } else if (o.recv_buffer_bytes < 0 || o.recv_buffer_bytes > (1 << 30)) {
+      t.fail("recv_buffer", "must be in [0, 1073741824] bytes");
     } else if (!(o.duration_s >= 0 && o.duration_s <= 7 * 86400.0)) {
       t.fail("duration_s", "in [0, 604800] s");
     } else if (!(o.idle_stop_s >= 0 && o.idle_stop_s <= 86400.0)) {
@@ -86,7 +89,7 @@ int main(int argc, char** argv) {
   bool quiet = false;
   auto* log_arg = app.add_option("log", o.out, "the LCM log to write");
   app.add_option("--config", config,
-                 "a TOML file with a [record] table: url, channels, queue, duration_s, "
+                 "a TOML file with a [record] table: url, channels, queue, recv_buffer, duration_s, "
                  "idle_stop_s, progress_s, prefix (flags given here win)");
   auto* url = app.add_option("--url", o.url, "the LCM URL to record")->capture_default_str();
   auto* channels = app.add_option("--channels", o.channels,
@@ -95,6 +98,11 @@ int main(int argc, char** argv) {
   auto* queue = app.add_option("--queue", o.queue_capacity,
                                "messages liblcm may hold for the recorder (lcm-logger: 30)")
                     ->check(cli::integer(100, 100'000'000, "messages"))->capture_default_str();
+  auto* recv = app.add_option("--recv-buffer", o.recv_buffer_bytes,
+                              "kernel receive buffer asked for a udpm:// URL without its own "
+                              "recv_buf_size (0: the system default; the kernel grants at most "
+                              "net.core.rmem_max)")
+                   ->check(cli::integer(0, 1 << 30, "bytes"))->capture_default_str();
   auto* duration = app.add_option("--duration", o.duration_s, "stop after this long (0: no limit)")
                        ->check(cli::number(0, 7 * 86400.0, "s"))->capture_default_str();
   auto* idle = app.add_option("--idle-stop", o.idle_stop_s,
@@ -142,6 +150,7 @@ int main(int argc, char** argv) {
     if (url->count() > 0) from_file.url = o.url;
     if (channels->count() > 0) from_file.channels = o.channels;
     if (queue->count() > 0) from_file.queue_capacity = o.queue_capacity;
+    if (recv->count() > 0) from_file.recv_buffer_bytes = o.recv_buffer_bytes;
     if (duration->count() > 0) from_file.duration_s = o.duration_s;
     if (idle->count() > 0) from_file.idle_stop_s = o.idle_stop_s;
     if (progress->count() > 0) from_file.progress_s = o.progress_s;

@@ -125,3 +125,22 @@ TEST(LossCounter, MessagesOfAnotherTypeAreUndecodableNotLost) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RecordingUrl, AsksAUdpmUrlForALargerReceiveBufferUnlessItSaysItsOwn) {
+  lqdg::host::RecordOptions o;
+  o.url = "udpm://239.255.76.67:7667?ttl=0";
+  EXPECT_EQ(lqdg::host::recording_url(o), "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304");
+  o.url = "udpm://239.255.76.67:7667";
+  EXPECT_EQ(lqdg::host::recording_url(o), "udpm://239.255.76.67:7667?recv_buf_size=4194304");
+  o.url = "udpm://239.255.76.67:7667?recv_buf_size=1000";
+  EXPECT_EQ(lqdg::host::recording_url(o), o.url);
+  o.url = "memq://";
+  EXPECT_EQ(lqdg::host::recording_url(o), "memq://");
+  o.url = "udpm://239.255.76.67:7667?ttl=0";
+  o.recv_buffer_bytes = 0;
+  EXPECT_EQ(lqdg::host::recording_url(o), o.url);
+}
+
+}  // namespace

@@ -35,6 +35,10 @@ struct RecordOptions {
   std::string out;              // the LCM log to write
   bool overwrite = false;       // replace `out` if it exists
   int queue_capacity = 1'000'000;  // messages liblcm may hold for the recorder
+  // The kernel receive buffer asked for a udpm:// URL without its own recv_buf_size (bytes; 0:
+  // the system's default, some 200 kB, about 0.2 s of a 500 Hz flight). The kernel grants at
+  // most net.core.rmem_max.
+  int recv_buffer_bytes = 4 * 1024 * 1024;
   double duration_s = 0.0;         // stop after this long (0: no limit)
   double idle_stop_s = 0.0;        // stop this long after the last message, once one came (0: never)
   double progress_s = 1.0;         // a progress line on the progress stream this often (0: none)
@@ -97,6 +101,10 @@ struct RecordReport {
   double seconds = 0.0;
   std::string stopped_by;  // "signal", "duration", "idle", "error"
 };
+
+/// The URL record() opens: `url`, with recv_buf_size=<recv_buffer_bytes> added to a udpm://
+/// URL that has none.
+[[nodiscard]] std::string recording_url(const RecordOptions& options);
 
 /// Records until `stop` becomes true (a signal handler sets it), the duration or the idle time
 /// passes. Errors (the URL cannot be opened, the log cannot be created) before anything was
