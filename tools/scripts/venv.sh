@@ -4,8 +4,8 @@
 # lqdg-log, with the LCM Python types generated from lcm/*.lcm). Idempotent: the virtualenv is
 # created only if missing, pip runs only when a pin is not installed, and lqdg-tools is
 # reinstalled only when its sources or lcm/*.lcm changed (their sha256 is kept in
-# .venv/lqdg-tools.sha256). Sets $repo, $venv, $py. 30-60 s the first time (network, about 110 MB
-# of wheels; 64 s measured with no pip cache on a loaded 2-core machine), well
+# .venv/lqdg-tools.sha256). Sets $repo, $venv, $py. 30-90 s the first time (network, about 110 MB
+# of wheels; 64 s and 88 s measured on the 2-core machine at load averages of 10 and 15), well
 # under 1 s after that.
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 venv="$repo/.venv"
