@@ -7,7 +7,7 @@
 # sources' absolute paths in the programs (its global-variable descriptors), which the test
 # would rightly refuse.
 if(TARGET lqdg-fw AND TARGET lqdg-cmd AND TARGET lqdg-rig-sim AND TARGET lqdg-design
-   AND TARGET lqdg-candump AND NOT LQDG_SANITIZE)
+   AND TARGET lqdg-candump AND TARGET lqdg-log-record AND NOT LQDG_SANITIZE)
   set(args bash ${CMAKE_CURRENT_SOURCE_DIR}/test_deb.sh
            ${PROJECT_SOURCE_DIR}/tools/scripts/make-deb.sh ${CMAKE_BINARY_DIR})
   if(NOT CMAKE_CROSSCOMPILING)

@@ -62,7 +62,7 @@ done
 
 dpkg-deb -c "$deb" | awk '{ print $6 }' | sed 's|^\./|/|' >"$WORK/contents"
 for f in /usr/bin/lqdg-fw /usr/bin/lqdg-cmd /usr/bin/lqdg-candump /usr/bin/lqdg-design \
-         /usr/bin/lqdg-rig-sim /etc/lqdg/rig.toml /lib/systemd/system/lqdg-fw.service \
+         /usr/bin/lqdg-rig-sim /usr/bin/lqdg-log-record /etc/lqdg/rig.toml /lib/systemd/system/lqdg-fw.service \
          /lib/systemd/system/lqdg-can@.service /usr/share/doc/lqdg-fw/copyright \
          /usr/share/doc/lqdg-fw/firmware.md /usr/share/doc/lqdg-fw/examples/80-lqdg-can0.network \
          /usr/share/lqdg/lcm/command_t.lcm /usr/lib/lqdg/install-command-key.sh; do

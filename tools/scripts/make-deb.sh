@@ -161,7 +161,8 @@ Description: LQIR-DG attitude flight controller for a 3-DoF quadrotor rig
  system user lqdg with only CAP_SYS_NICE and CAP_IPC_LOCK; lqdg-can@.service
  brings the CAN interface up), the rig configuration /etc/lqdg/rig.toml, the
  operator tool lqdg-cmd, lqdg-candump, lqdg-design, the rig simulator
- lqdg-rig-sim for bench tests, and the LCM types jar for lcm-spy.
+ lqdg-rig-sim for bench tests, the flight recorder lqdg-log-record, and the
+ LCM types jar for lcm-spy.
 EOF
 (cd "$stage" && find . -path ./DEBIAN -prune -o -type f -print | sed 's|^\./||' | sort |
   xargs -d '\n' md5sum) >"$ctl/md5sums"
