@@ -235,6 +235,11 @@ Result<RecordReport> count_log(const std::string& path, const std::string& prefi
     ++report.written;
     report.counts.add(e->channel, e->data, static_cast<std::size_t>(std::max(0, e->datalen)));
   }
+  if (report.written == 0) return error(path + " holds no LCM record (not an LCM log?)");
+  if (std::FILE* f = log.getFilePtr(); f != nullptr) {
+    const long at = std::ftell(f);
+    if (at >= 0 && at < st.st_size) report.trailing_bytes = st.st_size - at;
+  }
   report.seconds = first < 0 ? 0.0 : static_cast<double>(last - first) * 1e-6;
   return report;
 }
@@ -281,6 +286,13 @@ std::string format_report(const RecordReport& r, const std::string& out) {
   } else if (r.counts.publisher_restarts() > 0) {
     std::snprintf(line, sizeof line, "  %lld publisher restarts (counts went back)\n",
                   static_cast<long long>(r.counts.publisher_restarts()));
+    s << line;
+  }
+  if (r.trailing_bytes > 0) {
+    std::snprintf(line, sizeof line,
+                  "  the last %lld bytes are not a whole LCM record (the log was cut short or "
+                  "is damaged there): not counted\n",
+                  static_cast<long long>(r.trailing_bytes));
     s << line;
   }
   std::snprintf(line, sizeof line, "lost: %lld messages\n", static_cast<long long>(r.counts.lost()));

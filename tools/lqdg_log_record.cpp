@@ -27,8 +27,9 @@ constexpr int kExitLost = 1;
 constexpr int kExitCannotRecord = 3;
 
 constexpr const char* kFooter =
-    "Exit status: 0 recorded (--count: counted), nothing lost; 1 recorded, but messages were lost (by the step\n"
-    "numbers or the publisher's counts) or could not be written: the report says which; 2 a bad\n"
+    "Exit status: 0 recorded (--count: counted), nothing lost; 1 recorded, but messages were lost (by\n"
+    "the step numbers or the publisher's counts) or could not be written (--count: or the log\n"
+    "ends in a damaged record): the report says which; 2 a bad\n"
     "option or config file; 3 cannot record (the LCM URL cannot be opened, the log cannot be\n"
     "created or exists without --force; --count: the log cannot be read).\n"
     "Stops on Ctrl-C (SIGINT) or SIGTERM, after --duration, or --idle-stop seconds after the\n"
@@ -131,7 +132,7 @@ int main(int argc, char** argv) {
       return kExitCannotRecord;
     }
     std::cout << lqdg::host::format_report(*report, count) << std::flush;
-    return report->counts.lost() > 0 ? kExitLost : kExitComplete;
+    return report->counts.lost() > 0 || report->trailing_bytes > 0 ? kExitLost : kExitComplete;
   }
   if (log_arg->count() == 0) {
     std::cerr << "lqdg-log record: the log to write is required (or --count LOG)\n";

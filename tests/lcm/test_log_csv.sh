@@ -73,6 +73,10 @@ expect_refusal "a directory" "is not a regular file" "$WORK"
 head -c 100000 "$REC/flight.lcmlog" >"$WORK/cut.lcmlog"  # the first flight's pre-roll only
 expect_refusal "log cut before the release" "never armed" "$WORK/cut.lcmlog"
 [ -e "$WORK/refused/lqdg.csv" ] && fail "a CSV was written for a flight that never armed"
+msg=$("$PY" "${TOOL[@]}" summary "$WORK/cut.lcmlog" --types "$TYPES" 2>&1); rc=$?
+if [ $rc -eq 1 ] && [[ $msg == *"are not a whole LCM record"* ]]; then
+  echo "ok   summary of the cut log: exit 1, the torn last record named"
+else fail "summary of the cut log: exit $rc: $msg"; fi
 # summary: what the log holds, counted independently of lqdg-sil's own numbers: per flight as
 # many truth records as lqdg-sil's CSV has rows, no step missing, nothing lost after publishing.
 if sum=$("$PY" "${TOOL[@]}" summary "$REC/flight.lcmlog" --types "$TYPES" --json 2>&1); then

@@ -11,7 +11,8 @@
 #      possible, so the log is replayed with the telemetry channel left out) is reported: the
 #      publisher's stats_t counts show every telemetry message as not received, exit 1;
 #   5. refusals: an existing log without --force, an unusable URL (exit 3), a bad flag and a
-#      config file with an unknown key (exit 2, file:line:col).
+#      config file with an unknown key (exit 2, file:line:col); --count of a log cut inside a
+#      record (exit 1, the bytes not read named), of a file with no LCM record (exit 3).
 #   usage: test_log_record.sh <lqdg-log-record> <lqdg-lcm-logcheck> <lqdg-sil> <scratch dir>
 set -u
 REC=${1:?lqdg-log-record}
@@ -94,6 +95,19 @@ rc=$?
 [ $rc -eq 77 ] && exit 77
 [ $rc -eq 90 ] && { echo "FAIL: no loopback multicast in the namespace"; exit 1; }
 [ $rc -eq 0 ] || exit 1
+# --count: a log cut inside a record is reported (exit 1), a file of no LCM record refused (3).
+head -c 300000 "$WORK/flight.lcmlog" >"$WORK/cut.lcmlog" && head -c 777 /dev/urandom >>"$WORK/cut.lcmlog"
+out=$("$REC" --count "$WORK/cut.lcmlog" 2>&1); rc=$?
+if [ $rc -eq 1 ] && [[ $out == *"bytes are not a whole LCM record"* ]]; then
+  echo "ok   --count of a log cut inside a record: exit 1, the bytes not counted named"
+else echo "FAIL --count of a cut log: exit $rc: $out"; exit 1; fi
+head -c 4096 /dev/urandom >"$WORK/junk.lcmlog"
+out=$("$REC" --count "$WORK/junk.lcmlog" 2>&1); rc=$?
+if [ $rc -eq 3 ] && [[ $out == *"holds no LCM record"* ]]; then echo "ok   --count of a file of no LCM record: exit 3"
+else echo "FAIL --count of junk: exit $rc: $out"; exit 1; fi
+out=$("$REC" --count "$WORK/flight.lcmlog" 2>&1); rc=$?
+if [ $rc -eq 0 ] && [[ $out == *"lost: 0 messages"* ]]; then echo "ok   --count of the recorded log: exit 0, 0 lost"
+else echo "FAIL --count of the recorded log: exit $rc: $out"; exit 1; fi
 # 2. The log joins and rebuilds lqdg-sil's CSVs (outside the namespace: a file only).
 "$CHECK" join --log "$WORK/flight.lcmlog" --out "$WORK/joined" --controllers lqdg,lqr ||
   { echo "FAIL: the recorded log does not join"; exit 1; }

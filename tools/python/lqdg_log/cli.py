@@ -119,11 +119,15 @@ def open_log(a: argparse.Namespace):
 
 
 def undecodable_problem(log) -> list[str]:
+    p = []
+    if log.trailing_bytes:
+        p.append(f"the last {log.trailing_bytes} bytes of {log.path} are not a whole LCM record "
+                 "(the log was cut short or is damaged there): not read")
     if not log.undecodable:
-        return []
+        return p
     what = ", ".join(f"{n} on {c}" for c, n in sorted(log.undecodable.items()))
-    return [f"{sum(log.undecodable.values())} messages did not decode ({what}): the log comes "
-            "from another version of lcm/*.lcm than these types (--types)"]
+    return p + [f"{sum(log.undecodable.values())} messages did not decode ({what}): the log "
+                "comes from another version of lcm/*.lcm than these types (--types)"]
 
 
 def flight_summary(f) -> dict:
@@ -169,6 +173,7 @@ def summary_command(a: argparse.Namespace) -> int:
         "log": a.log,
         "messages": dict(sorted(log.messages.items())),
         "undecodable": dict(sorted(log.undecodable.items())),
+        "trailing_bytes": log.trailing_bytes,
         "flights": flights,
         "publisher": None if last is None else {
             k: int(last[k]) for k in ("records_pushed", "records_dropped", "telemetry_published",
@@ -213,7 +218,7 @@ def summary_command(a: argparse.Namespace) -> int:
                   "cannot be counted")
     for p in undecodable_problem(log):
         print(f"lqdg-log: {p}", file=sys.stderr)
-    incomplete = lost or log.undecodable or (last is not None and report["not_in_log"] != 0)
+    incomplete = lost or log.undecodable or log.trailing_bytes or (last is not None and report["not_in_log"] != 0)
     return 1 if incomplete or not flights else 0
 
 

@@ -185,6 +185,7 @@ class Log:
     messages: collections.Counter  # channel -> messages in the log (every channel)
     undecodable: collections.Counter  # channel -> messages that did not decode
     stats: pd.DataFrame  # every stats_t, in log order
+    trailing_bytes: int = 0  # bytes after the last whole record (cut short or damaged)
 
     def publisher_accounts(self) -> dict[str, dict]:
         """Per counted channel (TELEMETRY, SIL_TRUTH, EVENT): how many messages the publisher's
@@ -237,8 +238,10 @@ def _columns(types) -> dict[str, list[str]]:
             "STATS": list(_fields_row(types.stats_t(), 0)) + ["log_index"]}
 
 
-def iter_events(path: str):
-    """(timestamp µs, channel, bytes) of every record of the LCM log at path."""
+def iter_events(path: str, status: dict | None = None):
+    """(timestamp µs, channel, bytes) of every record of the LCM log at path. At the end,
+    status["trailing_bytes"] (if given) is the number of bytes after the last whole record
+    (a log cut short or damaged there)."""
     try:
         import lcm  # the PyPI package
     except ImportError as e:
@@ -256,6 +259,8 @@ def iter_events(path: str):
     try:
         for e in log:
             yield e.timestamp, e.channel, e.data
+        if status is not None:
+            status["trailing_bytes"] = max(0, int(log.size()) - int(log.tell()))
     finally:
         log.close()
 
@@ -273,7 +278,8 @@ def read_log(path: str, prefix: str = "LQDG_", types=None) -> Log:
     messages, undecodable = collections.Counter(), collections.Counter()
     rows = collections.defaultdict(lambda: collections.defaultdict(list))  # flight -> ch -> rows
     stats_rows = []
-    for index, (ts, channel, data) in enumerate(iter_events(path)):
+    status = {}
+    for index, (ts, channel, data) in enumerate(iter_events(path, status)):
         messages[channel] += 1
         cls = dec.get(channel)
         if cls is None:
@@ -312,4 +318,4 @@ def read_log(path: str, prefix: str = "LQDG_", types=None) -> Log:
         flights.append(Flight(k, fid, tel, _frame(ch["SIL_TRUTH"], cols["SIL_TRUTH"]), ev,
                               _frame(ch["STATS"], cols["STATS"])))
     return Log(str(path), prefix, flights, messages, undecodable,
-               _frame(stats_rows, cols["STATS"]))
+               _frame(stats_rows, cols["STATS"]), status.get("trailing_bytes", 0))

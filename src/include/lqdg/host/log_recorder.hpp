@@ -99,7 +99,9 @@ struct RecordReport {
   std::int64_t written = 0;
   std::int64_t write_errors = 0;
   double seconds = 0.0;
-  std::string stopped_by;  // "signal", "duration", "idle", "error"
+  std::string stopped_by;  // "signal", "duration", "idle", "error", "end of log"
+  std::int64_t trailing_bytes = 0;  // count_log: bytes after the last whole record (a log cut
+                                    // short, or damaged there); they are not counted
 };
 
 /// The URL record() opens: `url`, with recv_buf_size=<recv_buffer_bytes> added to a udpm://
@@ -113,8 +115,9 @@ struct RecordReport {
                                           const std::atomic<bool>& stop);
 
 /// Counts an existing LCM log (lcm-logger's, or one of ours) as record() would have counted it
-/// live: the same report, stopped_by "end of log". Errors if it cannot be opened; a log cut
-/// short (a torn last record) ends the count there.
+/// live: the same report, stopped_by "end of log". Errors if it cannot be opened or holds no
+/// LCM record; a log cut short (a torn last record) ends the count there, and the bytes not
+/// read are in trailing_bytes.
 [[nodiscard]] Result<RecordReport> count_log(const std::string& path, const std::string& prefix);
 
 /// The report as a table, one line per channel, and a last line saying what was lost.
