@@ -228,18 +228,19 @@ Result<RecordReport> count_log(const std::string& path, const std::string& prefi
   lcm::LogFile log(path, "r");
   if (!log.good()) return error("cannot read " + path + " as an LCM log");
   RecordReport report{LossCounter(prefix), 0, 0, 0.0, "end of log"};
-  std::int64_t first = -1, last = -1;
+  // Records back to back: a 28-byte header (sync word, event number, timestamp, channel and
+  // data lengths), the channel, the data. What the file holds besides is a torn last record
+  // (a log cut short) or damage the reader skipped.
+  std::int64_t first = -1, last = -1, whole = 0;
   for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
+    whole += 28 + static_cast<std::int64_t>(e->channel.size()) + std::max(0, e->datalen);
     if (first < 0) first = e->timestamp;
     last = e->timestamp;
     ++report.written;
     report.counts.add(e->channel, e->data, static_cast<std::size_t>(std::max(0, e->datalen)));
   }
   if (report.written == 0) return error(path + " holds no LCM record (not an LCM log?)");
-  if (std::FILE* f = log.getFilePtr(); f != nullptr) {
-    const long at = std::ftell(f);
-    if (at >= 0 && at < st.st_size) report.trailing_bytes = st.st_size - at;
-  }
+  report.trailing_bytes = std::max<std::int64_t>(0, static_cast<std::int64_t>(st.st_size) - whole);
   report.seconds = first < 0 ? 0.0 : static_cast<double>(last - first) * 1e-6;
   return report;
 }

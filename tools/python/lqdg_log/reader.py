@@ -256,11 +256,16 @@ def iter_events(path: str, status: dict | None = None):
         log = lcm.EventLog(str(p), "r")
     except (OSError, ValueError) as e:
         raise LogError(f"cannot read {path}: {e}") from e
+    # An LCM log is records back to back: a 28-byte header (sync word, event number,
+    # timestamp, channel length, data length), the channel, the data. Bytes of the file not in
+    # a whole record are a torn last record (a log cut short) or damage the reader skipped.
+    whole = 0
     try:
         for e in log:
+            whole += 28 + len(e.channel.encode()) + len(e.data)
             yield e.timestamp, e.channel, e.data
         if status is not None:
-            status["trailing_bytes"] = max(0, int(log.size()) - int(log.tell()))
+            status["trailing_bytes"] = max(0, p.stat().st_size - whole)
     finally:
         log.close()
 
