@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <ostream>
@@ -187,6 +188,7 @@ Result<RecordReport> record(const RecordOptions& o, std::ostream& progress,
     }
     const int n = lcm.handleTimeout(50);
     const auto now = clock::now();
+    if (n < 0 && (stop.load() || errno == EINTR)) continue;  // a signal broke the wait
     if (n < 0) {
       report.stopped_by = "error";
       progress << "lqdg-log record: liblcm failed while receiving; stopping" << std::endl;

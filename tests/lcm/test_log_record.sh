@@ -108,6 +108,16 @@ else echo "FAIL --count of junk: exit $rc: $out"; exit 1; fi
 out=$("$REC" --count "$WORK/flight.lcmlog" 2>&1); rc=$?
 if [ $rc -eq 0 ] && [[ $out == *"lost: 0 messages"* ]]; then echo "ok   --count of the recorded log: exit 0, 0 lost"
 else echo "FAIL --count of the recorded log: exit $rc: $out"; exit 1; fi
+# Ctrl-C (SIGINT) and SIGTERM stop a recording cleanly: the report, exit 0 (memq://: no network).
+for sig in INT TERM; do
+  rm -f "$WORK/sig.lcmlog"
+  "$REC" "$WORK/sig.lcmlog" --url memq:// --progress 0 >"$WORK/sig.out" 2>&1 &
+  pid=$!
+  for _ in $(seq 100); do grep -q recording "$WORK/sig.out" && break; sleep 0.05; done
+  kill -$sig $pid; wait $pid; rc=$?
+  if [ $rc -eq 0 ] && grep -q "stopped by signal" "$WORK/sig.out"; then echo "ok   SIG$sig stops the recording: exit 0, the report"
+  else echo "FAIL SIG$sig: exit $rc: $(cat "$WORK/sig.out")"; exit 1; fi
+done
 # 2. The log joins and rebuilds lqdg-sil's CSVs (outside the namespace: a file only).
 "$CHECK" join --log "$WORK/flight.lcmlog" --out "$WORK/joined" --controllers lqdg,lqr ||
   { echo "FAIL: the recorded log does not join"; exit 1; }
