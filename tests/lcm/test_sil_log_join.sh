@@ -32,7 +32,9 @@ export CHECK SIL WORK URL CONTROLLERS
 "${ns[@]}" bash -c '
   set -u
   ip link set lo up && ip route add 224.0.0.0/4 dev lo || exit 90
-  "$CHECK" record --url "$URL" --out "$WORK/flight.lcmlog" --timeout-s 60 --ready "$WORK/ready" \
+  # recv_buf_size: a 4 MiB socket buffer, as lqdg-log record asks for (the default ~200 kB is
+  # ~0.2 s of this flight, and a loaded machine can keep the recorder off a core that long)
+  "$CHECK" record --url "$URL&recv_buf_size=4194304" --out "$WORK/flight.lcmlog" --timeout-s 60 --ready "$WORK/ready" \
       >"$WORK/record.out" 2>&1 &
   rec=$!
   for _ in $(seq 200); do [ -e "$WORK/ready" ] && break; sleep 0.05; done
