@@ -51,6 +51,26 @@ else()
                    ${LQDG_LCM_JAVA_JAR}:${LQDG_JCHART2D_JAR}:${lqdg_types_jar}:${lqdg_decode_dir}
                    ${CMAKE_CURRENT_BINARY_DIR}/lcm_java_decode)
   set_tests_properties(lcm_java_decode PROPERTIES LABELS "lcm" TIMEOUT 120)
+  # lcm-spy's window under Xvfb against a live SIL flight: every channel decoded (SpyCheck.java
+  # reads spy's channel table in its JVM); skipped (77) without Xvfb or a JRE with AWT.
+  if(TARGET lqdg-sil)
+    add_custom_command(
+      OUTPUT ${lqdg_decode_dir}/SpyCheck.class
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${lqdg_decode_dir}
+      COMMAND ${LQDG_JAVAC} -encoding UTF-8 -Xlint:all -Werror
+              -cp ${LQDG_LCM_JAVA_JAR}:${LQDG_JCHART2D_JAR} -d ${lqdg_decode_dir}
+              ${CMAKE_CURRENT_SOURCE_DIR}/SpyCheck.java
+      DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/SpyCheck.java
+      COMMENT "javac SpyCheck.java"
+      VERBATIM)
+    add_custom_target(lqdg_lcm_spy_check ALL DEPENDS ${lqdg_decode_dir}/SpyCheck.class)
+    add_test(NAME lcm_spy_xvfb
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lcm_spy_xvfb.sh ${LQDG_JAVA}
+                     ${LQDG_LCM_JAVA_JAR}:${LQDG_JCHART2D_JAR}:${lqdg_types_jar}:${lqdg_decode_dir}
+                     $<TARGET_FILE:lqdg-sil> ${CMAKE_CURRENT_BINARY_DIR}/lcm_spy_xvfb)
+    set_tests_properties(lcm_spy_xvfb PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
+                         TIMEOUT 180)
+  endif()
   add_test(NAME lcm_spy_script
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lcm_spy_script.sh
                    ${PROJECT_SOURCE_DIR}/tools/lcm-spy ${lqdg_types_jar})
@@ -72,14 +92,33 @@ if(TARGET lqdg-sil)
                    ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_log_join)
   set_tests_properties(lcm_sil_log_join PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
                        TIMEOUT 120 FIXTURES_SETUP lqdg_sil_log)
-  # tools/python/lqdg_log.py csv on that log gives back lqdg-sil's CSVs byte for byte. Needs a
-  # Python with the PyPI lcm package ($LQDG_PYTHON or <repo>/.venv): skipped (77) without it.
+  # lqdg-log record (tools/lqdg_log_record.cpp) on two SIL flights: 0 lost, the log joins into
+  # lqdg-sil's CSVs, lcm-logplayer plays it, a partial playback is reported, refusals.
+  if(TARGET lqdg-log-record)
+    add_test(NAME lcm_log_record
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_log_record.sh
+                     $<TARGET_FILE:lqdg-log-record> $<TARGET_FILE:lqdg-lcm-logcheck>
+                     $<TARGET_FILE:lqdg-sil> ${CMAKE_CURRENT_BINARY_DIR}/lcm_log_record)
+    set_tests_properties(lcm_log_record PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77
+                         TIMEOUT 120 FIXTURES_SETUP lqdg_recorded_log)
+  endif()
+  # lqdg-log csv (tools/python/lqdg_log) on that log gives back lqdg-sil's CSVs byte for byte;
+  # lqdg-log mcap's file, read back with the mcap package's reader, holds every message. Need a
+  # Python with the PyPI packages ($LQDG_PYTHON, which tools/quickstart test sets, or
+  # <repo>/.venv): skipped (77) without one, failed if $LQDG_PYTHON lacks them.
   get_target_property(lqdg_lcm_py_dir lqdg_lcm_python LQDG_PYTHON_DIR)
+  # The log is the one lqdg-log record wrote in lcm_log_record (two flights, lqdg and lqr).
   add_test(NAME lcm_log_csv
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_log_csv.sh ${lqdg_lcm_py_dir}
-                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_sil_log_join
+                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_log_record
                    ${CMAKE_CURRENT_BINARY_DIR}/lcm_log_csv)
-  set_tests_properties(lcm_log_csv PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77 TIMEOUT 60
-                       FIXTURES_REQUIRED lqdg_sil_log)
+  set_tests_properties(lcm_log_csv PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77 TIMEOUT 90
+                       FIXTURES_REQUIRED lqdg_recorded_log)
+  add_test(NAME lcm_log_mcap
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_log_mcap.sh ${lqdg_lcm_py_dir}
+                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_log_record
+                   ${CMAKE_CURRENT_BINARY_DIR}/lcm_log_mcap)
+  set_tests_properties(lcm_log_mcap PROPERTIES LABELS "lcm;sil" SKIP_RETURN_CODE 77 TIMEOUT 60
+                       FIXTURES_REQUIRED lqdg_recorded_log)
 endif()
 

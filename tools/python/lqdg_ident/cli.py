@@ -30,7 +30,7 @@ speeds, then output-error refinement on the measured rates and angles (Klein & M
 Aircraft System Identification, AIAA 2006, ch. 5-6). docs/identification.md explains it.
 
 FLIGHT is lqdg-sil's CSV (<out>/lqdg.csv) or an LCM log (recorded with lqdg-log record or
-lcm-logger; read with tools/python/lqdg_log.py, choose the flight with --flight). Fly an
+lcm-logger; read with the lqdg_log package, choose the flight with --flight). Fly an
 excitation for it: lqdg-sil --scenario sil/scenarios/ident-chirp.toml (docs/identification.md
 for a real rig).
 

@@ -142,7 +142,8 @@ def _is_float(v: str) -> bool:
 
 
 def _lqdg_log():
-    """tools/python/lqdg_log.py (or the installed lqdg_log package)."""
+    """The lqdg_log package (installed, or tools/python beside this one); an older
+    tools/python/lqdg_log.py module works too."""
     try:
         import lqdg_log  # noqa: F401
     except ImportError:
