@@ -12,7 +12,6 @@
 #include <optional>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -260,7 +259,7 @@ int run_sweep(const Options& o) {
   Json info;
   info["config"] = flight->file.path;
   info["scenario"] = sc_path;
-  info["threads"] = opt.threads != 0 ? opt.threads : std::thread::hardware_concurrency();
+  info["threads"] = r.workers;  // the worker threads that flew
   info["wall_seconds"] = wall;
   info["flights"] = r.flights.size();
   info["flights_per_second"] = wall > 0 ? static_cast<double>(r.flights.size()) / wall : 0.0;

@@ -162,6 +162,8 @@ nlohmann::ordered_json run_json(const Scenario& sc, const std::vector<RunResult>
         {"sim_seconds", r.sim_seconds},
         {"wall_seconds", r.wall_seconds},
         {"realtime_factor", r.wall_seconds > 0 ? r.sim_seconds / r.wall_seconds : 0.0},
+        {"cpu_seconds", r.cpu_seconds},
+        {"realtime_factor_cpu", r.cpu_seconds > 0 ? r.sim_seconds / r.cpu_seconds : 0.0},
         {"ahrs_accepted", r.ahrs_accepted},
         {"ahrs_rejected", r.ahrs_rejected},
         {"bus_frames", r.bus_frames}};
@@ -202,10 +204,11 @@ std::string comparison_table(const Scenario& sc, const std::vector<RunResult>& r
   s << "\n";
   for (const RunResult& r : runs) {
     std::snprintf(buf, sizeof buf,
-                  "%-5s %s  %.1f s simulated in %.3f s wall: %.0fx real time; AHRS samples "
-                  "%" PRIu64 " accepted, %" PRIu64 " refused; %" PRIu64 " CAN frames\n",
+                  "%-5s %s  %.1f s simulated in %.3f s wall: %.0fx real time (%.0fx per CPU second); "
+                  "AHRS samples %" PRIu64 " accepted, %" PRIu64 " refused; %" PRIu64 " CAN frames\n",
                   to_string(r.controller), r.ok ? "ok  " : "FAIL", r.sim_seconds, r.wall_seconds,
-                  r.wall_seconds > 0 ? r.sim_seconds / r.wall_seconds : 0.0, r.ahrs_accepted,
+                  r.wall_seconds > 0 ? r.sim_seconds / r.wall_seconds : 0.0,
+                  r.cpu_seconds > 0 ? r.sim_seconds / r.cpu_seconds : 0.0, r.ahrs_accepted,
                   r.ahrs_rejected, r.bus_frames);
     s << buf;
   }

@@ -54,6 +54,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 #include "lqdg/base/units.hpp"
 #include "lqdg/config/rig_config.hpp"
@@ -153,26 +154,34 @@ class Plant {
     const double h = dt / static_cast<double>(n);
     const Vec4 c = clamped_command(omega_cmd);
     if (!(p_.rotor_tau_s > 0.0)) s_.omega = c;  // ideal rotors
-    // e^(-t/τ) at the stage times 0, h/2, h: the same for every substep
+    // e^(-t/τ) at the stage times 0, h/2, h: the same for every substep, and for every call
+    // with the same h and τ (the SIL's pieces mostly have one length): kept from the last call
     const bool lag = p_.rotor_tau_s > 0.0;
-    const double e_half = lag ? std::exp(-0.5 * h / p_.rotor_tau_s) : 0.0;
-    const double e_full = lag ? std::exp(-h / p_.rotor_tau_s) : 0.0;
+    if (lag && (h != exp_h_ || p_.rotor_tau_s != exp_tau_)) {
+      exp_h_ = h;
+      exp_tau_ = p_.rotor_tau_s;
+      e_half_ = std::exp(-0.5 * h / p_.rotor_tau_s);
+      e_full_ = std::exp(-h / p_.rotor_tau_s);
+    }
+    const double e_half = lag ? e_half_ : 0.0;
+    const double e_full = lag ? e_full_ : 0.0;
     for (int k = 0; k < n; ++k) {
       const Vec4 w0 = s_.omega;
       Vec4 wa{}, wa_dot{}, wb{}, wb_dot{}, wc{}, wc_dot{};
       rotor_at(w0, c, 1.0, wa, wa_dot);
       rotor_at(w0, c, e_half, wb, wb_dot);
       rotor_at(w0, c, e_full, wc, wc_dot);
+      // the rotors' torques at the three stage times (stages 2 and 3 share the middle one)
+      const RotorTerms ta = rotor_terms(wa, wa_dot), tb = rotor_terms(wb, wb_dot),
+                       tc = rotor_terms(wc, wc_dot);
       const Vec3 e0 = s_.euler, r0 = s_.rate;
-      const BodyDerivative k1 = body_derivative(e0, r0, wa, wa_dot, disturbance_nm);
+      const BodyDerivative k1 = body_derivative(e0, r0, ta, disturbance_nm);
       const BodyDerivative k2 = body_derivative(add(e0, k1.euler_dot, 0.5 * h),
-                                                add(r0, k1.rate_dot, 0.5 * h), wb, wb_dot,
-                                                disturbance_nm);
+                                                add(r0, k1.rate_dot, 0.5 * h), tb, disturbance_nm);
       const BodyDerivative k3 = body_derivative(add(e0, k2.euler_dot, 0.5 * h),
-                                                add(r0, k2.rate_dot, 0.5 * h), wb, wb_dot,
-                                                disturbance_nm);
-      const BodyDerivative k4 = body_derivative(add(e0, k3.euler_dot, h), add(r0, k3.rate_dot, h),
-                                                wc, wc_dot, disturbance_nm);
+                                                add(r0, k2.rate_dot, 0.5 * h), tb, disturbance_nm);
+      const BodyDerivative k4 =
+          body_derivative(add(e0, k3.euler_dot, h), add(r0, k3.rate_dot, h), tc, disturbance_nm);
       for (std::size_t i = 0; i < 3; ++i) {
         s_.euler[i] = e0[i] + h / 6.0 *
                                   (k1.euler_dot[i] + 2.0 * k2.euler_dot[i] +
@@ -230,17 +239,37 @@ class Plant {
     return f;
   }
 
+  /// What the rotors at speeds `w`, changing at `w_dot`, put into the body's equations: their
+  /// torques, the gyroscopic momentum I_rotor Ω_r and (rotor_reaction) −I_rotor Ω_r'.
+  struct RotorTerms {
+    Vec3 u{};
+    double h = 0.0;
+    double yaw_reaction = 0.0;
+  };
+  [[nodiscard]] RotorTerms rotor_terms(const Vec4& w, const Vec4& w_dot) const {
+    RotorTerms t;
+    t.u = rotor_torques(w);
+    t.h = p_.rig.i_rotor * gyro_speed(w);
+    if (p_.rotor_reaction) t.yaw_reaction = -p_.rig.i_rotor * gyro_speed(w_dot);
+    return t;
+  }
+
   /// Rigid-body derivative at attitude `euler`, rates `rate`, rotor speeds `w` changing at
   /// `w_dot` (used only with rotor_reaction), external torque `disturbance_nm`.
   [[nodiscard]] BodyDerivative body_derivative(const Vec3& euler, const Vec3& rate, const Vec4& w,
                                                const Vec4& w_dot,
                                                const Vec3& disturbance_nm) const {
+    return body_derivative(euler, rate, rotor_terms(w, w_dot), disturbance_nm);
+  }
+  /// The same with the rotors' terms computed.
+  [[nodiscard]] BodyDerivative body_derivative(const Vec3& euler, const Vec3& rate,
+                                               const RotorTerms& rt,
+                                               const Vec3& disturbance_nm) const {
     const RigParams& r = p_.rig;
-    const Vec3 u = rotor_torques(w);
+    const Vec3& u = rt.u;
     const Vec3 fr = friction_torque(rate);
-    const double h = r.i_rotor * gyro_speed(w);
-    double yaw_reaction = 0.0;
-    if (p_.rotor_reaction) yaw_reaction = -r.i_rotor * gyro_speed(w_dot);
+    const double h = rt.h;
+    const double yaw_reaction = rt.yaw_reaction;
     const double pr = rate[0], qr = rate[1], rr = rate[2];
     const double sf = std::sin(euler[0]), cf = std::cos(euler[0]);
     const double st = std::sin(euler[1]), ct_raw = std::cos(euler[1]);
@@ -309,18 +338,18 @@ class Plant {
   void clamp_rotors() {
     for (double& w : s_.omega) w = std::isnan(w) ? 0.0 : std::clamp(w, 0.0, p_.omega_max);
   }
-  /// Exact rotor speed and its derivative at the time t into a substep that started at `w0`,
-  /// given e = e^(-t/τ).
+  /// Exact rotor speed and (with rotor_reaction; `w_dot` is left as it is without) its
+  /// derivative at the time t into a substep that started at `w0`, given e = e^(-t/τ).
   void rotor_at(const Vec4& w0, const Vec4& c, double e, Vec4& w, Vec4& w_dot) const {
     if (!(p_.rotor_tau_s > 0.0)) {
       w = c;
       w_dot = Vec4{};
       return;
     }
-    for (std::size_t i = 0; i < 4; ++i) {
-      w[i] = c[i] + (w0[i] - c[i]) * e;
-      w_dot[i] = (c[i] - w0[i]) * e / p_.rotor_tau_s;
-    }
+    for (std::size_t i = 0; i < 4; ++i) w[i] = c[i] + (w0[i] - c[i]) * e;
+    // Ω' enters the body only through the reaction torque: without it, no divisions for it
+    if (!p_.rotor_reaction) return;
+    for (std::size_t i = 0; i < 4; ++i) w_dot[i] = (c[i] - w0[i]) * e / p_.rotor_tau_s;
   }
   static Vec3 add(const Vec3& a, const Vec3& b, double k) {
     return {a[0] + k * b[0], a[1] + k * b[1], a[2] + k * b[2]};
@@ -329,6 +358,9 @@ class Plant {
   PlantParams p_;
   PlantState s_;
   double time_s_ = 0.0;
+  // step()'s e^(-h/2τ), e^(-h/τ) for the h and τ they were computed with (NaN: none yet)
+  double exp_h_ = std::numeric_limits<double>::quiet_NaN(), exp_tau_ = exp_h_;
+  double e_half_ = 0.0, e_full_ = 0.0;
 };
 
 }  // namespace lqdg::sil

@@ -7,6 +7,8 @@
 #include <memory>
 #include <thread>
 
+#include <time.h>  // clock_gettime(CLOCK_THREAD_CPUTIME_ID) (POSIX)
+
 #include "lqdg/dronecan/settings.hpp"
 
 namespace lqdg::sil {
@@ -122,7 +124,9 @@ class Recorder {
 
   /// Records the step at t: the true state the step saw, the loop's telemetry and the
   /// disturbance's mean over the step. False if the rig diverged (the run ends).
-  bool record(double t, const PlantState& truth, const Telemetry<double>& tm, const Vec3& d_mean) {
+  /// (not inlined: tools/scripts/bench-sil.sh counts it as a part of its own)
+  [[gnu::noinline]] bool record(double t, const PlantState& truth, const Telemetry<double>& tm,
+                                const Vec3& d_mean) {
     Row r;
     r.t = t;
     r.t_us = tm.t_us;
@@ -276,11 +280,19 @@ class ScenarioFlight {
   std::uint64_t release_step_ = 0;
 };
 
+/// The calling thread's CPU time (s); 0 if the clock is not there.
+double thread_cpu_seconds() {
+  timespec ts{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0.0;
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
 }  // namespace
 
 RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& setup, const Scenario& sc,
                        ControllerKind controller, const RunHooks& hooks) {
   const auto wall0 = ScenarioFlight::Clock::now();
+  const double cpu0 = thread_cpu_seconds();
   RunResult res;
   res.controller = controller;
   if (setup.period_us == 0) {
@@ -300,6 +312,7 @@ RunResult run_scenario(const RigConfig& cfg, const LoopSetup<double>& setup, con
   flight->run();
   res.wall_seconds =
       std::chrono::duration<double>(ScenarioFlight::Clock::now() - wall0).count();
+  res.cpu_seconds = thread_cpu_seconds() - cpu0;
   return res;
 }
 

@@ -60,6 +60,10 @@ struct RunResult {
   std::uint64_t bus_frames = 0;
   double sim_seconds = 0.0;   ///< simulated, pre-roll included
   double wall_seconds = 0.0;
+  /// CPU time of the thread that flew it (set-up and step loop, not the outputs): the speed
+  /// a loaded machine does not blur, sim_seconds / cpu_seconds is the real-time factor on a
+  /// core of its own.
+  double cpu_seconds = 0.0;
 };
 
 /// Sinks the runner also feeds, for live telemetry (LCM); optional.

@@ -281,14 +281,19 @@ SweepResult run_sweep(const RigConfig& cfg, const LoopSetup<double>& setup, cons
   };
   unsigned threads = options.threads != 0 ? options.threads : std::thread::hardware_concurrency();
   threads = std::max(1U, std::min<unsigned>(threads, static_cast<unsigned>(std::max<std::size_t>(1, jobs))));
+  // One worker per thread asked for; with more than one, this thread only reports progress
+  // (it used to take one of the workers' places: --threads 2 flew on one thread).
   std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  if (threads > 1) {
+    for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker);
+  }
+  r.workers = threads;
   if (threads == 1) {
     worker();
   } else {
-    while (done.load() < jobs) {
-      if (progress) progress(done.load(), jobs);
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    for (unsigned tick = 0; done.load() < jobs; ++tick) {  // progress every 0.2 s
+      if (progress && tick % 10 == 0) progress(done.load(), jobs);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
   for (std::thread& t : pool) t.join();

@@ -107,6 +107,9 @@ struct SweepResult {
   std::string scenario_name;
   std::vector<Draw> draws;            ///< the draws this result holds, by index
   std::vector<SweepFlight> flights;   ///< draws × controllers, ordered by (index, controller)
+  /// The worker threads that flew them (run_sweep; not in sweep.json, whose bytes do not
+  /// depend on it): options.threads (0: every core) but at most one per flight.
+  unsigned workers = 0;
 };
 
 /// Judges one flight's metrics against the spec.

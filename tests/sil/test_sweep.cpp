@@ -52,9 +52,16 @@ std::string report(unsigned threads, std::uint64_t shard = 0, std::uint64_t shar
 }
 
 TEST(Sweep, SameSeedSameBytesWhateverTheThreadCount) {
-  const std::string one = report(1), three = report(3);
+  SweepResult r1, r3, r64;
+  const std::string one = report(1, 0, 1, &r1), three = report(3, 0, 1, &r3);
   EXPECT_EQ(one, three);
   EXPECT_NE(one.find("\"flights\""), std::string::npos);
+  // As many workers fly as asked for (--threads 2 once flew on one: the calling thread only
+  // reported progress), but not more than there are flights (6 draws x 2 controllers).
+  EXPECT_EQ(r1.workers, 1U);
+  EXPECT_EQ(r3.workers, 3U);
+  EXPECT_EQ(report(64, 0, 1, &r64), one);
+  EXPECT_EQ(r64.workers, 12U);
 }
 
 TEST(Sweep, ShardsMergedEqualTheSingleRun) {
