@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -269,31 +270,39 @@ int run_sweep(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace cli = lqdg::host::cli;
   CLI::App app{kDescription, "lqdg-sweep"};
   app.footer(kFooter);
   Options o;
   app.add_option("--config", o.config,
                  std::string("rig configuration (TOML); default ") + lqdg::host::default_config_path());
   app.add_option("--scenario", o.scenario, "scenario file (TOML); default the shipped default.toml");
-  app.add_option("--draws", o.draws, "rigs drawn, each flown by every controller (1..1000000; default 1000)")
-      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000000}));
-  app.add_option("--seed", o.seed, "base seed of the draws (default 1)");
+  app.add_option("--draws", o.draws, "rigs drawn, each flown by every controller")
+      ->check(cli::integer(1, 1000000))
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "base seed of the draws (lqdg-sil --sweep-seed replays one)")
+      ->check(cli::integer(0, std::numeric_limits<std::int64_t>::max()))
+      ->capture_default_str();
   app.add_option("--controller", o.controller, "comma list of lqdg, lqir, lqr (default: the scenario's)");
-  app.add_option("--threads", o.threads, "worker threads, 0 = every core (default 0; 0..1024)")
-      ->check(CLI::Range(0U, 1024U));
+  app.add_option("--threads", o.threads, "worker threads, 0 = every core")
+      ->check(cli::integer(0, 1024))
+      ->capture_default_str();
   app.add_option("--shard", o.shard, "run slice i of N (i/N, 0 <= i < N): draws [i*D/N, (i+1)*D/N)");
   app.add_option("--sweep", o.sweep_file, "TOML file with [distributions] and [spec] (docs/robustness.md)");
-  app.add_option("--settle-s", o.settle_s, "spec: settling time limit, s (default 3; (0, 1e4])")
-      ->check(CLI::Range(1e-9, 1e4));
-  app.add_option("--overshoot-pct", o.overshoot_pct, "spec: overshoot limit, % (default 10; (0, 1e4])")
-      ->check(CLI::Range(1e-9, 1e4));
+  // The spec's flags: unset (NaN inside) leaves the --sweep file's or the default spec; a
+  // NaN or infinite value given is refused (it would have read as unset: silently ignored).
+  app.add_option("--settle-s", o.settle_s, "spec: settling time limit (default 3)")
+      ->check(cli::number(0.0, 1e4, "s", cli::Ends::open_low));
+  app.add_option("--overshoot-pct", o.overshoot_pct, "spec: overshoot limit (default 10)")
+      ->check(cli::number(0.0, 1e4, "%", cli::Ends::open_low));
   app.add_option("--sse-mrad", o.sse_mrad,
-                 "spec: |steady-state error| limit for lqdg and lqir, mrad (default 1; (0, 1e4])")
-      ->check(CLI::Range(1e-9, 1e4));
-  app.add_option("--peak-mrad", o.peak_mrad, "spec: peak deviation limit, mrad (default: not judged; [0, 1e4])")
-      ->check(CLI::Range(0.0, 1e4));
-  app.add_option("--worst", o.worst, "worst flights listed per controller (default 5; 0..1000)")
-      ->check(CLI::Range(0, 1000));
+                 "spec: |steady-state error| limit for lqdg and lqir (default 1)")
+      ->check(cli::number(0.0, 1e4, "mrad", cli::Ends::open_low));
+  app.add_option("--peak-mrad", o.peak_mrad, "spec: peak deviation limit (default: not judged)")
+      ->check(cli::number(0.0, 1e4, "mrad"));
+  app.add_option("--worst", o.worst, "worst flights listed per controller")
+      ->check(cli::integer(0, 1000))
+      ->capture_default_str();
   app.add_option("--out", o.out, "output directory (default sweep-out)");
   app.add_flag("--no-plots", o.no_plots, "do not make the PNG plots");
   app.add_flag("-q,--quiet", o.quiet, "print only errors");
