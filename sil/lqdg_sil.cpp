@@ -53,6 +53,7 @@ struct Options {
   std::int64_t seed = -1;
   std::int64_t sweep_seed = -1, draw = -1;  // replay draw `draw` of an lqdg-sweep with that seed
   std::string sweep_file;
+  bool design_follows_tau = false;  // with --draw: gains designed for the draw's rotor τ
   std::string out = "sil-out";
   bool fast = false, realtime = false, no_plots = false, no_lcm = false, quiet = false;
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
@@ -118,7 +119,7 @@ int run(const Options& o) {
     return 2;
   }
   const lqdg::host::ConfigFile* cfg = &flight->file;
-  const lqdg::LoopSetup<double>& setup = flight->loop;
+  lqdg::LoopSetup<double> setup = flight->loop;
   for (const std::string& w : flight->warnings) std::cerr << "lqdg-sil: warning: " << w << "\n";
 
   // Scenario: the file (default.toml unless --scenario), then the command line on top.
@@ -177,10 +178,23 @@ int run(const Options& o) {
         return 2;
       }
     }
-    sc = lqdg::sil::apply_draw(sc, lqdg::sil::make_draw(dist, sc, static_cast<std::uint64_t>(o.sweep_seed),
-                                                        static_cast<std::uint64_t>(o.draw)));
-  } else if (!o.sweep_file.empty()) {
-    std::cerr << "lqdg-sil: --sweep needs --draw and --sweep-seed\n";
+    const lqdg::sil::Draw d = lqdg::sil::make_draw(dist, sc, static_cast<std::uint64_t>(o.sweep_seed),
+                                                   static_cast<std::uint64_t>(o.draw));
+    sc = lqdg::sil::apply_draw(sc, d);
+    if (o.design_follows_tau) {  // as lqdg-sweep --design-follows-tau flew it
+      lqdg::RigConfig c = cfg->config;
+      c.design.rotor_tau_s = d.rotor_tau_s;
+      setup = lqdg::make_loop_setup<double>(c);
+      if (!setup.gains_ok) {
+        std::cerr << "lqdg-sil: no valid gains designed for draw " << o.draw
+                  << "'s rotor time constant (" << d.rotor_tau_s * 1e3 << " ms): "
+                  << setup.reason.c_str() << "\n";
+        return 2;
+      }
+    }
+  } else if (!o.sweep_file.empty() || o.design_follows_tau) {
+    std::cerr << "lqdg-sil: " << (o.design_follows_tau ? "--design-follows-tau" : "--sweep")
+              << " needs --draw and --sweep-seed\n";
     return 2;
   }
   if (const auto v = lqdg::sil::validate_scenario(sc); !v) {
@@ -344,6 +358,9 @@ int main(int argc, char** argv) {
   app.add_option("--draw", o.draw, "the draw index to replay (lqdg-sweep's worst flights list it)")
       ->check(cli::integer(0, std::numeric_limits<std::int64_t>::max()));
   app.add_option("--sweep", o.sweep_file, "the lqdg-sweep --sweep file of that run, if it had one");
+  app.add_flag("--design-follows-tau", o.design_follows_tau,
+               "with --draw: the gains designed for the draw's rotor time constant, as "
+               "lqdg-sweep --design-follows-tau flies it");
   app.add_option("--out", o.out, "output directory (default sil-out)");
   auto* fast = app.add_flag("--fast", o.fast, "as fast as the machine goes (the default)");
   app.add_flag("--realtime", o.realtime, "pace to the wall clock (to watch in lcm-spy)")

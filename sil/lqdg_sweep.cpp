@@ -68,6 +68,7 @@ struct Options {
   static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
   double settle_s = kUnset, overshoot_pct = kUnset, sse_mrad = kUnset, peak_mrad = kUnset;
   bool no_plots = false, quiet = false;
+  bool design_follows_tau = false;  // each draw flies gains designed for its rotor τ
   std::vector<std::string> merge_inputs;
 };
 
@@ -213,6 +214,7 @@ int run_sweep(const Options& o) {
   opt.shard = shard;
   opt.shards = shards;
   opt.worst = o.worst;
+  opt.design_follows_tau = o.design_follows_tau;
   opt.controllers = sc.controllers;
   if (!o.controller.empty()) {
     opt.controllers.clear();
@@ -255,7 +257,8 @@ int run_sweep(const Options& o) {
     }
   };
   const lqdg::sil::SweepResult r =
-      lqdg::sil::run_sweep(flight->file.config, flight->loop, sc, dist, spec, opt, progress);
+      lqdg::sil::run_sweep(flight->file.config, flight->loop, sc, dist, spec, opt, progress,
+                           [](const lqdg::RigConfig& c) { return lqdg::make_loop_setup<double>(c); });
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   Json info;
   info["config"] = flight->file.path;
@@ -303,6 +306,10 @@ int main(int argc, char** argv) {
   app.add_option("--worst", o.worst, "worst flights listed per controller")
       ->check(cli::integer(0, 1000))
       ->capture_default_str();
+  app.add_flag("--design-follows-tau", o.design_follows_tau,
+               "each draw flies gains designed for its own rotor time constant (design.rotor_tau_s "
+               "= the drawn one, as after identifying the rotors); default: the configuration's "
+               "gains for every draw");
   app.add_option("--out", o.out, "output directory (default sweep-out)");
   app.add_flag("--no-plots", o.no_plots, "do not make the PNG plots");
   app.add_flag("-q,--quiet", o.quiet, "print only errors");

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <thread>
@@ -248,7 +249,8 @@ void judge(SweepFlight& f, const SweepSpec& spec) {
 SweepResult run_sweep(const RigConfig& cfg, const LoopSetup<double>& setup, const Scenario& sc,
                       const SweepDistributions& dist, const SweepSpec& spec,
                       const SweepOptions& options,
-                      const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
+                      const std::function<void(std::uint64_t, std::uint64_t)>& progress,
+                      const SweepDesigner& design) {
   SweepResult r;
   r.options = options;
   r.dist = dist;
@@ -260,6 +262,17 @@ SweepResult run_sweep(const RigConfig& cfg, const LoopSetup<double>& setup, cons
   for (std::uint64_t i = b; i < e; ++i) r.draws.push_back(make_draw(dist, sc, options.seed, i));
   const std::size_t nc = options.controllers.size();
   const std::size_t jobs = r.draws.size() * nc;
+  // The gains each draw flies: the configuration's, or designed for its rotor time constant
+  // (a pure function of the draw: the same whatever the threads).
+  std::vector<LoopSetup<double>> own;
+  if (options.design_follows_tau) {  // without a designer no draw has gains: none flies
+    own.reserve(r.draws.size());
+    for (const Draw& d : r.draws) {
+      RigConfig c = cfg;
+      c.design.rotor_tau_s = d.rotor_tau_s;
+      own.push_back(design ? design(c) : LoopSetup<double>{});
+    }
+  }
   r.flights.resize(jobs);
   std::atomic<std::size_t> next{0}, done{0};
   const auto worker = [&]() {
@@ -271,10 +284,19 @@ SweepResult run_sweep(const RigConfig& cfg, const LoopSetup<double>& setup, cons
       f.index = d.index;
       f.controller = options.controllers[j % nc];
       const Scenario drawn = apply_draw(sc, d);
-      const RunResult run = run_scenario(cfg, setup, drawn, f.controller);
-      f.flew = run.ok;
-      f.failure = run.failure;
-      for (int a = 0; a < 3; ++a) f.axes[static_cast<std::size_t>(a)] = axis_metrics(drawn, run, a);
+      const LoopSetup<double>& gains = own.empty() ? setup : own[j / nc];
+      if (!gains.gains_ok) {  // no gains for this τ: not flown
+        char tau[32];
+        std::snprintf(tau, sizeof tau, "%.1f", d.rotor_tau_s * 1e3);
+        f.flew = false;
+        f.failure = std::string("no valid gains designed for the drawn rotor time constant (") +
+                    tau + " ms): " + gains.reason.c_str();
+      } else {
+        const RunResult run = run_scenario(cfg, gains, drawn, f.controller);
+        f.flew = run.ok;
+        f.failure = run.failure;
+        for (int a = 0; a < 3; ++a) f.axes[static_cast<std::size_t>(a)] = axis_metrics(drawn, run, a);
+      }
       judge(f, spec);
       done.fetch_add(1);
     }
@@ -330,6 +352,7 @@ Json sweep_json(const SweepResult& r) {
   o["shard"] = r.options.shard;
   o["shards"] = r.options.shards;
   o["worst"] = r.options.worst;
+  o["design_follows_tau"] = r.options.design_follows_tau;
   j["options"] = o;
   j["spec"] = spec_to_json(r.spec);
   j["distributions"] = dist_to_json(r.dist);
@@ -410,7 +433,8 @@ Json sweep_json(const SweepResult& r) {
       const auto it = by_index.find(f->index);
       if (it != by_index.end()) x["draw"] = draw_to_json(*it->second);
       x["replay"] = "lqdg-sil --sweep-seed " + std::to_string(r.options.seed) + " --draw " +
-                    std::to_string(f->index) + " --controller " + to_string(f->controller);
+                    std::to_string(f->index) + " --controller " + to_string(f->controller) +
+                    (r.options.design_follows_tau ? " --design-follows-tau" : "");
       w.push_back(x);
     }
     s["worst"] = w;
@@ -457,6 +481,7 @@ host::Result<SweepResult> sweep_from_json(const Json& j) {
     r.options.shard = o.at("shard").get<std::uint64_t>();
     r.options.shards = o.at("shards").get<std::uint64_t>();
     r.options.worst = o.at("worst").get<int>();
+    r.options.design_follows_tau = o.value("design_follows_tau", false);  // older reports: off
     r.spec = spec_of(j.at("spec"));
     r.dist = dist_of(j.at("distributions"));
     for (const Json& d : j.at("draws")) r.draws.push_back(draw_of(d));
@@ -492,7 +517,9 @@ host::Result<SweepResult> merge_shards(const std::vector<SweepResult>& shards) {
   for (const SweepResult& s : shards) {
     if (s.options.draws != first.options.draws || s.options.seed != first.options.seed ||
         s.options.controllers != first.options.controllers || s.options.shards != first.options.shards ||
-        s.options.worst != first.options.worst || s.scenario_name != first.scenario_name ||
+        s.options.worst != first.options.worst ||
+        s.options.design_follows_tau != first.options.design_follows_tau ||
+        s.scenario_name != first.scenario_name ||
         dist_to_json(s.dist) != ref_dist || spec_to_json(s.spec) != ref_spec)
       return host::error("the shards are not of one sweep (draws, seed, controllers, shards, "
                          "scenario, spec and distributions must be equal)");

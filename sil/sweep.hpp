@@ -68,7 +68,15 @@ struct SweepOptions {
   unsigned threads = 0;  ///< 0: every core
   std::uint64_t shard = 0, shards = 1;
   int worst = 5;         ///< worst flights listed per controller
+  /// Gains designed for each draw's rotor time constant (design.rotor_tau_s = the draw's τ,
+  /// run_sweep's `design`), as a rig whose rotors were identified would fly; false: every
+  /// draw flies the gains designed for the configuration.
+  bool design_follows_tau = false;
 };
+
+/// Designs the loop's gains for a configuration (make_loop_setup<double>; given by the caller,
+/// so the sweep library does not carry the design instances).
+using SweepDesigner = std::function<LoopSetup<double>(const RigConfig&)>;
 
 /// One drawn rig (the values applied to the scenario).
 struct Draw {
@@ -117,11 +125,14 @@ void judge(SweepFlight& f, const SweepSpec& spec);
 
 /// Runs the draws of options.shard (contiguous block shard·D/N .. (shard+1)·D/N) on
 /// options.threads threads, calling `progress(done, total)` from the calling thread now and
-/// then. `setup` must have valid gains.
+/// then. `setup` must have valid gains. With options.design_follows_tau each draw flies the
+/// gains `design` makes for cfg with design.rotor_tau_s = the draw's τ (a draw with no valid
+/// gains there is not flown: its flights fail with the design's reason).
 [[nodiscard]] SweepResult run_sweep(const RigConfig& cfg, const LoopSetup<double>& setup,
                                     const Scenario& sc, const SweepDistributions& dist,
                                     const SweepSpec& spec, const SweepOptions& options,
-                                    const std::function<void(std::uint64_t, std::uint64_t)>& progress);
+                                    const std::function<void(std::uint64_t, std::uint64_t)>& progress,
+                                    const SweepDesigner& design = {});
 
 /// The report (deterministic): options, spec, distributions, per controller the success rate
 /// with its 95 % Wilson interval, quantiles per metric and axis, the worst flights with their

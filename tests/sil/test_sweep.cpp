@@ -2,7 +2,9 @@
 // count; shards merged give exactly the single run; the statistics on known answers; the spec.
 #include <gtest/gtest.h>
 
+#include <mutex>
 #include <string>
+#include <vector>
 
 #include "lqdg/control/loop_instances.hpp"
 #include "lqdg/host/config_toml.hpp"
@@ -85,6 +87,58 @@ TEST(Sweep, ShardsMergedEqualTheSingleRun) {
   SweepResult other = shards[0];
   other.options.seed = 8;
   EXPECT_FALSE(merge_shards({other, shards[1], shards[2]}));
+}
+
+TEST(Sweep, DesignFollowsEachDrawsRotorTimeConstant) {
+  SweepOptions o;
+  o.draws = 4;
+  o.seed = 7;
+  o.controllers = {ControllerKind::lqdg};
+  o.design_follows_tau = true;
+  // The designer sees the configuration with the draw's τ, once per draw.
+  std::vector<double> taus;
+  std::mutex m;
+  const SweepDesigner record = [&](const RigConfig& c) {
+    const std::lock_guard<std::mutex> lock(m);
+    taus.push_back(c.design.rotor_tau_s);
+    return make_loop_setup<double>(c);
+  };
+  o.threads = 1;
+  const SweepResult one = run_sweep(config(), setup(), short_scenario(), SweepDistributions{},
+                                    SweepSpec{}, o, nullptr, record);
+  ASSERT_EQ(taus.size(), 4U);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(taus[i], one.draws[i].rotor_tau_s);
+  o.threads = 3;
+  const SweepResult three = run_sweep(config(), setup(), short_scenario(), SweepDistributions{},
+                                      SweepSpec{}, o, nullptr, record);
+  EXPECT_EQ(sweep_json(one).dump(1), sweep_json(three).dump(1));
+  // Other gains than the configuration's: the flights differ from the fixed design's.
+  SweepOptions fixed = o;
+  fixed.design_follows_tau = false;
+  const SweepResult f = run_sweep(config(), setup(), short_scenario(), SweepDistributions{},
+                                  SweepSpec{}, fixed, nullptr, record);
+  ASSERT_EQ(f.flights.size(), one.flights.size());
+  bool differ = false;
+  for (std::size_t i = 0; i < f.flights.size(); ++i) {
+    differ = differ || f.flights[i].axes[0].iae_rad_s != one.flights[i].axes[0].iae_rad_s;
+  }
+  EXPECT_TRUE(differ);
+  // The option is in the report, the replay command carries it, and it survives the round trip.
+  const auto j = sweep_json(one);
+  EXPECT_TRUE(j.at("options").at("design_follows_tau").get<bool>());
+  EXPECT_NE(j.dump().find("--design-follows-tau"), std::string::npos);
+  const auto back = sweep_from_json(nlohmann::ordered_json::parse(j.dump(1)));
+  ASSERT_TRUE(back) << back.message();
+  EXPECT_TRUE(back->options.design_follows_tau);
+  // No gains for a draw: its flights fail with the reason, never with other gains.
+  const SweepResult none = run_sweep(config(), setup(), short_scenario(), SweepDistributions{},
+                                     SweepSpec{}, o, nullptr,
+                                     [](const RigConfig&) { return LoopSetup<double>{}; });
+  for (const SweepFlight& x : none.flights) {
+    EXPECT_FALSE(x.flew);
+    EXPECT_FALSE(x.pass);
+    EXPECT_NE(x.failure.find("no valid gains"), std::string::npos) << x.failure;
+  }
 }
 
 TEST(Sweep, DrawsAreWithinTheirDistributionsAndReplayable) {
