@@ -14,7 +14,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 add_library(lqdg_sil_host STATIC sim_rig.cpp simulation.cpp scenario.cpp outputs.cpp sweep.cpp)
+# (lqdg::design_instances: sweep.cpp's design_for_tau designs gains per drawn rotor)
 target_link_libraries(lqdg_sil_host PUBLIC lqdg::sil lqdg_host_io nlohmann_json::nlohmann_json
+                      lqdg::design_instances
                       PRIVATE lqdg_warnings)
 
 # lqdg-sil: the flight stack (include/lqdg/flight/stack.hpp) against the simulated rig.

@@ -184,7 +184,7 @@ int run(const Options& o) {
     if (o.design_follows_tau) {  // as lqdg-sweep --design-follows-tau flew it
       lqdg::RigConfig c = cfg->config;
       c.design.rotor_tau_s = d.rotor_tau_s;
-      setup = lqdg::make_loop_setup<double>(c);
+      setup = lqdg::sil::design_for_tau(c);
       if (!setup.gains_ok) {
         std::cerr << "lqdg-sil: no valid gains designed for draw " << o.draw
                   << "'s rotor time constant (" << d.rotor_tau_s * 1e3 << " ms): "

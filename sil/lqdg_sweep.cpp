@@ -258,7 +258,7 @@ int run_sweep(const Options& o) {
   };
   const lqdg::sil::SweepResult r =
       lqdg::sil::run_sweep(flight->file.config, flight->loop, sc, dist, spec, opt, progress,
-                           [](const lqdg::RigConfig& c) { return lqdg::make_loop_setup<double>(c); });
+                           lqdg::sil::design_for_tau);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   Json info;
   info["config"] = flight->file.path;
@@ -308,8 +308,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--design-follows-tau", o.design_follows_tau,
                "each draw flies gains designed for its own rotor time constant (design.rotor_tau_s "
-               "= the drawn one, as after identifying the rotors); default: the configuration's "
-               "gains for every draw");
+               "= the drawn one, as after identifying the rotors; an axis whose game has no saddle "
+               "point there gets R_d = 1.25 x its smallest admissible); default: the "
+               "configuration's gains for every draw");
   app.add_option("--out", o.out, "output directory (default sweep-out)");
   app.add_flag("--no-plots", o.no_plots, "do not make the PNG plots");
   app.add_flag("-q,--quiet", o.quiet, "print only errors");

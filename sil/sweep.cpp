@@ -9,6 +9,8 @@
 #include <map>
 #include <thread>
 
+#include "lqdg/control/loop_instances.hpp"
+#include "lqdg/design/instances.hpp"
 #include "lqdg/host/text_file.hpp"
 #include "lqdg/host/toml_reader.hpp"
 #include "sil/outputs.hpp"
@@ -244,6 +246,27 @@ void judge(SweepFlight& f, const SweepSpec& spec) {
   f.badness = bad;
   f.pass = bad <= 1.0;
   if (!f.pass) f.reason = why;
+}
+
+LoopSetup<double> design_for_tau(const RigConfig& cfg) {
+  LoopSetup<double> s = make_loop_setup<double>(cfg);
+  if (s.gains_ok) return s;
+  // The smallest admissible R_d per axis on the model the loop flies (design_rig's bisection).
+  const RigDesign<double> d = design_rig<double>(cfg, true);
+  RigConfig raised = cfg;
+  bool any = false;
+  for (int ai = 0; ai < kAxisCount; ++ai) {
+    const auto a = static_cast<std::size_t>(ai);
+    const double rd = cfg.design.game[a].rd;
+    const double rd_min = cfg.design.model == DesignModel::delay_aware
+                              ? d.delay[a].rd_min
+                              : d.rd_scale_min[a] * rd;
+    if (std::isfinite(rd_min) && rd < kRdMarginOverMin * rd_min) {
+      raised.design.game[a].rd = kRdMarginOverMin * rd_min;
+      any = true;
+    }
+  }
+  return any ? make_loop_setup<double>(raised) : s;
 }
 
 SweepResult run_sweep(const RigConfig& cfg, const LoopSetup<double>& setup, const Scenario& sc,

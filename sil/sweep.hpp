@@ -74,9 +74,18 @@ struct SweepOptions {
   bool design_follows_tau = false;
 };
 
-/// Designs the loop's gains for a configuration (make_loop_setup<double>; given by the caller,
-/// so the sweep library does not carry the design instances).
+/// Designs the loop's gains for a configuration (lqdg-sweep gives design_for_tau's rule).
 using SweepDesigner = std::function<LoopSetup<double>(const RigConfig&)>;
+
+/// R_d margin over the smallest admissible one, where design_for_tau has to raise R_d.
+inline constexpr double kRdMarginOverMin = 1.25;
+
+/// The gains a rig whose rotors were identified at `cfg.design.rotor_tau_s` flies
+/// (lqdg-sweep --design-follows-tau, lqdg-sil --design-follows-tau): make_loop_setup of `cfg`;
+/// where an axis' game has no saddle point at that τ with the configured R_d (slower rotors
+/// need more), that axis' R_d is raised to kRdMarginOverMin × its smallest admissible value
+/// and the gains designed again: the game keeps a certificate, for the larger γ = √R_d.
+[[nodiscard]] LoopSetup<double> design_for_tau(const RigConfig& cfg);
 
 /// One drawn rig (the values applied to the scenario).
 struct Draw {

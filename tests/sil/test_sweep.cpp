@@ -2,11 +2,14 @@
 // count; shards merged give exactly the single run; the statistics on known answers; the spec.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <mutex>
 #include <string>
 #include <vector>
 
 #include "lqdg/control/loop_instances.hpp"
+#include "lqdg/design/instances.hpp"
 #include "lqdg/host/config_toml.hpp"
 #include "sil/scenario.hpp"
 #include "sil/sweep.hpp"
@@ -139,6 +142,27 @@ TEST(Sweep, DesignFollowsEachDrawsRotorTimeConstant) {
     EXPECT_FALSE(x.pass);
     EXPECT_NE(x.failure.find("no valid gains"), std::string::npos) << x.failure;
   }
+}
+
+TEST(Sweep, DesignForSlowRotorsRaisesRdOnlyWhereTheGameNeedsIt) {
+  // 20 ms (the configuration's): the configured gains, untouched.
+  const LoopSetup<double> as_is = design_for_tau(config());
+  ASSERT_TRUE(as_is.gains_ok);
+  EXPECT_EQ(as_is.gains, setup().gains);
+  // 80 ms: R_d = 16 has no saddle point there; R_d raised to 1.25 x the smallest admissible.
+  RigConfig slow = config();
+  slow.design.rotor_tau_s = 0.080;
+  ASSERT_FALSE(make_loop_setup<double>(slow).gains_ok);
+  const LoopSetup<double> raised = design_for_tau(slow);
+  ASSERT_TRUE(raised.gains_ok) << raised.reason.c_str();
+  const RigDesign<double> d = design_rig<double>(slow, true);
+  RigConfig expect = slow;
+  for (std::size_t a = 0; a < 3; ++a) {
+    ASSERT_TRUE(std::isfinite(d.delay[a].rd_min));
+    EXPECT_GT(d.delay[a].rd_min, slow.design.game[a].rd);
+    expect.design.game[a].rd = std::max(slow.design.game[a].rd, kRdMarginOverMin * d.delay[a].rd_min);
+  }
+  EXPECT_EQ(raised.gains, make_loop_setup<double>(expect).gains);
 }
 
 TEST(Sweep, DrawsAreWithinTheirDistributionsAndReplayable) {
