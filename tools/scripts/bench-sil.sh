@@ -174,21 +174,29 @@ else
 fi
 
 if [[ "$sweep" != 0 ]]; then
-  sweep_bin="$root/build/$preset/bin/lqdg-sweep"
+  # Wall time and the CPU time the sweep's threads got (getrusage of the child): on a machine
+  # of its own the wall speed-up is the figure; on a loaded one, CPU/wall says how many cores
+  # the sweep actually had, and equal CPU seconds per flight for 1 and 2 threads say the
+  # threads do not slow each other down (no locks, no shared writes on the flight path).
   echo
-  echo "lqdg-sweep, $sweep_draws draws per controller, this tree (wall s; the machine's other load counts):"
-  t1=0
-  for threads in 1 2; do
-    s=$(date +%s.%N)
-    "$sweep_bin" --draws "$sweep_draws" --threads "$threads" --no-plots --out "$tmp/sweep$threads" \
-      >/dev/null 2>&1 || {
-      echo "bench-sil.sh: lqdg-sweep --threads $threads failed" >&2
-      exit 1
-    }
-    e=$(date +%s.%N)
-    w=$(awk -v a="$s" -v b="$e" 'BEGIN { print b - a }')
-    [[ "$threads" == 1 ]] && t1="$w"
-    awk -v w="$w" -v t="$threads" -v t1="$t1" \
-      'BEGIN { printf "  --threads %d: %7.2f s  speed-up %.2fx\n", t, w, t1 / w }'
-  done
+  echo "lqdg-sweep, $sweep_draws draws per controller of the default scenario, this tree:"
+  python3 - "$root/build/$preset/bin/lqdg-sweep" "$sweep_draws" "$tmp" <<'PY'
+import json, resource, subprocess, sys, time
+sweep, draws, tmp = sys.argv[1], sys.argv[2], sys.argv[3]
+wall1 = None
+for threads in (1, 2):
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.monotonic()
+    subprocess.run([sweep, "--draws", draws, "--threads", str(threads), "--no-plots", "-q",
+                    "--out", f"{tmp}/sweep{threads}"], check=True)
+    wall = time.monotonic() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    flights = json.load(open(f"{tmp}/sweep{threads}/run.json"))["flights"]
+    wall1 = wall1 or wall
+    print(f"  --threads {threads}: {wall:7.2f} s wall, {cpu:7.2f} s CPU ({cpu / wall:.2f} cores busy), "
+          f"{1e3 * cpu / flights:.1f} ms CPU per flight; wall speed-up {wall1 / wall:.2f}x")
+same = open(f"{tmp}/sweep1/sweep.json", "rb").read() == open(f"{tmp}/sweep2/sweep.json", "rb").read()
+print(f"  sweep.json of the two: {'identical' if same else 'DIFFERENT'}")
+PY
 fi
