@@ -56,17 +56,18 @@ if [[ -n "${REF_BIN:-}" ]]; then
   ref_bin="$(realpath "$REF_BIN")"
   ref="$REF_BIN"
 else
-  # The reference revision in its own worktree (ccache makes the rebuild cheap when the
-  # sources are the same as a build already done).
+  # The reference revision's sources (git archive: no worktree to clean up) built beside
+  # this tree's; ccache makes that cheap when they are the same as a build already done.
   ref_dir="$root/build/bench-ref"
-  rev="$(git rev-parse --verify "$ref^{commit}")" || {
+  rev="$(git rev-parse --verify --quiet "$ref^{commit}")" || {
     echo "bench-sil.sh: REF=$ref is not a revision" >&2
     exit 2
   }
-  if [[ ! -d "$ref_dir" ]]; then
-    git worktree add --detach "$ref_dir" "$rev" >/dev/null 2>&1
-  else
-    git -C "$ref_dir" checkout --detach -q "$rev"
+  if [[ "$(cat "$ref_dir/.rev" 2>/dev/null)" != "$rev" ]]; then
+    rm -rf "$ref_dir"
+    mkdir -p "$ref_dir"
+    git archive "$rev" | tar -x -C "$ref_dir"
+    echo "$rev" >"$ref_dir/.rev"
   fi
   build "$ref_dir" lqdg-sil
   ref_bin="$ref_dir/build/$preset/bin/lqdg-sil"
