@@ -261,10 +261,10 @@ class Plant {
                                                const Vec3& disturbance_nm) const {
     return body_derivative(euler, rate, rotor_terms(w, w_dot), disturbance_nm);
   }
-  /// The same with the rotors' terms computed.
-  [[nodiscard]] BodyDerivative body_derivative(const Vec3& euler, const Vec3& rate,
-                                               const RotorTerms& rt,
-                                               const Vec3& disturbance_nm) const {
+  /// The same with the rotors' terms computed (inlined into step(): its 16 calls per control
+  /// step then keep their arrays in registers; the same operations in the same order).
+  [[nodiscard]] [[gnu::always_inline]] BodyDerivative body_derivative(
+      const Vec3& euler, const Vec3& rate, const RotorTerms& rt, const Vec3& disturbance_nm) const {
     const RigParams& r = p_.rig;
     const Vec3& u = rt.u;
     const Vec3 fr = friction_torque(rate);
