@@ -127,8 +127,10 @@ Result<std::vector<CommandKey>> parse_key_file(std::string_view text, std::strin
                    " <id> <64 hex digits>` (lqdg-cmd keygen writes them)");
     }
     CommandKey k;
-    if (!parse_uint(w[1], k.id) || k.id == 0 || k.id > kMaxKeyId) {
-      return error(where + "key id " + safe_quote(w[1]) + " is not an integer in 1..2147483647");
+    // Decimal digits only, no sign, no leading zero (is 010 ten or eight?), as keygen writes.
+    if (!parse_uint(w[1], k.id) || k.id == 0 || k.id > kMaxKeyId || w[1][0] == '0') {
+      return error(where + "key id " + safe_quote(w[1]) +
+                   " is not an integer in 1..2147483647 (decimal, no sign or leading zero)");
     }
     for (const CommandKey& o : keys) {
       if (o.id == k.id) return error(where + "key id " + std::to_string(k.id) + " is given twice");
@@ -140,6 +142,12 @@ Result<std::vector<CommandKey>> parse_key_file(std::string_view text, std::strin
                        &bin_len, &hex_end) != 0 ||
         bin_len != kCommandKeyBytes || hex_end != w[2].data() + w[2].size()) {
       return error(where + "the secret is not 64 hex digits (a 32-byte key)");
+    }
+    bool all_zero = true;
+    for (std::uint8_t b : k.secret) all_zero = all_zero && b == 0;
+    if (all_zero) {
+      return error(where + "the secret is all zeros: a placeholder, not a key (lqdg-cmd keygen "
+                           "makes one)");
     }
     if (keys.size() == kMaxKeys) {
       return error(where + "more than " + std::to_string(kMaxKeys) + " keys");
@@ -155,18 +163,31 @@ Result<std::vector<CommandKey>> parse_key_file(std::string_view text, std::strin
 
 Result<std::vector<CommandKey>> load_key_file(const std::string& path) {
   if (const Result<void> c = crypto_init(); !c) return c.error();
-  struct stat st {};
-  if (::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode) && (st.st_mode & 0027) != 0) {
-    return error(path + ": the key file is " +
-                 std::string((st.st_mode & 0007) != 0 ? "open to others" : "writable by its group") +
+  // One open: the mode and owner checked are those of the inode read (read_text_file refuses
+  // directories, FIFOs, devices, sockets, empty and oversized files before reading).
+  OpenedFileInfo info;
+  Result<std::string> text = read_text_file(path, "key file", kMaxKeyFileBytes, info);
+  if (!text) return text.error();
+  const auto wipe = [&text] { sodium_memzero(text->data(), text->size()); };
+  if ((info.mode & 0027) != 0) {
+    wipe();
+    return error(quoted_path(path) + ": the key file is " +
+                 std::string((info.mode & 0007) != 0 ? "open to others" : "writable by its group") +
                  format(" (mode %04o): anyone who can read it can command the rig. chmod 640 (or "
                         "600) it, and make a new key (lqdg-cmd keygen) if it may have been read",
-                        static_cast<unsigned>(st.st_mode & 07777)));
+                        info.mode));
   }
-  Result<std::string> text = read_text_file(path, "key file", kMaxKeyFileBytes);
-  if (!text) return text.error();
-  Result<std::vector<CommandKey>> keys = parse_key_file(*text, path);
-  sodium_memzero(text->data(), text->size());
+  // As sshd's StrictModes: a file that another (non-root) user owns can be changed by them.
+  const auto me = static_cast<unsigned>(::geteuid());
+  if (info.uid != 0 && info.uid != me) {
+    wipe();
+    return error(quoted_path(path) + format(": the key file belongs to user %u, neither you (%u) "
+                                            "nor root: its owner can change it (chown it, or "
+                                            "make your own with lqdg-cmd keygen)",
+                                            info.uid, me));
+  }
+  Result<std::vector<CommandKey>> keys = parse_key_file(*text, quoted_path(path));
+  wipe();
   return keys;
 }
 
@@ -213,6 +234,17 @@ Result<KeygenResult> keygen(const KeygenOptions& o) {
     if (!o.force) {
       return error(o.path + ": exists; keygen never overwrites a key (--force replaces it, "
                             "--if-missing keeps it)");
+    }
+    // --force replaces a key file, nothing else: not a directory, a device (as root, a rename
+    // over /dev/null would replace it), a FIFO, a socket, or a symbolic link.
+    if (!S_ISREG(st.st_mode)) {
+      return error(quoted_path(o.path) + ": is " +
+                   (S_ISDIR(st.st_mode)   ? "a directory"
+                    : S_ISLNK(st.st_mode) ? "a symbolic link"
+                    : S_ISFIFO(st.st_mode) ? "a FIFO"
+                    : S_ISSOCK(st.st_mode) ? "a socket"
+                                           : "a device") +
+                   ", not a key file: keygen --force replaces only a regular file");
     }
   }
   gid_t gid = static_cast<gid_t>(-1);

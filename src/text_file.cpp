@@ -45,6 +45,12 @@ const char* not_a_text_file(mode_t mode, bool streams) {
 
 Result<std::string> read_text_file(const std::string& path, std::string_view what,
                                    std::size_t max_bytes) {
+  OpenedFileInfo info;
+  return read_text_file(path, what, max_bytes, info);
+}
+
+Result<std::string> read_text_file(const std::string& path, std::string_view what,
+                                   std::size_t max_bytes, OpenedFileInfo& info) {
   const auto refuse = [&](const std::string& why) {
     return error(quoted_path(path) + ": cannot read " + std::string(what) + ": " + why);
   };
@@ -60,6 +66,9 @@ Result<std::string> read_text_file(const std::string& path, std::string_view wha
   struct stat st {};
   if (::fstat(fd, &st) != 0) return refuse(std::strerror(errno));
   if (const char* why = not_a_text_file(st.st_mode, false)) return refuse(why);
+  info.mode = static_cast<unsigned>(st.st_mode & 07777);
+  info.uid = static_cast<unsigned>(st.st_uid);
+  info.gid = static_cast<unsigned>(st.st_gid);
   if (st.st_size == 0) return refuse("the file is empty");
   if (static_cast<std::size_t>(st.st_size) > max_bytes) {
     return refuse("the file is " + std::to_string(st.st_size) + " bytes, more than the limit of " +

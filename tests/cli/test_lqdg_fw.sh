@@ -138,6 +138,67 @@ check "lqdg-fw says where its keys come from" grep -q "1 key(s) from" "$WORK/err
 HOME=/nonexistent "$FW" --lcm-url memq:// --can lqdgnone0 --key-file /dev/null >/dev/null 2>"$WORK/err"; rc=$?
 check "lqdg-fw --key-file /dev/null (not a regular file) exits 2" test "$rc" -eq 2
 
+# Every kind of bad key file, through both programs: lqdg-fw --key-file, lqdg-cmd --key-file
+# and lqdg-cmd's default ($XDG_CONFIG_HOME/lqdg/command.key). Each is exit 2 (never a signal,
+# never a hang on a FIFO) with the file's name and the reason.
+HEX=$(printf 'a%.0s' $(seq 64))
+make_bad() {  # make_bad KIND PATH: PATH becomes a bad key file of that kind
+  local kind=$1 p=$2
+  mkdir -p "$(dirname "$p")"
+  rm -rf "$p"
+  case $kind in
+    directory) mkdir "$p" ;;
+    fifo) mkfifo "$p" ;;
+    device) ln -s /dev/zero "$p" ;;
+    empty) : >"$p" ;;
+    oversized) head -c 20000 /dev/zero | tr '\0' '#' >"$p" ;;
+    truncated) printf 'lqdg-command-key-v1 5 %s\n' "${HEX:0:63}" >"$p" ;;
+    too-long) printf 'lqdg-command-key-v1 5 %sab\n' "$HEX" >"$p" ;;
+    encoding) printf '\xef\xbb\xbflqdg-command-key-v1 5 %s\n' "$HEX" >"$p" ;;
+    binary) head -c 300 /dev/urandom >"$p" ;;
+    trailing) printf 'lqdg-command-key-v1 5 %s extra\n' "$HEX" >"$p" ;;
+    key-id) printf 'lqdg-command-key-v1 0x05 %s\n' "$HEX" >"$p" ;;
+    world-readable) printf 'lqdg-command-key-v1 5 %s\n' "$HEX" >"$p"; chmod 644 "$p" ;;
+    group-writable) printf 'lqdg-command-key-v1 5 %s\n' "$HEX" >"$p"; chmod 660 "$p" ;;
+  esac
+  case $kind in world-readable | group-writable | directory | fifo | device) ;; *) chmod 600 "$p" ;; esac
+}
+declare -A REASON=([directory]="directory" [fifo]="FIFO" [device]="device" [empty]="empty"
+  [oversized]="more than the limit" [truncated]="64 hex digits" [too-long]="64 hex digits"
+  [encoding]="not a key line" [binary]="not a key line" [trailing]="not a key line"
+  [key-id]="key id '0x05'" [world-readable]="open to others" [group-writable]="writable by its group")
+for kind in directory fifo device empty oversized truncated too-long encoding binary trailing \
+            key-id world-readable group-writable; do
+  bad=$WORK/badkeys/$kind.key
+  make_bad "$kind" "$bad"
+  timeout 10 "$FW" --key-file "$bad" --counter-file "$WORK/c-bad" --lcm-url memq:// \
+    --can lqdgnone0 >/dev/null 2>"$WORK/err"; rc=$?
+  check "lqdg-fw --key-file ($kind) exits 2" test "$rc" -eq 2
+  check "  ... naming the file and why: ${REASON[$kind]}" \
+    bash -c "grep -qF -- '$bad' '$WORK/err' && grep -qF -- \"${REASON[$kind]}\" '$WORK/err'"
+  timeout 10 "$CMD" --key-file "$bad" --lcm-url memq:// --timeout 0.2 heartbeat 2>"$WORK/err"; rc=$?
+  check "lqdg-cmd --key-file ($kind) exits 2" test "$rc" -eq 2
+  check "  ... naming the file and why" \
+    bash -c "grep -qF -- '$bad' '$WORK/err' && grep -qF -- \"${REASON[$kind]}\" '$WORK/err'"
+  xdg=$WORK/xdg-$kind
+  make_bad "$kind" "$xdg/lqdg/command.key"
+  XDG_CONFIG_HOME=$xdg timeout 10 "$CMD" --lcm-url memq:// --timeout 0.2 heartbeat 2>"$WORK/err"; rc=$?
+  check "lqdg-cmd with \$XDG_CONFIG_HOME/lqdg/command.key ($kind) exits 2" test "$rc" -eq 2
+  check "  ... naming it" grep -qF -- "$xdg/lqdg/command.key" "$WORK/err"
+done
+# The modes a key may have: 0600 and 0640 (the board's, root:<firmware group>) are taken.
+for m in 600 640 400 440; do
+  printf 'lqdg-command-key-v1 5 %s\n' "$HEX" >"$WORK/badkeys/mode.key"; chmod "$m" "$WORK/badkeys/mode.key"
+  "$FW" --key-file "$WORK/badkeys/mode.key" --counter-file "$WORK/c-mode" --lcm-url memq:// \
+    --can lqdgnone0 >/dev/null 2>"$WORK/err"
+  check "lqdg-fw takes a key of mode $m" grep -q "1 key(s) from" "$WORK/err"
+done
+"$CMD" keygen --out "$WORK/badkeys/fifo.key" --force 2>"$WORK/err"; rc=$?
+check "lqdg-cmd keygen --force over a FIFO exits 2" test "$rc" -eq 2
+check "  ... and leaves it" test -p "$WORK/badkeys/fifo.key"
+"$CMD" keygen --out "$WORK/badkeys/directory.key" --if-missing 2>"$WORK/err"; rc=$?
+check "lqdg-cmd keygen --if-missing on a directory exits 2" test "$rc" -eq 2
+
 # The board's key as the package's postinst makes it (tools/scripts/install-command-key.sh).
 INSTALL_KEY=$(dirname "${BASH_SOURCE[0]}")/../../tools/scripts/install-command-key.sh
 grp=$(id -gn)

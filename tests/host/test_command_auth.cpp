@@ -280,6 +280,141 @@ TEST(KeyFile, PermissionsOpenToOthersAreRefused) {
   EXPECT_FALSE(load_key_file(d.path.string())) << "a directory";
 }
 
+// Every kind of bad key file the reader can be given (issue 15: files), each refused with the
+// file's name and the reason, never a crash, never a key made of what was there.
+TEST(KeyFileHostile, EveryBadFileIsRefusedWithItsNameAndTheReason) {
+  TempDir d;
+  const std::string hex(64, 'a');
+  const std::string good = "lqdg-command-key-v1 5 " + hex + "\n";
+  const auto refused = [](const fs::path& p, const std::string& expect) {
+    const auto r = load_key_file(p.string());
+    ASSERT_FALSE(r) << p;
+    EXPECT_NE(r.message().find(p.string()), std::string::npos) << r.message();
+    EXPECT_NE(r.message().find(expect), std::string::npos) << expect << " in: " << r.message();
+    EXPECT_LE(r.message().size(), 600U) << "a bounded message";
+  };
+  // Not a regular file.
+  refused(d.path, "directory");
+  const fs::path fifo = d.path / "fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  refused(fifo, "FIFO");  // refused at once: no writer is waited for
+  refused("/dev/null", "device");
+  refused("/dev/zero", "device");
+  const fs::path link = d.path / "link-to-zero";
+  fs::create_symlink("/dev/zero", link);
+  refused(link, "device");
+  refused(d.path / "missing", "no such file");
+  // Empty, oversized (before reading), a key line buried after 16 KiB of comments.
+  write_file(d.path / "empty", "", 0600);
+  refused(d.path / "empty", "empty");
+  write_file(d.path / "big", std::string(kMaxKeyFileBytes, '#') + "\n" + good, 0600);
+  refused(d.path / "big", "more than the limit of 16 KiB");
+  // What is inside: each line's problem, with the line number.
+  const struct {
+    std::string name, text, expect;
+  } bad[] = {
+      {"only-comments", "# a key file\n\n   \n", "holds no key"},
+      {"truncated-secret", "lqdg-command-key-v1 5 " + hex.substr(0, 63) + "\n", ":1: the secret is not 64 hex"},
+      {"half-secret", "lqdg-command-key-v1 5 " + hex.substr(0, 32) + "\n", "64 hex digits"},
+      {"long-secret", "lqdg-command-key-v1 5 " + hex + "a\n", "64 hex digits"},
+      {"double-secret", "lqdg-command-key-v1 5 " + hex + hex + "\n", "64 hex digits"},
+      {"non-hex", "lqdg-command-key-v1 5 " + hex.substr(0, 62) + "g0\n", "64 hex digits"},
+      {"utf8-in-secret", "lqdg-command-key-v1 5 " + hex.substr(0, 62) + "\xc3\xa9\n", "64 hex digits"},
+      {"nul-in-secret", "lqdg-command-key-v1 5 " + hex.substr(0, 31) + std::string(1, '\0') + hex.substr(0, 32) + "\n", "64 hex digits"},
+      {"zero-secret", "lqdg-command-key-v1 5 " + std::string(64, '0') + "\n", "all zeros"},
+      {"bom", "\xef\xbb\xbf" + good, ":1: not a key line"},
+      {"utf16", std::string("l\0q\0d\0g\0", 8) + "\n", ":1: not a key line"},
+      {"binary", std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10) + "\n", "not a key line"},
+      {"trailing-word", "lqdg-command-key-v1 5 " + hex + " # mine\n", "not a key line"},
+      {"trailing-garbage-line", good + "garbage\n", ":2: not a key line"},
+      {"missing-secret", "lqdg-command-key-v1 5\n", "not a key line"},
+      {"other-version", "lqdg-command-key-v2 5 " + hex + "\n", "not a key line"},
+      {"id-zero", "lqdg-command-key-v1 0 " + hex + "\n", "key id '0'"},
+      {"id-leading-zero", "lqdg-command-key-v1 010 " + hex + "\n", "key id '010'"},
+      {"id-plus", "lqdg-command-key-v1 +5 " + hex + "\n", "key id '+5'"},
+      {"id-negative", "lqdg-command-key-v1 -5 " + hex + "\n", "key id '-5'"},
+      {"id-hex", "lqdg-command-key-v1 0x10 " + hex + "\n", "key id '0x10'"},
+      {"id-float", "lqdg-command-key-v1 5.0 " + hex + "\n", "key id '5.0'"},
+      {"id-exponent", "lqdg-command-key-v1 1e3 " + hex + "\n", "key id '1e3'"},
+      {"id-2^31", "lqdg-command-key-v1 2147483648 " + hex + "\n", "key id '2147483648'"},
+      {"id-huge", "lqdg-command-key-v1 " + std::string(30, '9') + " " + hex + "\n", "is not an integer"},
+      {"id-arabic-digit", "lqdg-command-key-v1 \xd9\xa5 " + hex + "\n", "key id '\\xd9\\xa5'"},
+      {"id-twice", good + good, ":2: key id 5 is given twice"},
+  };
+  for (const auto& c : bad) {
+    SCOPED_TRACE(c.name);
+    const fs::path p = d.path / c.name;
+    write_file(p, c.text, 0600);
+    refused(p, c.expect);
+  }
+  // Accepted as keygen writes them, and with Windows line ends, tabs and no final newline.
+  for (const std::string& text :
+       {good, "lqdg-command-key-v1\t5\t" + hex + "\r\n", "# k\r\n" + good.substr(0, good.size() - 1),
+        "lqdg-command-key-v1 5 " + std::string(64, 'A') + "\n"}) {
+    write_file(d.path / "ok", text, 0600);
+    const auto r = load_key_file((d.path / "ok").string());
+    ASSERT_TRUE(r) << r.message();
+    EXPECT_EQ((*r)[0].id, 5U);
+  }
+}
+
+// The modes and owners a key file may have: like ssh, nothing for others; unlike ssh's own key,
+// the board's is readable by the firmware's group (0640 root:lqdg, as the postinst makes it),
+// never writable by it.
+TEST(KeyFileHostile, ModesAndOwnersLikeSshButTheFirmwaresGroupMayRead) {
+  TempDir d;
+  const fs::path p = d.path / "command.key";
+  const std::string text = key_file_text({generate_key(3)});
+  for (const mode_t ok : {0600, 0640, 0400, 0440, 0700, 0740}) {
+    write_file(p, text, ok);
+    EXPECT_TRUE(load_key_file(p.string())) << std::oct << ok;
+  }
+  for (const mode_t bad : {0601, 0602, 0604, 0620, 0644, 0660, 0666, 0670, 0604, 0777}) {
+    write_file(p, text, bad);
+    const auto r = load_key_file(p.string());
+    ASSERT_FALSE(r) << std::oct << bad;
+    EXPECT_NE(r.message().find((bad & 07) != 0 ? "open to others" : "writable by its group"),
+              std::string::npos)
+        << r.message();
+  }
+  if (::geteuid() != 0) GTEST_SKIP() << "the owner checks need root (chown)";
+  write_file(p, text, 0640);
+  ASSERT_EQ(::chown(p.c_str(), 0, 65534), 0);
+  EXPECT_TRUE(load_key_file(p.string())) << "root:<group> 0640, as the postinst makes it";
+  ASSERT_EQ(::chown(p.c_str(), 65534, 65534), 0);
+  const auto r = load_key_file(p.string());
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.message().find("belongs to user 65534"), std::string::npos) << r.message();
+}
+
+// keygen --force replaces a key file and nothing else.
+TEST(KeyFileHostile, KeygenForceReplacesOnlyARegularFile) {
+  TempDir d;
+  KeygenOptions o;
+  o.force = true;
+  const fs::path fifo = d.path / "fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const fs::path link = d.path / "link";
+  fs::create_symlink(d.path / "elsewhere", link);
+  for (const auto& [path, what] : {std::pair<fs::path, std::string>{d.path, "a directory"},
+                                   {fifo, "a FIFO"}, {link, "a symbolic link"}}) {
+    o.path = path.string();
+    const auto r = keygen(o);
+    ASSERT_FALSE(r) << path;
+    EXPECT_NE(r.message().find(what), std::string::npos) << r.message();
+  }
+  EXPECT_TRUE(fs::is_fifo(fifo)) << "left as it was";
+  EXPECT_FALSE(fs::exists(d.path / "elsewhere")) << "nothing written through the link";
+  o.path = "/dev/null";
+  const auto r = keygen(o);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.message().find("a device"), std::string::npos) << r.message();
+  o.force = false;
+  o.if_missing = true;
+  o.path = fifo.string();
+  EXPECT_FALSE(keygen(o)) << "--if-missing: an existing FIFO is not a key to keep";
+}
+
 TEST(Keygen, WritesAPrivateFileAndNeverOverwritesOne) {
   TempDir d;
   KeygenOptions o;

@@ -27,6 +27,17 @@ namespace lqdg::host {
 [[nodiscard]] Result<std::string> read_text_file(const std::string& path, std::string_view what,
                                                  std::size_t max_bytes);
 
+/// What fstat() said about the file read_text_file opened (the same inode it read, so a check
+/// of its mode or owner cannot be raced by a rename between the check and the read).
+struct OpenedFileInfo {
+  unsigned mode = 0;  ///< st_mode & 07777
+  unsigned uid = 0;
+  unsigned gid = 0;
+};
+/// As above, and fills `info` from the opened file once it is known to be a regular file.
+[[nodiscard]] Result<std::string> read_text_file(const std::string& path, std::string_view what,
+                                                 std::size_t max_bytes, OpenedFileInfo& info);
+
 /// All of stdin, at most `max_bytes`; `what` names it in the messages ("stdin: cannot read
 /// <what>: <why>").
 [[nodiscard]] Result<std::string> read_text_stdin(std::string_view what, std::size_t max_bytes);
