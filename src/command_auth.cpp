@@ -591,7 +591,12 @@ Verdict CommandVerifier::check(const void* data, std::size_t n, std::int64_t now
   }
   v.decoded = true;
   const CommandFields& f = v.cmd.f;
-  if (!within_budget && f.request != static_cast<std::int8_t>(Request::disarm)) {
+  // The cheap refusals first (quick_refusal() finds the same ones without decoding); the rate
+  // budget guards what costs: the MAC.
+  const auto over_budget = [&] {
+    return !within_budget && f.request != static_cast<std::int8_t>(Request::disarm);
+  };
+  if (s_.insecure && over_budget()) {
     return refuse(CommandOutcome::rate_limited, "more commands than commands.max_rate_hz allows");
   }
   if (!s_.insecure) {
@@ -613,6 +618,10 @@ Verdict CommandVerifier::check(const void* data, std::size_t n, std::int64_t now
     if (!v.key_known) {
       return refuse(CommandOutcome::unknown_key,
                     format("key id %u is not one of the firmware's keys", f.key_id));
+    }
+    if (over_budget()) {
+      return refuse(CommandOutcome::rate_limited,
+                    "more commands than commands.max_rate_hz allows");
     }
     if (!command_mac_ok(f, s_.channel, s_.keys[v.key_index], v.cmd.mac.data(), v.cmd.mac_size)) {
       return refuse(CommandOutcome::bad_mac,
@@ -687,6 +696,32 @@ Verdict CommandVerifier::check(const void* data, std::size_t n, std::int64_t now
   }
   v.outcome = CommandOutcome::applied;
   return v;
+}
+
+CommandOutcome CommandVerifier::quick_refusal(const void* data, std::size_t n) const {
+  // command_t: the 8-byte type fingerprint, key_id (int32, big-endian) at 8, the fixed fields
+  // to 59, mac_size (int16) at 59, the MAC from 61 (decode_command() has the same layout).
+  constexpr std::size_t kKeyIdAt = 8, kMacSizeAt = 59, kFixed = 61;
+  if (n > kMaxCommandBytes) return CommandOutcome::oversized;
+  if (data == nullptr || n < kFixed) return CommandOutcome::undecodable;
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  static const std::uint64_t fingerprint = static_cast<std::uint64_t>(lqdg_lcm::command_t::getHash());
+  std::uint64_t fp = 0;
+  for (std::size_t i = 0; i < 8; ++i) fp = (fp << 8) | p[i];
+  const auto mac_size = static_cast<std::int16_t>((p[kMacSizeAt] << 8) | p[kMacSizeAt + 1]);
+  if (fp != fingerprint || mac_size < 0 || static_cast<std::size_t>(mac_size) > kCommandMacBytes ||
+      n != kFixed + static_cast<std::size_t>(mac_size)) {
+    return CommandOutcome::undecodable;
+  }
+  if (s_.insecure) return CommandOutcome::applied;
+  if (mac_size == 0) return CommandOutcome::no_mac;
+  if (s_.keys.empty()) return CommandOutcome::no_key;
+  const std::uint32_t key_id = (std::uint32_t{p[kKeyIdAt]} << 24) | (std::uint32_t{p[kKeyIdAt + 1]} << 16) |
+                               (std::uint32_t{p[kKeyIdAt + 2]} << 8) | std::uint32_t{p[kKeyIdAt + 3]};
+  for (const CommandKey& k : s_.keys) {
+    if (k.id == key_id) return CommandOutcome::applied;
+  }
+  return CommandOutcome::unknown_key;
 }
 
 // ---- answers -------------------------------------------------------------------------------

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -27,6 +28,30 @@ std::int64_t wall_clock_us() {
   timespec ts{};
   ::clock_gettime(CLOCK_REALTIME, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000 + ts.tv_nsec / 1000;
+}
+
+std::string command_reader_url(const std::string& url, std::size_t recv_buf_bytes) {
+  if (url.rfind("udpm://", 0) != 0 || url.find("recv_buf_size=") != std::string::npos ||
+      recv_buf_bytes == 0) {
+    return url;
+  }
+  return url + (url.find('?') == std::string::npos ? "?" : "&") +
+         "recv_buf_size=" + std::to_string(recv_buf_bytes);
+}
+
+std::size_t kernel_rmem_max() {
+  const int fd = ::open("/proc/sys/net/core/rmem_max", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return 0;
+  char buf[32] = {};
+  const ssize_t n = ::read(fd, buf, sizeof buf - 1);
+  ::close(fd);
+  if (n <= 0) return 0;
+  std::size_t v = 0;
+  for (ssize_t i = 0; i < n && buf[i] >= '0' && buf[i] <= '9'; ++i) {
+    if (v > (std::size_t{1} << 40)) return 0;
+    v = v * 10 + static_cast<std::size_t>(buf[i] - '0');
+  }
+  return v;
 }
 
 CommandOutcome request_outcome(Request r, const LoopEvent& ev, LoopState state) {
@@ -164,6 +189,7 @@ struct LcmCommands::Impl {
         unauth_answers(opt.refusal_answers_per_s), auth_answers(opt.refusal_answers_per_s * 2.5) {}
 
   CommandReaderOptions opt;
+  std::string url;  ///< opt.url with the receive buffer asked for
   std::string ack_channel, event_channel;
   lqdg_lcm::event_t event{};  // LCM thread only
   CommandVerifier verifier;  // LCM thread only
@@ -260,15 +286,28 @@ struct LcmCommands::Impl {
 
   void on_message(const lcm::ReceiveBuffer* rbuf) {
     received.fetch_add(1, std::memory_order_relaxed);
+    // A flood's garbage, unsigned datagrams and unknown keys are refused here in a few
+    // comparisons, without a decode, a string or the rate budget; only the few that will be
+    // answered go through the full check (for the answer's detail).
+    const CommandOutcome quick = verifier.quick_refusal(rbuf->data, rbuf->data_size);
+    bool answer_taken = false;
+    if (quick != CommandOutcome::applied) {
+      if (!unauth_answers.take(steady_us())) {
+        count(quick, nullptr);
+        answers_suppressed.fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
+      answer_taken = true;
+    }
     const std::int64_t now = wall_clock_us();
-    const bool within = budget.take(steady_us());
+    const bool within = answer_taken || budget.take(steady_us());
     Verdict v = verifier.check(rbuf->data, rbuf->data_size, now, within);
     const auto st = static_cast<LoopState>(state.load(std::memory_order_relaxed));
     if (verifier.take_dirty()) post_counters();
     if (!v.ok()) {
       count(v.outcome, nullptr);
       TokenBucket& answers_budget = unauthenticated_refusal(v.outcome) ? unauth_answers : auth_answers;
-      if (!answers_budget.take(steady_us())) {
+      if (!answer_taken && !answers_budget.take(steady_us())) {
         answers_suppressed.fetch_add(1, std::memory_order_relaxed);
         return;
       }
@@ -386,7 +425,13 @@ Result<std::unique_ptr<LcmCommands>> LcmCommands::open(CommandReaderOptions o) {
   impl->ack_channel = c->ack_channel_;
   impl->event_channel = impl->opt.prefix + "EVENT";
   impl->verifier.guard() = loaded;
-  impl->lcm = std::make_unique<lcm::LCM>(impl->opt.url);
+  // A larger kernel queue in front of liblcm's: under a flood the reader cannot keep up with,
+  // the kernel drops the excess here (by bytes), and the operator's resent disarm finds room.
+  // Asked only up to net.core.rmem_max (docs/security.md, "Floods": the board sets it).
+  const std::size_t rmem_max = kernel_rmem_max();
+  impl->url = command_reader_url(
+      impl->opt.url, std::min(LcmCommands::kRecvBufBytes, rmem_max > 0 ? rmem_max : 0));
+  impl->lcm = std::make_unique<lcm::LCM>(impl->url);
   if (!impl->lcm->good()) return error("LCM cannot open '" + impl->opt.url + "' for commands");
   lcm::Subscription* sub = impl->lcm->subscribeFunction(
       c->channel_,
@@ -396,10 +441,11 @@ Result<std::unique_ptr<LcmCommands>> LcmCommands::open(CommandReaderOptions o) {
       impl);
   // liblcm keeps at most 30 datagrams per subscription waiting for handle() and silently drops
   // the newest beyond that: a burst of 31 would lose a disarm in liblcm, before the verifier
-  // could count it. Its queue is a bounded amount of memory (kLcmQueueCapacity datagrams of at
-  // most a few hundred bytes each, anything larger is refused unread), and the reader empties it
-  // far faster than a LAN can fill it (a MAC check is microseconds, the rate budget refuses
-  // the excess unchecked).
+  // could count it. kLcmQueueCapacity datagrams of at most 64 KiB is the reader's user-space
+  // backlog (32 MiB at worst), and the reader empties it far faster than a LAN fills it: most
+  // of a flood is refused by quick_refusal() without a decode, the rate budget refuses the
+  // rest unchecked. Messages liblcm reassembles from fragments are the exception (docs/
+  // security.md, "Floods").
   if (sub == nullptr || sub->setQueueCapacity(LcmCommands::kLcmQueueCapacity) != 0) {
     return error("LCM cannot subscribe to " + c->channel_);
   }
@@ -438,6 +484,7 @@ void LcmCommands::stop() {
 
 bool LcmCommands::insecure() const { return impl_->opt.verifier.insecure; }
 std::size_t LcmCommands::key_count() const { return impl_->opt.verifier.keys.size(); }
+const std::string& LcmCommands::subscribed_url() const { return impl_->url; }
 
 int LcmCommands::poll(OperatorCommand<double>& cmd) {
   Impl& m = *impl_;

@@ -352,36 +352,55 @@ void OperatorLink::on_telemetry(const lcm::ReceiveBuffer* rbuf) {
 Result<Answer> OperatorLink::request(CommandFields body, double timeout_s, double resend_s) {
   Result<std::uint64_t> c = send(body);
   if (!c) return c.error();
-  const std::uint64_t counter = *c;
+  // A disarm is resent as a new disarm (a new counter, signed again), not as a copy: disarms are
+  // idempotent (a second one is answered `already_disarmed` or `still_failsafe`, accepted), and
+  // a copy could only ever be answered `replay` once the first one's answer is lost, which is
+  // what a flood does to it. Anything else is resent as the same bytes, which can never act
+  // twice.
+  const bool fresh_resends = body.request == static_cast<std::int8_t>(Request::disarm);
+  std::vector<std::uint64_t> counters{*c};
   const std::vector<std::uint8_t> bytes = last_bytes_;
   const std::int64_t start = steady_us();
   const std::int64_t deadline = start + static_cast<std::int64_t>(timeout_s * 1e6);
   const std::int64_t resend_us = resend_s > 0 ? static_cast<std::int64_t>(resend_s * 1e6) : 0;
   std::int64_t next_resend = resend_us > 0 ? start + resend_us : deadline;
+  const auto forget = [this, &counters](std::uint64_t keep) {
+    for (std::uint64_t k : counters) {
+      if (k == keep) continue;
+      pending_.erase(k);
+      finished_.erase(k);
+    }
+  };
   for (;;) {
-    const auto done = finished_.find(counter);
-    if (done != finished_.end()) {
-      Answer a = done->second;
-      finished_.erase(done);
-      return a;
+    for (std::uint64_t k : counters) {
+      const auto done = finished_.find(k);
+      if (done != finished_.end()) {
+        Answer a = done->second;
+        finished_.erase(done);
+        forget(k);
+        return a;
+      }
     }
     const std::int64_t now = steady_us();
     if (now >= deadline) break;
     if (now >= next_resend) {
-      // The same bytes: a copy the firmware already has is answered as a replay, so a resend
-      // can never make one command act twice.
-      (void)lcm_->publish(channel_, bytes.data(), static_cast<unsigned>(bytes.size()));
+      if (fresh_resends) {
+        if (Result<std::uint64_t> again = send(body); again) counters.push_back(*again);
+      } else {
+        (void)lcm_->publish(channel_, bytes.data(), static_cast<unsigned>(bytes.size()));
+      }
       next_resend = now + resend_us;
     }
     pump(static_cast<int>(std::max<std::int64_t>(1, (std::min(deadline, next_resend) - now) / 1000)));
   }
   Answer a;
-  const auto it = pending_.find(counter);
-  if (it != pending_.end()) {
-    if (it->second.unauth.received) a = it->second.unauth;
-    a.copy_seen = it->second.copy_seen;
-    pending_.erase(it);
+  for (std::uint64_t k : counters) {
+    const auto it = pending_.find(k);
+    if (it == pending_.end()) continue;
+    if (it->second.unauth.received && !a.received) a = it->second.unauth;
+    a.copy_seen = a.copy_seen || it->second.copy_seen;
   }
+  forget(0);
   return a;
 }
 

@@ -6,7 +6,8 @@
 //
 // Checked: no crash, no unbounded memory; a verdict is accepted only with a MAC right under
 // the key, a fresh counter, a time in the window and fields in range; the same bytes twice
-// are never accepted twice; the detail stays within 200 bytes.
+// are never accepted twice; the detail stays within 200 bytes; quick_refusal() (what the reader
+// refuses a flood with) gives check()'s reason or lets the datagram through to it.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -35,8 +36,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* in, std::size_t size) 
   // The seeds were signed at 1.7e15 µs; the board's clock is put next to them.
   constexpr std::int64_t kNow = 1'700'000'000'000'000;
   static lqdg::host::CommandVerifier v(settings());
+  // The reader's cheap refusal agrees with the full check: the same reason when it refuses,
+  // none of its reasons when it lets a datagram through.
+  const CommandOutcome quick = v.quick_refusal(in, size);
   for (int pass = 0; pass < 2; ++pass) {
     const lqdg::host::Verdict r = v.check(in, size, kNow, true);
+    if (quick != CommandOutcome::applied && r.outcome != quick) std::abort();
+    if (quick == CommandOutcome::applied &&
+        (r.outcome == CommandOutcome::oversized || r.outcome == CommandOutcome::undecodable ||
+         r.outcome == CommandOutcome::no_mac || r.outcome == CommandOutcome::no_key ||
+         r.outcome == CommandOutcome::unknown_key)) {
+      std::abort();
+    }
     if (r.detail.size() > 200) std::abort();
     if (!r.ok()) continue;
     if (pass == 1) std::abort();  // the same bytes accepted twice: a replay got through

@@ -14,7 +14,10 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <random>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -25,6 +28,7 @@
 #include "lqdg/control/loop_instances.hpp"
 #include "lqdg/host/command_lcm.hpp"
 #include "lqdg/host/operator_link.hpp"
+#include "lqdg/host/text_format.hpp"
 #include "support/linear_rig.hpp"
 
 namespace lqdg::host {
@@ -426,6 +430,171 @@ TEST(CommandLink, TwoToolsOfOneOperatorNeverReuseACounter) {
   std::this_thread::sleep_for(100ms);
   EXPECT_EQ(fw.count(CommandOutcome::replay), 0U);
   EXPECT_EQ(fw.count(CommandOutcome::applied), 20U);
+}
+
+// ---- a hostile stream (issue 15: memory bounded by configuration, not by input) -------------
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define LQDG_TEST_UNDER_ASAN 1
+#endif
+#endif
+
+/// Peak resident set of this process (VmHWM in /proc/self/status), KiB.
+long vm_hwm_kib() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+  }
+  return -1;
+}
+
+// The firmware's reader (the real LcmCommands, over udpm) under a flood of every kind of bad
+// datagram, as fast as one sender on the loopback can send them, for several seconds: garbage,
+// truncated commands, datagrams near UDP's 64 KiB, another LCM type, unsigned commands,
+// unknown keys, and commands under the operator's key id with a wrong MAC (fake disarms among
+// them, which the reader always checks). Checked: the peak RSS grows by less than liblcm's
+// backlog can hold (LcmCommands::kLcmQueueCapacity datagrams of at most 64 KiB: 32 MiB) plus
+// slack, and no more in the second half of the flood than in the first (bounded by the
+// configuration, not by the input); every datagram the reader received is refused and counted
+// under its reason; the operator's authenticated commands take effect right after.
+TEST(CommandReaderHostile, AFloodOfBadDatagramsKeepsMemoryBoundedIsCountedAndTheOperatorStillCommands) {
+  Bench b;
+  Firmware fw(b.reader());
+  auto op = b.link();
+  ASSERT_TRUE(op);
+  ASSERT_TRUE(ask(*op, CommandFields{}).accepted) << "the link works before the flood";
+
+  // Every datagram built before the baseline, so that the sender adds nothing to the peak.
+  enum Class { garbage, truncated, near_64k, other_type, unsigned_cmd, unknown_key, bad_mac, kClasses };
+  const char* const names[kClasses] = {"garbage", "truncated", "near 64 KiB", "another type",
+                                       "unsigned", "unknown key", "bad MAC"};
+  std::mt19937_64 rng(15);
+  std::vector<std::vector<std::uint8_t>> pool[kClasses];
+  const CommandKey stranger = generate_key(b.key.id + 1);
+  for (int i = 0; i < 64; ++i) {
+    CommandFields f;
+    f.key_id = b.key.id;
+    f.sender = 1000 + static_cast<std::uint32_t>(i);
+    f.counter = 1 + rng() % 1000000;
+    f.utime = wall_clock_us();
+    f.request = static_cast<std::int8_t>(i % 4);  // a quarter are (fake) disarms
+    std::vector<std::uint8_t> junk(rng() % 1400);
+    for (auto& x : junk) x = static_cast<std::uint8_t>(rng());
+    pool[garbage].push_back(junk);
+    std::vector<std::uint8_t> cut = encode_command(f, "LQDG_COMMAND", &b.key);
+    cut.resize(rng() % cut.size());
+    pool[truncated].push_back(cut);
+    pool[near_64k].push_back(std::vector<std::uint8_t>(65000 + rng() % 400, 0x5a));
+    lqdg_lcm::event_t e{};
+    e.kind_name = "arm";
+    std::vector<std::uint8_t> ev(static_cast<std::size_t>(e.getEncodedSize()));
+    e.encode(ev.data(), 0, static_cast<int>(ev.size()));
+    pool[other_type].push_back(ev);
+    pool[unsigned_cmd].push_back(encode_command(f, "LQDG_COMMAND", nullptr));
+    CommandFields g = f;
+    g.key_id = stranger.id;
+    pool[unknown_key].push_back(encode_command(g, "LQDG_COMMAND", &stranger));
+    std::vector<std::uint8_t> forged = encode_command(f, "LQDG_COMMAND", &b.key);
+    forged[forged.size() - 1 - rng() % 32] ^= 0x01;  // one bit of the MAC
+    pool[bad_mac].push_back(forged);
+  }
+  lcm::LCM raw(kUrl);
+  ASSERT_TRUE(raw.good());
+  const LcmCommandCounters before = fw.cmds().counters();
+  const long hwm0 = vm_hwm_kib();
+  ASSERT_GT(hwm0, 0);
+
+  std::array<std::uint64_t, kClasses> sent{};
+  const auto flood = [&](double seconds) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    std::uint64_t i = 0;
+    while (std::chrono::steady_clock::now() < end) {
+      for (int k = 0; k < 64; ++k, ++i) {
+        const int c = static_cast<int>(i % kClasses);
+        const auto& d = pool[c][(i / kClasses) % 64];
+        if (raw.publish("LQDG_COMMAND", d.data(), static_cast<unsigned>(d.size())) == 0) ++sent[static_cast<std::size_t>(c)];
+      }
+    }
+  };
+  flood(2.5);
+  const long hwm_half = vm_hwm_kib();
+  flood(2.5);
+  // Until the reader has taken what reached it.
+  std::uint64_t last = 0;
+  for (int i = 0; i < 100; ++i) {
+    std::this_thread::sleep_for(50ms);
+    const std::uint64_t r = fw.cmds().counters().received;
+    if (r == last) break;
+    last = r;
+  }
+  const long hwm1 = vm_hwm_kib();
+  const LcmCommandCounters c = fw.cmds().counters();
+  const auto delta = [&](CommandOutcome o) {
+    const auto i = static_cast<std::size_t>(outcome_slot(o));
+    return c.by_outcome[i] - before.by_outcome[i];
+  };
+  std::uint64_t total_sent = 0;
+  std::string report;
+  for (int k = 0; k < kClasses; ++k) {
+    total_sent += sent[static_cast<std::size_t>(k)];
+    report += format("%s%s %llu", k ? ", " : "sent: ", names[k],
+                     static_cast<unsigned long long>(sent[static_cast<std::size_t>(k)]));
+  }
+  const std::uint64_t received = c.received - before.received;
+  report += format("; received %llu (%.1f %%); refused by reason %s; peak RSS +%ld KiB (+%ld KiB in "
+                   "the first half, +%ld KiB in the second)",
+                   static_cast<unsigned long long>(received),
+                   100.0 * static_cast<double>(received) / static_cast<double>(total_sent),
+                   counters_json(c).c_str(), hwm1 - hwm0, hwm_half - hwm0, hwm1 - hwm_half);
+  std::printf("%s\n", report.c_str());
+  RecordProperty("flood", report);
+  RecordProperty("peak_rss_growth_kib", static_cast<int>(hwm1 - hwm0));
+
+  // Every datagram that reached the reader was refused, under its reason.
+  EXPECT_EQ(c.accepted, before.accepted) << report;
+  EXPECT_EQ(c.refused - before.refused, received) << report;
+  EXPECT_LE(received, total_sent);
+  EXPECT_GT(received, total_sent / 20) << "the reader took part in the flood: " << report;
+  const std::uint64_t undecodable = delta(CommandOutcome::undecodable);
+  EXPECT_GT(delta(CommandOutcome::oversized), 0U) << report;
+  EXPECT_LE(delta(CommandOutcome::oversized), sent[near_64k] + sent[garbage]) << "garbage over 128 bytes too";
+  EXPECT_GT(undecodable, 0U) << report;
+  EXPECT_LE(undecodable, sent[garbage] + sent[truncated] + sent[other_type]);
+  EXPECT_GT(delta(CommandOutcome::no_mac), 0U) << report;
+  EXPECT_LE(delta(CommandOutcome::no_mac), sent[unsigned_cmd]);
+  EXPECT_GT(delta(CommandOutcome::unknown_key), 0U) << report;
+  EXPECT_LE(delta(CommandOutcome::unknown_key), sent[unknown_key]);
+  EXPECT_GT(delta(CommandOutcome::bad_mac), 0U) << report;
+  EXPECT_LE(delta(CommandOutcome::bad_mac) + delta(CommandOutcome::rate_limited), sent[bad_mac]);
+  EXPECT_EQ(undecodable + delta(CommandOutcome::oversized) + delta(CommandOutcome::no_mac) +
+                delta(CommandOutcome::unknown_key) + delta(CommandOutcome::bad_mac) +
+                delta(CommandOutcome::rate_limited),
+            received)
+      << "no other reason: " << report;
+  EXPECT_LE(c.answers_sent - before.answers_sent, 200U) << "answers bounded per second";
+
+#if !defined(LQDG_TEST_UNDER_ASAN) && !defined(__SANITIZE_ADDRESS__)
+  // liblcm holds at most kLcmQueueCapacity datagrams for the reader, each at its own size (at
+  // most 64 KiB) in its ring buffer, which grows by half when full and frees the old one once
+  // it is drained: 32 MiB of backlog, twice that while a ring is replaced, and 8 MiB for the
+  // rest (the test's own LCM instances receive the flood too, and drop it unqueued). Under
+  // ASan the peak measures the sanitizer's quarantine of freed blocks instead: there the
+  // counts above are the check.
+  constexpr long kBacklogKiB = LcmCommands::kLcmQueueCapacity * 64L;
+  EXPECT_LT(hwm1 - hwm0, 2 * kBacklogKiB + 8 * 1024) << report;
+  EXPECT_LT(hwm1 - hwm_half, kBacklogKiB + 4 * 1024)
+      << "the second half of the flood must not need more than the backlog: " << report;
+#endif
+
+  // The operator's authenticated commands take effect right after.
+  Answer a = ask(*op, setpoint_deg(7));
+  EXPECT_TRUE(a.accepted) << answer_text(a);
+  EXPECT_NEAR(fw.setpoint(0), 7 * kRadPerDeg, 1e-12);
+  a = ask(*op, request_of(Request::disarm));
+  EXPECT_TRUE(a.accepted) << answer_text(a);
+  EXPECT_EQ(a.outcome, CommandOutcome::already_disarmed);
 }
 
 }  // namespace

@@ -253,6 +253,14 @@ class CommandVerifier {
   [[nodiscard]] Verdict check(const void* data, std::size_t n, std::int64_t now_wall_us,
                               bool within_budget = true);
 
+  /// The refusals that need no decode, no MAC and no allocation, read at the fixed offsets of
+  /// a command_t: oversized, undecodable (another length, type fingerprint or MAC size),
+  /// no_mac, no_key, unknown_key — check()'s outcome for such a datagram, found in a few
+  /// comparisons. `applied` when none of them applies (check() then decides). The command
+  /// reader refuses a flood of such datagrams with this alone: they cost neither the rate
+  /// budget (which spares the MAC checks for datagrams that claim a known key) nor a string.
+  [[nodiscard]] CommandOutcome quick_refusal(const void* data, std::size_t n) const;
+
   [[nodiscard]] const VerifierSettings& settings() const { return s_; }
   [[nodiscard]] ReplayGuard& guard() { return guard_; }
   [[nodiscard]] const ReplayGuard& guard() const { return guard_; }

@@ -63,8 +63,15 @@ class LcmCommands {
  public:
   static constexpr const char* kDefaultPrefix = "LQDG_";
   static constexpr int kMaxPerStep = 16;  ///< queued commands one step takes at most
-  /// Datagrams liblcm may hold for the reader thread (its own default, 30, drops a burst's tail).
-  static constexpr int kLcmQueueCapacity = 4096;
+  /// Datagrams liblcm may hold for the reader thread (its own default, 30, drops a burst's
+  /// tail). liblcm keeps each in its ring buffer at its own size, so this bounds the reader's
+  /// user-space backlog: at most 512 x 64 KiB = 32 MiB if a flood sends the largest datagrams
+  /// UDP carries faster than they are refused (they are refused unread: in practice the
+  /// backlog stays near empty; the hostile-stream test measures it).
+  static constexpr int kLcmQueueCapacity = 512;
+  /// The kernel receive buffer the command socket asks for (SO_RCVBUF, LCM's recv_buf_size),
+  /// capped at net.core.rmem_max: the kernel's queue, in bytes, in front of liblcm's.
+  static constexpr std::size_t kRecvBufBytes = 8u << 20;
 
   /// Loads the counter file (missing: empty; unreadable or malformed: the reason), proves it
   /// can be written, subscribes to <prefix>COMMAND on `o.url` and starts the threads.
@@ -86,6 +93,8 @@ class LcmCommands {
   [[nodiscard]] const std::string& ack_channel() const { return ack_channel_; }
   [[nodiscard]] bool insecure() const;
   [[nodiscard]] std::size_t key_count() const;
+  /// The URL the reader subscribed with (command_reader_url()): shows the receive buffer asked.
+  [[nodiscard]] const std::string& subscribed_url() const;
   /// Stops the threads; the counter file is written one last time.
   void stop();
 
@@ -102,6 +111,13 @@ class LcmCommands {
 /// The counters as one JSON object: received, accepted, refused, refused_by_reason and
 /// accepted_by_kind (the non-zero ones, by name), the answers and the counter file's writes.
 [[nodiscard]] std::string counters_json(const LcmCommandCounters& c);
+
+/// The URL the command reader subscribes with: `url` itself unless it is udpm:// without a
+/// recv_buf_size, which then asks for `recv_buf_bytes` (callers: at most net.core.rmem_max, or
+/// liblcm warns that the kernel gave less).
+[[nodiscard]] std::string command_reader_url(const std::string& url, std::size_t recv_buf_bytes);
+/// net.core.rmem_max (/proc/sys/net/core/rmem_max), 0 if it cannot be read.
+[[nodiscard]] std::size_t kernel_rmem_max();
 
 /// The board's wall clock (CLOCK_REALTIME), µs since the epoch.
 [[nodiscard]] std::int64_t wall_clock_us();

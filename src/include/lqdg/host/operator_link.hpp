@@ -5,7 +5,8 @@
 // <prefix>COMMAND_ACK to them. An "accepted" counts only if the answer's MAC is right; an
 // unauthenticated refusal is reported as such (anyone on the LAN could have sent it).
 //
-// The programs' loops live here too: request() (send, resend the same bytes until answered),
+// The programs' loops live here too: request() (send, resend until answered: the same bytes,
+// or for a disarm a new disarm),
 // run_hold() (`lqdg-cmd hold`: heartbeats, Ctrl-C disarms) and run_console() (`lqdg-cmd
 // console`: keys for arm/disarm/reset/setpoints, a live status line).
 #pragma once
@@ -95,9 +96,12 @@ class OperatorLink {
 
   /// Fills in key id, sender, counter and time, signs, sends once. Returns the counter.
   [[nodiscard]] Result<std::uint64_t> send(CommandFields body);
-  /// Sends `body` and waits up to `timeout_s` for its answer, resending the same bytes every
-  /// `resend_s` (0: never). A final answer: authenticated (or insecure) and not a replay of a
-  /// copy; an unauthenticated refusal is returned only when nothing better came in time.
+  /// Sends `body` and waits up to `timeout_s` for its answer, resending every `resend_s` (0:
+  /// never): the same bytes, except a disarm, which is resent as a new disarm (new counter,
+  /// signed again; disarms are idempotent, and a copy of one whose answer a flood lost could
+  /// only be answered `replay`). The answer to any of them is the answer. A final answer:
+  /// authenticated (or insecure) and not a replay of a copy; an unauthenticated refusal is
+  /// returned only when nothing better came in time.
   [[nodiscard]] Result<Answer> request(CommandFields body, double timeout_s, double resend_s);
   /// Handles incoming messages for up to `timeout_ms`.
   void pump(int timeout_ms);
