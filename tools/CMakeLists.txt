@@ -21,7 +21,7 @@ install(TARGETS lqdg-candump RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # lqdg-cmd: the operator's tool for lqdg-fw over LCM (keygen, commands, hold, console).
 if(TARGET lqdg::lcm_types)
   add_executable(lqdg-cmd lqdg_cmd.cpp)
-  target_link_libraries(lqdg-cmd PRIVATE lqdg_operator_link lqdg_rt CLI11::CLI11 lqdg_warnings)
+  target_link_libraries(lqdg-cmd PRIVATE lqdg_operator_link lqdg_rt lqdg_cli CLI11::CLI11 lqdg_warnings)
   set_target_properties(lqdg-cmd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
   install(TARGETS lqdg-cmd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -5,6 +5,7 @@
 //   lqdg-cmd hold --arm                   heartbeats (the operator watchdog), arm; Ctrl-C disarms
 //   lqdg-cmd setpoint roll:5 pitch:-3     (degrees; axes not named are 0)
 //   lqdg-cmd controller lqr | disarm | reset | console
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -16,6 +17,7 @@
 
 #include "lqdg/base/units.hpp"
 #include "lqdg/config/rig_config.hpp"
+#include "lqdg/host/cli.hpp"
 #include "lqdg/host/command_auth.hpp"
 #include "lqdg/host/operator_link.hpp"
 #include "lqdg/host/rt.hpp"
@@ -24,6 +26,7 @@
 namespace {
 
 using lqdg::host::safe_quote;
+namespace cli = lqdg::host::cli;
 
 constexpr const char* kFooter =
     "Exit status: 0 accepted (keygen: done; --no-wait: sent), 1 refused (the reason is\n"
@@ -32,25 +35,6 @@ constexpr const char* kFooter =
     "Keys: lqdg-cmd keygen writes ~/.config/lqdg/command.key (mode 600); the board's\n"
     "lqdg-fw reads the same key from /etc/lqdg/command.key (docs/security.md). Arming needs a\n"
     "running `lqdg-cmd hold` (or console): lqdg-fw fails safe when the heartbeats stop.";
-
-/// A CLI11 check: a finite number in [lo, hi] (CLI::Range lets NaN through).
-CLI::Validator finite_in(double lo, double hi) {
-  return CLI::Validator(
-      [lo, hi](std::string& s) -> std::string {
-        double v = 0.0;
-        std::size_t used = 0;
-        try {
-          v = std::stod(s, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used != s.size() || !std::isfinite(v) || v < lo || v > hi) {
-          return lqdg::host::format("%s is not a number in [%g, %g]", safe_quote(s).c_str(), lo, hi);
-        }
-        return "";
-      },
-      lqdg::host::format("in [%g, %g]", lo, hi));
-}
 
 /// roll:DEG pitch:DEG yaw:DEG, each axis at most once, finite numbers (degrees).
 bool parse_setpoints(const std::vector<std::string>& args, double out[3], std::string& error) {
@@ -73,14 +57,11 @@ bool parse_setpoints(const std::vector<std::string>& args, double out[3], std::s
     }
     seen[axis] = true;
     const std::string v = a.substr(colon + 1);
+    // As lqdg::host::cli::number(): the whole text a decimal number, no space, no hex, finite.
     double deg = 0.0;
-    std::size_t used = 0;
-    try {
-      deg = std::stod(v, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (v.empty() || used != v.size() || !std::isfinite(deg)) {
+    const char* end = v.data() + v.size();
+    const auto r = std::from_chars(v.data(), end, deg);
+    if (v.empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(deg)) {
       error = "setpoint " + safe_quote(a) + ": " + safe_quote(v) +
               " is not a finite number of degrees (expected roll:DEG, pitch:DEG or yaw:DEG)";
       return false;
@@ -107,23 +88,23 @@ int main(int argc, char** argv) {
   app.add_option("--key-file", o.key_file,
                  "the key (default $XDG_CONFIG_HOME/lqdg/command.key, else "
                  "~/.config/lqdg/command.key); must not be readable by others");
-  app.add_option("--key-id", key_id, "which key of the file (default: its first), 1..2147483647")
-      ->check(CLI::Range(1U, 0x7fffffffU));
+  app.add_option("--key-id", key_id, "which key of the file (default: its first)")
+      ->check(cli::integer(1, 0x7fffffff));
   app.add_flag("--insecure", o.insecure,
                "no key, no MAC: only for lqdg-fw --insecure-commands (the SIL, tests)");
   app.add_option("--sender", sender,
-                 "sender id, 1..2147483647 (default: this user's, kept in the state directory)")
-      ->check(CLI::Range(1U, 0x7fffffffU));
+                 "sender id (default: this user's, kept in the state directory)")
+      ->check(cli::integer(1, 0x7fffffff));
   app.add_option("--state-dir", o.state_dir,
                  "where the sender's counter is kept (default $XDG_STATE_HOME/lqdg, else "
                  "~/.local/state/lqdg)");
-  app.add_option("--timeout", timeout, "seconds to wait for the answer, 0.05..60")
-      ->check(finite_in(0.05, 60.0))
+  app.add_option("--timeout", timeout, "how long to wait for the answer")
+      ->check(cli::number(0.05, 60.0, "s"))
       ->capture_default_str();
   app.add_option("--resend", resend,
-                 "resend the same datagram every this many seconds until answered, 0..10 (0: "
-                 "never; a copy is refused as a replay, never obeyed twice)")
-      ->check(finite_in(0.0, 10.0))
+                 "resend every this often until answered (0: never): the same datagram (a copy "
+                 "is refused as a replay, never obeyed twice), a disarm as a new disarm")
+      ->check(cli::number(0.0, 10.0, "s"))
       ->capture_default_str();
   app.add_flag("--no-wait", no_wait, "send once and exit 0 without waiting for the answer");
   app.require_subcommand(1);
@@ -145,27 +126,28 @@ int main(int argc, char** argv) {
   lqdg::host::HoldOptions hold_o;
   auto* hold = app.add_subcommand(
       "hold", "send heartbeats (the operator watchdog) until Ctrl-C or --duration, then disarm");
-  hold->add_option("--rate", hold_o.rate_hz, "heartbeats per second, 1..100")
-      ->check(finite_in(1.0, 100.0))
+  hold->add_option("--rate", hold_o.rate_hz, "heartbeats per second")
+      ->check(cli::number(1.0, 100.0, "Hz"))
       ->capture_default_str();
   hold->add_flag("--arm", hold_o.arm, "arm once the first heartbeats are answered");
-  hold->add_option("--duration", hold_o.duration_s, "stop (and disarm) after this many seconds, "
-                                                    "0..86400 (0: until Ctrl-C)")
-      ->check(finite_in(0.0, 86400.0));
+  hold->add_option("--duration", hold_o.duration_s, "stop (and disarm) after this long (0: "
+                                                    "until Ctrl-C)")
+      ->check(cli::number(0.0, 86400.0, "s"))
+      ->capture_default_str();
   hold->add_option("--status-period", hold_o.status_period_s,
-                   "seconds between status lines, 0..3600 (0: none)")
-      ->check(finite_in(0.0, 3600.0))
+                   "time between status lines (0: none)")
+      ->check(cli::number(0.0, 3600.0, "s"))
       ->capture_default_str();
 
   lqdg::host::ConsoleOptions console_o;
   auto* console = app.add_subcommand(
       "console", std::string("interactive: heartbeats, keys and a live status line; ") +
                      lqdg::host::console_keys_help());
-  console->add_option("--rate", console_o.rate_hz, "heartbeats per second, 1..100")
-      ->check(finite_in(1.0, 100.0))
+  console->add_option("--rate", console_o.rate_hz, "heartbeats per second")
+      ->check(cli::number(1.0, 100.0, "Hz"))
       ->capture_default_str();
-  console->add_option("--step", console_o.step_deg, "degrees per key press, 0.1..10 (yaw 5x)")
-      ->check(finite_in(0.1, 10.0))
+  console->add_option("--step", console_o.step_deg, "setpoint change per key press (yaw 5x)")
+      ->check(cli::number(0.1, 10.0, "deg"))
       ->capture_default_str();
 
   lqdg::host::KeygenOptions kg;
@@ -174,19 +156,17 @@ int main(int argc, char** argv) {
       "keygen", "write a new key file (never over an existing one without --force)");
   keygen->add_option("--out", kg.path,
                      "the file (default: the --key-file default, ~/.config/lqdg/command.key)");
-  keygen->add_option("--key-id", kg.key_id, "the key's id, 1..2147483647 (default: random)")
-      ->check(CLI::Range(1U, 0x7fffffffU));
+  keygen->add_option("--key-id", kg.key_id, "the key's id (default: random)")
+      ->check(cli::integer(1, 0x7fffffff));
   keygen->add_option("--group", kg.group, "give the file to this group (the firmware's)");
   keygen->add_option("--mode", mode, "600 or 640")->check(CLI::IsMember({"600", "640", "0600", "0640"}))
       ->capture_default_str();
   keygen->add_flag("--if-missing", kg.if_missing, "keep an existing file (exit 0): for a postinst");
   keygen->add_flag("--force", kg.force, "replace an existing file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // --help and --version print and exit 0; every bad option is exit status 2.
-    return app.exit(e) == 0 ? lqdg::host::kExitAccepted : lqdg::host::kExitUsage;
-  }
+  // --help and --version print and exit 0 (kExitAccepted); every bad option is exit status 2
+  // (kExitUsage, the same as cli::kExitUsage).
+  static_assert(lqdg::host::kExitUsage == cli::kExitUsage && lqdg::host::kExitAccepted == 0);
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
 
   if (keygen->parsed()) {
     if (kg.path.empty()) kg.path = lqdg::host::default_operator_key_path();

@@ -77,7 +77,8 @@ check "the sender's counter file exists" bash -c "ls '$XDG_STATE_HOME'/lqdg/send
 "$CMD" --lcm-url memq:// --insecure --no-wait arm 2>"$WORK/err"; rc=$?
 check "lqdg-cmd --insecure --no-wait exits 0" test "$rc" -eq 0
 check "  ... with a warning" grep -q "unauthenticated" "$WORK/err"
-for bad in roll:five roll:nan pitch:inf roll: roll:5deg "roll:5 roll:6" tilt:3; do
+for bad in roll:five roll:nan pitch:inf roll: roll:5deg "roll:5 roll:6" tilt:3 roll:0x10 \
+           roll:1e400 "roll:+-5" yaw:-inf; do
   # shellcheck disable=SC2086
   "$CMD" --lcm-url memq:// setpoint $bad 2>"$WORK/err"; rc=$?
   check "lqdg-cmd setpoint $bad exits 2" test "$rc" -eq 2
@@ -85,14 +86,31 @@ done
 check "lqdg-cmd says what a setpoint looks like" grep -q "roll:DEG" "$WORK/err"
 "$CMD" --lcm-url memq:// controller pid 2>"$WORK/err"; rc=$?
 check "lqdg-cmd controller pid exits 2" test "$rc" -eq 2
-for opt in "--timeout nan" "--timeout 0" "--timeout 1e9" "--resend -1" "--key-id 0" \
-           "--sender 4294967295" "--bogus"; do
+for opt in "--timeout nan" "--timeout inf" "--timeout -inf" "--timeout 0" "--timeout 1e9" \
+           "--timeout 1s" "--resend -1" "--resend nan" "--key-id 0" "--key-id 1e3" "--key-id 2147483648" \
+           "--sender 4294967295" "--sender -1" "--sender 1.5" "--bogus"; do
   # shellcheck disable=SC2086
   "$CMD" --lcm-url memq:// $opt heartbeat 2>"$WORK/err"; rc=$?
   check "lqdg-cmd $opt exits 2" test "$rc" -eq 2
 done
-"$CMD" --lcm-url memq:// hold --rate nan 2>/dev/null; rc=$?
-check "lqdg-cmd hold --rate nan exits 2" test "$rc" -eq 2
+for sub in "hold --rate nan" "hold --rate inf" "hold --rate 0" "hold --duration inf" \
+           "hold --duration -1" "hold --status-period nan" "console --rate nan" "console --step inf" \
+           "console --step 0" "keygen --key-id nan" "keygen --key-id 0"; do
+  # shellcheck disable=SC2086
+  "$CMD" --lcm-url memq:// $sub 2>"$WORK/err" </dev/null; rc=$?
+  check "lqdg-cmd $sub exits 2" test "$rc" -eq 2
+  check "  ... and says why" grep -qE "is not|is outside" "$WORK/err"
+done
+"$CMD" --help >"$WORK/help" 2>&1
+for range in "--timeout FLOAT:\[0.05, 60\] s" "--resend FLOAT:\[0, 10\] s" \
+             "--key-id UINT:\[1, 2147483647\]" "--sender UINT:\[1, 2147483647\]"; do
+  check "lqdg-cmd --help shows the range: $range" grep -qE -- "$range" "$WORK/help"
+done
+"$CMD" hold --help >"$WORK/help" 2>&1
+check "lqdg-cmd hold --help shows the ranges" \
+  bash -c "grep -qE -- '--rate FLOAT:\[1, 100\] Hz' '$WORK/help' && grep -qE -- '--duration FLOAT:\[0, 86400\] s' '$WORK/help'"
+"$CMD" console --help >"$WORK/help" 2>&1
+check "lqdg-cmd console --help shows the ranges" grep -qE -- "--step FLOAT:\[0.1, 10\] deg" "$WORK/help"
 "$CMD" --lcm-url memq:// 2>/dev/null; rc=$?
 check "lqdg-cmd without a command exits 2" test "$rc" -eq 2
 "$CMD" --lcm-url 'bogus://x' heartbeat 2>"$WORK/err"; rc=$?
