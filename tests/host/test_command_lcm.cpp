@@ -432,6 +432,41 @@ TEST(CommandLink, TwoToolsOfOneOperatorNeverReuseACounter) {
   EXPECT_EQ(fw.count(CommandOutcome::applied), 20U);
 }
 
+// While the loop does not answer (paused here; a flood's effect on the answers), lqdg-cmd
+// resends: a heartbeat as the same bytes (the copies are replays, it acts once), a disarm as
+// new disarms (each one obeyed: disarms are idempotent), so a lost answer cannot leave the
+// operator with nothing but `replay` answers to a disarm.
+TEST(CommandLink, UnansweredResendsAreCopiesExceptADisarmWhichIsSentAnew) {
+  Bench b;
+  Firmware fw(b.reader(), false);
+  auto op = b.link();
+  ASSERT_TRUE(op);
+  const auto later = [&fw] {
+    std::this_thread::sleep_for(700ms);
+    fw.start();
+  };
+  std::thread t1(later);
+  Answer a = ask(*op, CommandFields{});
+  t1.join();
+  EXPECT_TRUE(a.accepted) << answer_text(a);
+  fw.pause();
+  LcmCommandCounters c = fw.cmds().counters();
+  EXPECT_EQ(c.accepted_by_kind[static_cast<std::size_t>(CommandKind::heartbeat)], 1U);
+  const std::uint64_t replays = fw.count(CommandOutcome::replay);
+  EXPECT_GE(replays, 1U) << "the heartbeat's copies";
+
+  std::thread t2(later);
+  a = ask(*op, request_of(Request::disarm));
+  t2.join();
+  EXPECT_TRUE(a.accepted) << answer_text(a);
+  fw.pause();
+  std::this_thread::sleep_for(50ms);
+  c = fw.cmds().counters();
+  EXPECT_GE(c.accepted_by_kind[static_cast<std::size_t>(CommandKind::disarm)], 2U)
+      << "each resend a new disarm: " << counters_json(c);
+  EXPECT_EQ(fw.count(CommandOutcome::replay), replays) << "no disarm was a copy";
+}
+
 // ---- a hostile stream (issue 15: memory bounded by configuration, not by input) -------------
 
 #if defined(__has_feature)
