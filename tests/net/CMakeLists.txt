@@ -2,13 +2,11 @@
 # namespaces joined by a veth pair, the board's command path (lqdg-command-rig, command_rig.cpp:
 # the firmware's LcmCommands around the flight stack flying the simulated rig) in one, the
 # operator (lqdg-cmd) and an attacker (lqdg-cmd-forge, command_forge.cpp) in the other. Needs
-# root for `ip netns` (CI runs as root); skipped (77) where namespaces cannot be made.
+# root for `ip netns` (CI runs as root); skipped (77) where namespaces cannot be made. In the ci
+# and the asan builds (docs/security.md, "Tests": under ASan the flood used to drown the
+# operator's disarm; the reader's cheap refusals and lqdg-cmd's fresh disarm resends fixed it).
 find_package(CLI11 REQUIRED)
-# Not in the sanitizer build: there the board's command reader runs several times slower, and
-# the test's 30,000-datagram flood outruns the kernel's socket buffer before it reads the
-# operator's disarm (seen on this 2-core machine: the disarm never arrived). The ASan+UBSan
-# coverage of the same code is test_command_lcm, test_command_auth and fuzz_command.
-if(TARGET lqdg-cmd AND TARGET lqdg_sil_host AND NOT LQDG_SANITIZE)
+if(TARGET lqdg-cmd AND TARGET lqdg_sil_host)
   add_executable(lqdg-command-rig command_rig.cpp)
   target_link_libraries(lqdg-command-rig PRIVATE lqdg_command_lcm lqdg_sil_host lqdg_flight_setup lqdg::socketcan
                         lqdg::design_instances lqdg_rt CLI11::CLI11 lqdg_warnings)
