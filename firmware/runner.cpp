@@ -28,6 +28,12 @@ Firmware::Firmware(const Options& o, const RigConfig& cfg, const LoopSetup<doubl
   snap_.sim = o.sim_rig;
 }
 
+Firmware::~Firmware() {
+  cmds_.reset();
+  sink_.reset();
+  tel_.reset();  // joins the thread that reads *timing_
+}
+
 host::Result<void> Firmware::open() {
   if (!o_.no_lcm) {
     auto tel = host::LcmTelemetry::open(o_.lcm_url, host::LcmTelemetry::kDefaultPrefix);

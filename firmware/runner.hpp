@@ -99,6 +99,11 @@ class Firmware {
   /// `stop` (set by a signal handler) ends run(): disarm, zero commands, drain, return.
   Firmware(const Options& o, const RigConfig& cfg, const LoopSetup<double>& setup,
            const std::atomic<bool>& stop);
+  /// Stops the LCM threads first: the telemetry thread reads timing_ (LQDG_STATS), which
+  /// members' reverse order would free before it.
+  ~Firmware();
+  Firmware(const Firmware&) = delete;
+  Firmware& operator=(const Firmware&) = delete;
 
   /// LCM first, the CAN socket last: frames queue in the socket from the moment it opens.
   /// With --sim-rig there is no socket: the rig is built when run() starts.
