@@ -211,8 +211,10 @@ int main(int argc, char** argv) {
   auto link = lqdg::host::OperatorLink::open(o);
   if (!link) {
     std::cerr << "lqdg-cmd: " << link.message() << "\n";
-    const bool lcm = link.message().rfind("LCM", 0) == 0 ||
-                     link.message().find("LCM URL") != std::string::npos;
+    // LCM's own failures (telemetry_lcm.cpp, operator_link.cpp) start so; a key file's
+    // messages start with its path, whatever that path is (a file named "LCM..." too).
+    const bool lcm = link.message().rfind("LCM URL", 0) == 0 ||
+                     link.message().rfind("LCM cannot", 0) == 0;
     return lcm ? lqdg::host::kExitNoAnswer : lqdg::host::kExitUsage;
   }
   if (o.insecure) {

@@ -204,6 +204,9 @@ for kind in directory fifo device empty oversized truncated too-long encoding bi
   check "lqdg-cmd with \$XDG_CONFIG_HOME/lqdg/command.key ($kind) exits 2" test "$rc" -eq 2
   check "  ... naming it" grep -qF -- "$xdg/lqdg/command.key" "$WORK/err"
 done
+(cd "$WORK/badkeys" && "$CMD" --key-file LCMnone.key --lcm-url memq:// heartbeat 2>"$WORK/err"); rc=$?
+check "lqdg-cmd --key-file LCMnone.key (missing; a name that starts like LCM's errors) exits 2" \
+  test "$rc" -eq 2
 # The modes a key may have: 0600 and 0640 (the board's, root:<firmware group>) are taken.
 for m in 600 640 400 440; do
   printf 'lqdg-command-key-v1 5 %s\n' "$HEX" >"$WORK/badkeys/mode.key"; chmod "$m" "$WORK/badkeys/mode.key"
