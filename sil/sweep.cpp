@@ -4,10 +4,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <thread>
 
+#include "lqdg/control/loop_instances.hpp"
+#include "lqdg/design/instances.hpp"
 #include "lqdg/host/text_file.hpp"
 #include "lqdg/host/toml_reader.hpp"
 #include "sil/outputs.hpp"
@@ -245,10 +248,32 @@ void judge(SweepFlight& f, const SweepSpec& spec) {
   if (!f.pass) f.reason = why;
 }
 
+LoopSetup<double> design_for_tau(const RigConfig& cfg) {
+  LoopSetup<double> s = make_loop_setup<double>(cfg);
+  if (s.gains_ok) return s;
+  // The smallest admissible R_d per axis on the model the loop flies (design_rig's bisection).
+  const RigDesign<double> d = design_rig<double>(cfg, true);
+  RigConfig raised = cfg;
+  bool any = false;
+  for (int ai = 0; ai < kAxisCount; ++ai) {
+    const auto a = static_cast<std::size_t>(ai);
+    const double rd = cfg.design.game[a].rd;
+    const double rd_min = cfg.design.model == DesignModel::delay_aware
+                              ? d.delay[a].rd_min
+                              : d.rd_scale_min[a] * rd;
+    if (std::isfinite(rd_min) && rd < kRdMarginOverMin * rd_min) {
+      raised.design.game[a].rd = kRdMarginOverMin * rd_min;
+      any = true;
+    }
+  }
+  return any ? make_loop_setup<double>(raised) : s;
+}
+
 SweepResult run_sweep(const RigConfig& cfg, const LoopSetup<double>& setup, const Scenario& sc,
                       const SweepDistributions& dist, const SweepSpec& spec,
                       const SweepOptions& options,
-                      const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
+                      const std::function<void(std::uint64_t, std::uint64_t)>& progress,
+                      const SweepDesigner& design) {
   SweepResult r;
   r.options = options;
   r.dist = dist;
@@ -260,6 +285,17 @@ SweepResult run_sweep(const RigConfig& cfg, const LoopSetup<double>& setup, cons
   for (std::uint64_t i = b; i < e; ++i) r.draws.push_back(make_draw(dist, sc, options.seed, i));
   const std::size_t nc = options.controllers.size();
   const std::size_t jobs = r.draws.size() * nc;
+  // The gains each draw flies: the configuration's, or designed for its rotor time constant
+  // (a pure function of the draw: the same whatever the threads).
+  std::vector<LoopSetup<double>> own;
+  if (options.design_follows_tau) {  // without a designer no draw has gains: none flies
+    own.reserve(r.draws.size());
+    for (const Draw& d : r.draws) {
+      RigConfig c = cfg;
+      c.design.rotor_tau_s = d.rotor_tau_s;
+      own.push_back(design ? design(c) : LoopSetup<double>{});
+    }
+  }
   r.flights.resize(jobs);
   std::atomic<std::size_t> next{0}, done{0};
   const auto worker = [&]() {
@@ -271,24 +307,38 @@ SweepResult run_sweep(const RigConfig& cfg, const LoopSetup<double>& setup, cons
       f.index = d.index;
       f.controller = options.controllers[j % nc];
       const Scenario drawn = apply_draw(sc, d);
-      const RunResult run = run_scenario(cfg, setup, drawn, f.controller);
-      f.flew = run.ok;
-      f.failure = run.failure;
-      for (int a = 0; a < 3; ++a) f.axes[static_cast<std::size_t>(a)] = axis_metrics(drawn, run, a);
+      const LoopSetup<double>& gains = own.empty() ? setup : own[j / nc];
+      if (!gains.gains_ok) {  // no gains for this τ: not flown
+        char tau[32];
+        std::snprintf(tau, sizeof tau, "%.1f", d.rotor_tau_s * 1e3);
+        f.flew = false;
+        f.failure = std::string("no valid gains designed for the drawn rotor time constant (") +
+                    tau + " ms): " + gains.reason.c_str();
+      } else {
+        const RunResult run = run_scenario(cfg, gains, drawn, f.controller);
+        f.flew = run.ok;
+        f.failure = run.failure;
+        for (int a = 0; a < 3; ++a) f.axes[static_cast<std::size_t>(a)] = axis_metrics(drawn, run, a);
+      }
       judge(f, spec);
       done.fetch_add(1);
     }
   };
   unsigned threads = options.threads != 0 ? options.threads : std::thread::hardware_concurrency();
   threads = std::max(1U, std::min<unsigned>(threads, static_cast<unsigned>(std::max<std::size_t>(1, jobs))));
+  // One worker per thread asked for; with more than one, this thread only reports progress
+  // (it used to take one of the workers' places: --threads 2 flew on one thread).
   std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  if (threads > 1) {
+    for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker);
+  }
+  r.workers = threads;
   if (threads == 1) {
     worker();
   } else {
-    while (done.load() < jobs) {
-      if (progress) progress(done.load(), jobs);
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    for (unsigned tick = 0; done.load() < jobs; ++tick) {  // progress every 0.2 s
+      if (progress && tick % 10 == 0) progress(done.load(), jobs);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
   for (std::thread& t : pool) t.join();
@@ -325,6 +375,7 @@ Json sweep_json(const SweepResult& r) {
   o["shard"] = r.options.shard;
   o["shards"] = r.options.shards;
   o["worst"] = r.options.worst;
+  o["design_follows_tau"] = r.options.design_follows_tau;
   j["options"] = o;
   j["spec"] = spec_to_json(r.spec);
   j["distributions"] = dist_to_json(r.dist);
@@ -405,7 +456,8 @@ Json sweep_json(const SweepResult& r) {
       const auto it = by_index.find(f->index);
       if (it != by_index.end()) x["draw"] = draw_to_json(*it->second);
       x["replay"] = "lqdg-sil --sweep-seed " + std::to_string(r.options.seed) + " --draw " +
-                    std::to_string(f->index) + " --controller " + to_string(f->controller);
+                    std::to_string(f->index) + " --controller " + to_string(f->controller) +
+                    (r.options.design_follows_tau ? " --design-follows-tau" : "");
       w.push_back(x);
     }
     s["worst"] = w;
@@ -452,6 +504,7 @@ host::Result<SweepResult> sweep_from_json(const Json& j) {
     r.options.shard = o.at("shard").get<std::uint64_t>();
     r.options.shards = o.at("shards").get<std::uint64_t>();
     r.options.worst = o.at("worst").get<int>();
+    r.options.design_follows_tau = o.value("design_follows_tau", false);  // older reports: off
     r.spec = spec_of(j.at("spec"));
     r.dist = dist_of(j.at("distributions"));
     for (const Json& d : j.at("draws")) r.draws.push_back(draw_of(d));
@@ -487,7 +540,9 @@ host::Result<SweepResult> merge_shards(const std::vector<SweepResult>& shards) {
   for (const SweepResult& s : shards) {
     if (s.options.draws != first.options.draws || s.options.seed != first.options.seed ||
         s.options.controllers != first.options.controllers || s.options.shards != first.options.shards ||
-        s.options.worst != first.options.worst || s.scenario_name != first.scenario_name ||
+        s.options.worst != first.options.worst ||
+        s.options.design_follows_tau != first.options.design_follows_tau ||
+        s.scenario_name != first.scenario_name ||
         dist_to_json(s.dist) != ref_dist || spec_to_json(s.spec) != ref_spec)
       return host::error("the shards are not of one sweep (draws, seed, controllers, shards, "
                          "scenario, spec and distributions must be equal)");

@@ -68,7 +68,24 @@ struct SweepOptions {
   unsigned threads = 0;  ///< 0: every core
   std::uint64_t shard = 0, shards = 1;
   int worst = 5;         ///< worst flights listed per controller
+  /// Gains designed for each draw's rotor time constant (design.rotor_tau_s = the draw's τ,
+  /// run_sweep's `design`), as a rig whose rotors were identified would fly; false: every
+  /// draw flies the gains designed for the configuration.
+  bool design_follows_tau = false;
 };
+
+/// Designs the loop's gains for a configuration (lqdg-sweep gives design_for_tau's rule).
+using SweepDesigner = std::function<LoopSetup<double>(const RigConfig&)>;
+
+/// R_d margin over the smallest admissible one, where design_for_tau has to raise R_d.
+inline constexpr double kRdMarginOverMin = 1.25;
+
+/// The gains a rig whose rotors were identified at `cfg.design.rotor_tau_s` flies
+/// (lqdg-sweep --design-follows-tau, lqdg-sil --design-follows-tau): make_loop_setup of `cfg`;
+/// where an axis' game has no saddle point at that τ with the configured R_d (slower rotors
+/// need more), that axis' R_d is raised to kRdMarginOverMin × its smallest admissible value
+/// and the gains designed again: the game keeps a certificate, for the larger γ = √R_d.
+[[nodiscard]] LoopSetup<double> design_for_tau(const RigConfig& cfg);
 
 /// One drawn rig (the values applied to the scenario).
 struct Draw {
@@ -107,6 +124,9 @@ struct SweepResult {
   std::string scenario_name;
   std::vector<Draw> draws;            ///< the draws this result holds, by index
   std::vector<SweepFlight> flights;   ///< draws × controllers, ordered by (index, controller)
+  /// The worker threads that flew them (run_sweep; not in sweep.json, whose bytes do not
+  /// depend on it): options.threads (0: every core) but at most one per flight.
+  unsigned workers = 0;
 };
 
 /// Judges one flight's metrics against the spec.
@@ -114,11 +134,14 @@ void judge(SweepFlight& f, const SweepSpec& spec);
 
 /// Runs the draws of options.shard (contiguous block shard·D/N .. (shard+1)·D/N) on
 /// options.threads threads, calling `progress(done, total)` from the calling thread now and
-/// then. `setup` must have valid gains.
+/// then. `setup` must have valid gains. With options.design_follows_tau each draw flies the
+/// gains `design` makes for cfg with design.rotor_tau_s = the draw's τ (a draw with no valid
+/// gains there is not flown: its flights fail with the design's reason).
 [[nodiscard]] SweepResult run_sweep(const RigConfig& cfg, const LoopSetup<double>& setup,
                                     const Scenario& sc, const SweepDistributions& dist,
                                     const SweepSpec& spec, const SweepOptions& options,
-                                    const std::function<void(std::uint64_t, std::uint64_t)>& progress);
+                                    const std::function<void(std::uint64_t, std::uint64_t)>& progress,
+                                    const SweepDesigner& design = {});
 
 /// The report (deterministic): options, spec, distributions, per controller the success rate
 /// with its 95 % Wilson interval, quantiles per metric and axis, the worst flights with their

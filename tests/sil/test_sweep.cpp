@@ -2,9 +2,14 @@
 // count; shards merged give exactly the single run; the statistics on known answers; the spec.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <mutex>
 #include <string>
+#include <vector>
 
 #include "lqdg/control/loop_instances.hpp"
+#include "lqdg/design/instances.hpp"
 #include "lqdg/host/config_toml.hpp"
 #include "sil/scenario.hpp"
 #include "sil/sweep.hpp"
@@ -52,9 +57,16 @@ std::string report(unsigned threads, std::uint64_t shard = 0, std::uint64_t shar
 }
 
 TEST(Sweep, SameSeedSameBytesWhateverTheThreadCount) {
-  const std::string one = report(1), three = report(3);
+  SweepResult r1, r3, r64;
+  const std::string one = report(1, 0, 1, &r1), three = report(3, 0, 1, &r3);
   EXPECT_EQ(one, three);
   EXPECT_NE(one.find("\"flights\""), std::string::npos);
+  // As many workers fly as asked for (--threads 2 once flew on one: the calling thread only
+  // reported progress), but not more than there are flights (6 draws x 2 controllers).
+  EXPECT_EQ(r1.workers, 1U);
+  EXPECT_EQ(r3.workers, 3U);
+  EXPECT_EQ(report(64, 0, 1, &r64), one);
+  EXPECT_EQ(r64.workers, 12U);
 }
 
 TEST(Sweep, ShardsMergedEqualTheSingleRun) {
@@ -78,6 +90,79 @@ TEST(Sweep, ShardsMergedEqualTheSingleRun) {
   SweepResult other = shards[0];
   other.options.seed = 8;
   EXPECT_FALSE(merge_shards({other, shards[1], shards[2]}));
+}
+
+TEST(Sweep, DesignFollowsEachDrawsRotorTimeConstant) {
+  SweepOptions o;
+  o.draws = 4;
+  o.seed = 7;
+  o.controllers = {ControllerKind::lqdg};
+  o.design_follows_tau = true;
+  // The designer sees the configuration with the draw's τ, once per draw.
+  std::vector<double> taus;
+  std::mutex m;
+  const SweepDesigner record = [&](const RigConfig& c) {
+    const std::lock_guard<std::mutex> lock(m);
+    taus.push_back(c.design.rotor_tau_s);
+    return make_loop_setup<double>(c);
+  };
+  o.threads = 1;
+  const SweepResult one = run_sweep(config(), setup(), short_scenario(), SweepDistributions{},
+                                    SweepSpec{}, o, nullptr, record);
+  ASSERT_EQ(taus.size(), 4U);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(taus[i], one.draws[i].rotor_tau_s);
+  o.threads = 3;
+  const SweepResult three = run_sweep(config(), setup(), short_scenario(), SweepDistributions{},
+                                      SweepSpec{}, o, nullptr, record);
+  EXPECT_EQ(sweep_json(one).dump(1), sweep_json(three).dump(1));
+  // Other gains than the configuration's: the flights differ from the fixed design's.
+  SweepOptions fixed = o;
+  fixed.design_follows_tau = false;
+  const SweepResult f = run_sweep(config(), setup(), short_scenario(), SweepDistributions{},
+                                  SweepSpec{}, fixed, nullptr, record);
+  ASSERT_EQ(f.flights.size(), one.flights.size());
+  bool differ = false;
+  for (std::size_t i = 0; i < f.flights.size(); ++i) {
+    differ = differ || f.flights[i].axes[0].iae_rad_s != one.flights[i].axes[0].iae_rad_s;
+  }
+  EXPECT_TRUE(differ);
+  // The option is in the report, the replay command carries it, and it survives the round trip.
+  const auto j = sweep_json(one);
+  EXPECT_TRUE(j.at("options").at("design_follows_tau").get<bool>());
+  EXPECT_NE(j.dump().find("--design-follows-tau"), std::string::npos);
+  const auto back = sweep_from_json(nlohmann::ordered_json::parse(j.dump(1)));
+  ASSERT_TRUE(back) << back.message();
+  EXPECT_TRUE(back->options.design_follows_tau);
+  // No gains for a draw: its flights fail with the reason, never with other gains.
+  const SweepResult none = run_sweep(config(), setup(), short_scenario(), SweepDistributions{},
+                                     SweepSpec{}, o, nullptr,
+                                     [](const RigConfig&) { return LoopSetup<double>{}; });
+  for (const SweepFlight& x : none.flights) {
+    EXPECT_FALSE(x.flew);
+    EXPECT_FALSE(x.pass);
+    EXPECT_NE(x.failure.find("no valid gains"), std::string::npos) << x.failure;
+  }
+}
+
+TEST(Sweep, DesignForSlowRotorsRaisesRdOnlyWhereTheGameNeedsIt) {
+  // 20 ms (the configuration's): the configured gains, untouched.
+  const LoopSetup<double> as_is = design_for_tau(config());
+  ASSERT_TRUE(as_is.gains_ok);
+  EXPECT_EQ(as_is.gains, setup().gains);
+  // 80 ms: R_d = 16 has no saddle point there; R_d raised to 1.25 x the smallest admissible.
+  RigConfig slow = config();
+  slow.design.rotor_tau_s = 0.080;
+  ASSERT_FALSE(make_loop_setup<double>(slow).gains_ok);
+  const LoopSetup<double> raised = design_for_tau(slow);
+  ASSERT_TRUE(raised.gains_ok) << raised.reason.c_str();
+  const RigDesign<double> d = design_rig<double>(slow, true);
+  RigConfig expect = slow;
+  for (std::size_t a = 0; a < 3; ++a) {
+    ASSERT_TRUE(std::isfinite(d.delay[a].rd_min));
+    EXPECT_GT(d.delay[a].rd_min, slow.design.game[a].rd);
+    expect.design.game[a].rd = std::max(slow.design.game[a].rd, kRdMarginOverMin * d.delay[a].rd_min);
+  }
+  EXPECT_EQ(raised.gains, make_loop_setup<double>(expect).gains);
 }
 
 TEST(Sweep, DrawsAreWithinTheirDistributionsAndReplayable) {
