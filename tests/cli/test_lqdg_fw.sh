@@ -77,7 +77,8 @@ check "the sender's counter file exists" bash -c "ls '$XDG_STATE_HOME'/lqdg/send
 "$CMD" --lcm-url memq:// --insecure --no-wait arm 2>"$WORK/err"; rc=$?
 check "lqdg-cmd --insecure --no-wait exits 0" test "$rc" -eq 0
 check "  ... with a warning" grep -q "unauthenticated" "$WORK/err"
-for bad in roll:five roll:nan pitch:inf roll: roll:5deg "roll:5 roll:6" tilt:3; do
+for bad in roll:five roll:nan pitch:inf roll: roll:5deg "roll:5 roll:6" tilt:3 roll:0x10 \
+           roll:1e400 "roll:+-5" yaw:-inf; do
   # shellcheck disable=SC2086
   "$CMD" --lcm-url memq:// setpoint $bad 2>"$WORK/err"; rc=$?
   check "lqdg-cmd setpoint $bad exits 2" test "$rc" -eq 2
@@ -85,14 +86,31 @@ done
 check "lqdg-cmd says what a setpoint looks like" grep -q "roll:DEG" "$WORK/err"
 "$CMD" --lcm-url memq:// controller pid 2>"$WORK/err"; rc=$?
 check "lqdg-cmd controller pid exits 2" test "$rc" -eq 2
-for opt in "--timeout nan" "--timeout 0" "--timeout 1e9" "--resend -1" "--key-id 0" \
-           "--sender 4294967295" "--bogus"; do
+for opt in "--timeout nan" "--timeout inf" "--timeout -inf" "--timeout 0" "--timeout 1e9" \
+           "--timeout 1s" "--resend -1" "--resend nan" "--key-id 0" "--key-id 1e3" "--key-id 2147483648" \
+           "--sender 4294967295" "--sender -1" "--sender 1.5" "--bogus"; do
   # shellcheck disable=SC2086
   "$CMD" --lcm-url memq:// $opt heartbeat 2>"$WORK/err"; rc=$?
   check "lqdg-cmd $opt exits 2" test "$rc" -eq 2
 done
-"$CMD" --lcm-url memq:// hold --rate nan 2>/dev/null; rc=$?
-check "lqdg-cmd hold --rate nan exits 2" test "$rc" -eq 2
+for sub in "hold --rate nan" "hold --rate inf" "hold --rate 0" "hold --duration inf" \
+           "hold --duration -1" "hold --status-period nan" "console --rate nan" "console --step inf" \
+           "console --step 0" "keygen --key-id nan" "keygen --key-id 0"; do
+  # shellcheck disable=SC2086
+  "$CMD" --lcm-url memq:// $sub 2>"$WORK/err" </dev/null; rc=$?
+  check "lqdg-cmd $sub exits 2" test "$rc" -eq 2
+  check "  ... and says why" grep -qE "is not|is outside" "$WORK/err"
+done
+"$CMD" --help >"$WORK/help" 2>&1
+for range in "--timeout FLOAT:\[0.05, 60\] s" "--resend FLOAT:\[0, 10\] s" \
+             "--key-id UINT:\[1, 2147483647\]" "--sender UINT:\[1, 2147483647\]"; do
+  check "lqdg-cmd --help shows the range: $range" grep -qE -- "$range" "$WORK/help"
+done
+"$CMD" hold --help >"$WORK/help" 2>&1
+check "lqdg-cmd hold --help shows the ranges" \
+  bash -c "grep -qE -- '--rate FLOAT:\[1, 100\] Hz' '$WORK/help' && grep -qE -- '--duration FLOAT:\[0, 86400\] s' '$WORK/help'"
+"$CMD" console --help >"$WORK/help" 2>&1
+check "lqdg-cmd console --help shows the ranges" grep -qE -- "--step FLOAT:\[0.1, 10\] deg" "$WORK/help"
 "$CMD" --lcm-url memq:// 2>/dev/null; rc=$?
 check "lqdg-cmd without a command exits 2" test "$rc" -eq 2
 "$CMD" --lcm-url 'bogus://x' heartbeat 2>"$WORK/err"; rc=$?
@@ -137,6 +155,70 @@ check "lqdg-fw --insecure-commands with --key-file is refused" test "$rc" -ne 0
 check "lqdg-fw says where its keys come from" grep -q "1 key(s) from" "$WORK/err"
 HOME=/nonexistent "$FW" --lcm-url memq:// --can lqdgnone0 --key-file /dev/null >/dev/null 2>"$WORK/err"; rc=$?
 check "lqdg-fw --key-file /dev/null (not a regular file) exits 2" test "$rc" -eq 2
+
+# Every kind of bad key file, through both programs: lqdg-fw --key-file, lqdg-cmd --key-file
+# and lqdg-cmd's default ($XDG_CONFIG_HOME/lqdg/command.key). Each is exit 2 (never a signal,
+# never a hang on a FIFO) with the file's name and the reason.
+HEX=$(printf 'a%.0s' $(seq 64))
+make_bad() {  # make_bad KIND PATH: PATH becomes a bad key file of that kind
+  local kind=$1 p=$2
+  mkdir -p "$(dirname "$p")"
+  rm -rf "$p"
+  case $kind in
+    directory) mkdir "$p" ;;
+    fifo) mkfifo "$p" ;;
+    device) ln -s /dev/zero "$p" ;;
+    empty) : >"$p" ;;
+    oversized) head -c 20000 /dev/zero | tr '\0' '#' >"$p" ;;
+    truncated) printf 'lqdg-command-key-v1 5 %s\n' "${HEX:0:63}" >"$p" ;;
+    too-long) printf 'lqdg-command-key-v1 5 %sab\n' "$HEX" >"$p" ;;
+    encoding) printf '\xef\xbb\xbflqdg-command-key-v1 5 %s\n' "$HEX" >"$p" ;;
+    binary) head -c 300 /dev/urandom >"$p" ;;
+    trailing) printf 'lqdg-command-key-v1 5 %s extra\n' "$HEX" >"$p" ;;
+    key-id) printf 'lqdg-command-key-v1 0x05 %s\n' "$HEX" >"$p" ;;
+    world-readable) printf 'lqdg-command-key-v1 5 %s\n' "$HEX" >"$p"; chmod 644 "$p" ;;
+    group-writable) printf 'lqdg-command-key-v1 5 %s\n' "$HEX" >"$p"; chmod 660 "$p" ;;
+  esac
+  case $kind in world-readable | group-writable | directory | fifo | device) ;; *) chmod 600 "$p" ;; esac
+}
+declare -A REASON=([directory]="directory" [fifo]="FIFO" [device]="device" [empty]="empty"
+  [oversized]="more than the limit" [truncated]="64 hex digits" [too-long]="64 hex digits"
+  [encoding]="not a key line" [binary]="not a key line" [trailing]="not a key line"
+  [key-id]="key id '0x05'" [world-readable]="open to others" [group-writable]="writable by its group")
+for kind in directory fifo device empty oversized truncated too-long encoding binary trailing \
+            key-id world-readable group-writable; do
+  bad=$WORK/badkeys/$kind.key
+  make_bad "$kind" "$bad"
+  timeout 10 "$FW" --key-file "$bad" --counter-file "$WORK/c-bad" --lcm-url memq:// \
+    --can lqdgnone0 >/dev/null 2>"$WORK/err"; rc=$?
+  check "lqdg-fw --key-file ($kind) exits 2" test "$rc" -eq 2
+  check "  ... naming the file and why: ${REASON[$kind]}" \
+    bash -c "grep -qF -- '$bad' '$WORK/err' && grep -qF -- \"${REASON[$kind]}\" '$WORK/err'"
+  timeout 10 "$CMD" --key-file "$bad" --lcm-url memq:// --timeout 0.2 heartbeat 2>"$WORK/err"; rc=$?
+  check "lqdg-cmd --key-file ($kind) exits 2" test "$rc" -eq 2
+  check "  ... naming the file and why" \
+    bash -c "grep -qF -- '$bad' '$WORK/err' && grep -qF -- \"${REASON[$kind]}\" '$WORK/err'"
+  xdg=$WORK/xdg-$kind
+  make_bad "$kind" "$xdg/lqdg/command.key"
+  XDG_CONFIG_HOME=$xdg timeout 10 "$CMD" --lcm-url memq:// --timeout 0.2 heartbeat 2>"$WORK/err"; rc=$?
+  check "lqdg-cmd with \$XDG_CONFIG_HOME/lqdg/command.key ($kind) exits 2" test "$rc" -eq 2
+  check "  ... naming it" grep -qF -- "$xdg/lqdg/command.key" "$WORK/err"
+done
+(cd "$WORK/badkeys" && "$CMD" --key-file LCMnone.key --lcm-url memq:// heartbeat 2>"$WORK/err"); rc=$?
+check "lqdg-cmd --key-file LCMnone.key (missing; a name that starts like LCM's errors) exits 2" \
+  test "$rc" -eq 2
+# The modes a key may have: 0600 and 0640 (the board's, root:<firmware group>) are taken.
+for m in 600 640 400 440; do
+  printf 'lqdg-command-key-v1 5 %s\n' "$HEX" >"$WORK/badkeys/mode.key"; chmod "$m" "$WORK/badkeys/mode.key"
+  "$FW" --key-file "$WORK/badkeys/mode.key" --counter-file "$WORK/c-mode" --lcm-url memq:// \
+    --can lqdgnone0 >/dev/null 2>"$WORK/err"
+  check "lqdg-fw takes a key of mode $m" grep -q "1 key(s) from" "$WORK/err"
+done
+"$CMD" keygen --out "$WORK/badkeys/fifo.key" --force 2>"$WORK/err"; rc=$?
+check "lqdg-cmd keygen --force over a FIFO exits 2" test "$rc" -eq 2
+check "  ... and leaves it" test -p "$WORK/badkeys/fifo.key"
+"$CMD" keygen --out "$WORK/badkeys/directory.key" --if-missing 2>"$WORK/err"; rc=$?
+check "lqdg-cmd keygen --if-missing on a directory exits 2" test "$rc" -eq 2
 
 # The board's key as the package's postinst makes it (tools/scripts/install-command-key.sh).
 INSTALL_KEY=$(dirname "${BASH_SOURCE[0]}")/../../tools/scripts/install-command-key.sh
