@@ -5,6 +5,7 @@
 // that validate_scenario() refuses is reported at its line too.
 #include "sil/scenario.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -39,7 +40,8 @@ bool read_axis(TomlTable& t, int& axis) {
 }
 
 bool load(TomlTable root, Scenario& sc) {
-  if (!root.only({"scenario", "initial", "setpoint", "disturbance", "sensor", "plant"})) {
+  if (!root.only({"scenario", "initial", "setpoint", "disturbance", "excitation", "sensor",
+                  "plant"})) {
     return false;
   }
   TomlTable s = root.table("scenario", kOpt);
@@ -115,6 +117,37 @@ bool load(TomlTable root, Scenario& sc) {
           }
         }
         sc.disturbances.push_back(d);
+        return true;
+      })) {
+    return false;
+  }
+  if (!root.tables("excitation", [&](TomlTable& t) {
+        Excitation e;
+        std::size_t kind = 0;
+        if (!t.only({"axis", "kind", "amplitude_deg", "t_s", "duration_s", "f0_hz", "f1_hz",
+                     "taper_s", "bit_s"}) ||
+            !read_axis(t, e.axis) ||
+            !t.choice("kind", kExcitationKindNames, kind, Need::required, "excitation kind") ||
+            !t.number("amplitude_deg", e.amplitude_deg, Need::required, "deg") ||
+            !t.number("t_s", e.t_s, kOpt, "s") ||
+            !t.number("duration_s", e.duration_s, Need::required, "s") ||
+            !t.number("f0_hz", e.f0_hz, kOpt, "Hz") || !t.number("f1_hz", e.f1_hz, kOpt, "Hz") ||
+            !t.number("taper_s", e.taper_s, kOpt, "s") || !t.number("bit_s", e.bit_s, kOpt, "s")) {
+          return false;
+        }
+        e.kind = static_cast<ExcitationKind>(kind);
+        const bool chirp = e.kind == ExcitationKind::chirp;
+        for (const char* k : {"f0_hz", "f1_hz", "taper_s"}) {
+          if (!chirp && t.has(k)) {
+            return t.fail(k, "applies to chirp excitations only; this one is a prbs and would "
+                             "ignore it");
+          }
+        }
+        if (chirp && t.has("bit_s")) {
+          return t.fail("bit_s", "applies to prbs excitations only; this one is a chirp and "
+                                 "would ignore it");
+        }
+        sc.excitations.push_back(e);
         return true;
       })) {
     return false;
@@ -368,6 +401,23 @@ ScenarioCheck check_scenario(const Scenario& sc) {
       return bad(at("disturbance", i, "cutoff_hz"), "must be > 0");
     }
   }
+  for (std::size_t i = 0; i < sc.excitations.size(); ++i) {
+    const Excitation& e = sc.excitations[i];
+    if (const host::ExcitationCheck x = host::check_excitation(e, end); !x.ok()) {
+      c.key = at("excitation", i, x.key.c_str());
+      c.reason = x.reason;
+      return c;
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (sc.excitations[j].axis == e.axis) {
+        c.key = at("excitation", i, "axis");
+        c.reason = host::format("a second excitation on %s (excitation[%zu] is the first); "
+                                "excite each axis once",
+                                kAxisNames3[static_cast<std::size_t>(e.axis)], j);
+        return c;
+      }
+    }
+  }
   const SensorSpec& s = sc.sensor;
   if (!std::isfinite(s.angle_noise_deg) || s.angle_noise_deg < 0.0) {
     return bad("sensor.angle_noise_deg", "must be finite and >= 0");
@@ -469,6 +519,19 @@ ScenarioCheck check_flight(const Scenario& sc, const RigConfig& cfg) {
       return c;
     }
   }
+  for (std::size_t i = 0; i < sc.excitations.size(); ++i) {
+    const Excitation& e = sc.excitations[i];
+    const auto a = static_cast<std::size_t>(e.axis);
+    double base = 0.0;  // the largest setpoint the excitation rides on
+    for (const SetpointChange& p : sc.setpoints) {
+      if (p.axis == e.axis) base = std::max(base, std::abs(a == 2 ? std::remainder(p.deg, 360.0) : p.deg));
+    }
+    if (const host::ExcitationCheck x = host::check_excitation_flight(e, base, cfg); !x.ok()) {
+      c.key = "excitation[" + std::to_string(i) + "]." + x.key;
+      c.reason = x.reason;
+      return c;
+    }
+  }
   return c;
 }
 
@@ -479,6 +542,9 @@ double setpoint_at(const Scenario& sc, int axis, double t_s) {
       v = c.deg;
       latest = c.t_s;
     }
+  }
+  for (const Excitation& e : sc.excitations) {
+    if (e.axis == axis) v += excitation_at(e, sc.seed, t_s);
   }
   return v;
 }

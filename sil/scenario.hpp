@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "lqdg/config/rig_config.hpp"
+#include "lqdg/host/excitation.hpp"
 #include "lqdg/host/result.hpp"
 
 namespace lqdg::sil {
@@ -40,6 +41,15 @@ struct ScenarioDisturbance {
   double phase_deg = 0.0;    ///< sine
   double cutoff_hz = 5.0;    ///< random: band limit
 };
+
+/// A bounded excitation added to one axis' setpoint (for identification; the signal, its
+/// text form and its checks are lqdg/host/excitation.hpp, shared with `lqdg-cmd hold --excite`).
+using host::Excitation;
+using host::excitation_at;
+using host::ExcitationKind;
+using host::kExcitationKindNames;
+using host::kMaxExcitationDeg;
+using host::parse_excitation;
 
 struct SensorSpec {
   double angle_noise_deg = 0.05;  ///< 1 sigma, per axis
@@ -77,6 +87,7 @@ struct Scenario {
   std::array<double, 3> initial_rate_dps{0.0, 0.0, 0.0};
   std::vector<SetpointChange> setpoints;
   std::vector<ScenarioDisturbance> disturbances;
+  std::vector<Excitation> excitations;  ///< at most one per axis
   SensorSpec sensor;
   PlantSpec plant;
 };
@@ -140,7 +151,7 @@ ScenarioCheck check_flight(const Scenario& sc, const RigConfig& cfg);
 /// so that the whole duration is flown (exactly duration_s / period_s when it divides).
 std::uint64_t flight_steps(const Scenario& sc, double period_s);
 
-/// The setpoint of `axis` at time t (deg).
+/// The setpoint of `axis` at time t (deg): the latest setpoint change plus the excitation.
 double setpoint_at(const Scenario& sc, int axis, double t_s);
 
 }  // namespace lqdg::sil

@@ -3,11 +3,14 @@
 //
 //   lqdg-cmd keygen                       a key in ~/.config/lqdg/command.key
 //   lqdg-cmd hold --arm                   heartbeats (the operator watchdog), arm; Ctrl-C disarms
+//   lqdg-cmd hold --arm --excite roll:chirp:2:0.1-1.5@1:30   an identification flight
 //   lqdg-cmd setpoint roll:5 pitch:-3     (degrees; axes not named are 0)
 //   lqdg-cmd controller lqr | disarm | reset | console
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -16,7 +19,11 @@
 
 #include "lqdg/base/units.hpp"
 #include "lqdg/config/rig_config.hpp"
+#include "lqdg/host/cli.hpp"
 #include "lqdg/host/command_auth.hpp"
+#include "lqdg/host/config_toml.hpp"
+#include "lqdg/host/excitation.hpp"
+#include "lqdg/host/install_paths.hpp"
 #include "lqdg/host/operator_link.hpp"
 #include "lqdg/host/rt.hpp"
 #include "lqdg/host/text_format.hpp"
@@ -24,6 +31,7 @@
 namespace {
 
 using lqdg::host::safe_quote;
+namespace cli = lqdg::host::cli;
 
 constexpr const char* kFooter =
     "Exit status: 0 accepted (keygen: done; --no-wait: sent), 1 refused (the reason is\n"
@@ -32,25 +40,6 @@ constexpr const char* kFooter =
     "Keys: lqdg-cmd keygen writes ~/.config/lqdg/command.key (mode 600); the board's\n"
     "lqdg-fw reads the same key from /etc/lqdg/command.key (docs/security.md). Arming needs a\n"
     "running `lqdg-cmd hold` (or console): lqdg-fw fails safe when the heartbeats stop.";
-
-/// A CLI11 check: a finite number in [lo, hi] (CLI::Range lets NaN through).
-CLI::Validator finite_in(double lo, double hi) {
-  return CLI::Validator(
-      [lo, hi](std::string& s) -> std::string {
-        double v = 0.0;
-        std::size_t used = 0;
-        try {
-          v = std::stod(s, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used != s.size() || !std::isfinite(v) || v < lo || v > hi) {
-          return lqdg::host::format("%s is not a number in [%g, %g]", safe_quote(s).c_str(), lo, hi);
-        }
-        return "";
-      },
-      lqdg::host::format("in [%g, %g]", lo, hi));
-}
 
 /// roll:DEG pitch:DEG yaw:DEG, each axis at most once, finite numbers (degrees).
 bool parse_setpoints(const std::vector<std::string>& args, double out[3], std::string& error) {
@@ -73,14 +62,11 @@ bool parse_setpoints(const std::vector<std::string>& args, double out[3], std::s
     }
     seen[axis] = true;
     const std::string v = a.substr(colon + 1);
+    // As lqdg::host::cli::number(): the whole text a decimal number, no space, no hex, finite.
     double deg = 0.0;
-    std::size_t used = 0;
-    try {
-      deg = std::stod(v, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (v.empty() || used != v.size() || !std::isfinite(deg)) {
+    const char* end = v.data() + v.size();
+    const auto r = std::from_chars(v.data(), end, deg);
+    if (v.empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(deg)) {
       error = "setpoint " + safe_quote(a) + ": " + safe_quote(v) +
               " is not a finite number of degrees (expected roll:DEG, pitch:DEG or yaw:DEG)";
       return false;
@@ -107,23 +93,23 @@ int main(int argc, char** argv) {
   app.add_option("--key-file", o.key_file,
                  "the key (default $XDG_CONFIG_HOME/lqdg/command.key, else "
                  "~/.config/lqdg/command.key); must not be readable by others");
-  app.add_option("--key-id", key_id, "which key of the file (default: its first), 1..2147483647")
-      ->check(CLI::Range(1U, 0x7fffffffU));
+  app.add_option("--key-id", key_id, "which key of the file (default: its first)")
+      ->check(cli::integer(1, 0x7fffffff));
   app.add_flag("--insecure", o.insecure,
                "no key, no MAC: only for lqdg-fw --insecure-commands (the SIL, tests)");
   app.add_option("--sender", sender,
-                 "sender id, 1..2147483647 (default: this user's, kept in the state directory)")
-      ->check(CLI::Range(1U, 0x7fffffffU));
+                 "sender id (default: this user's, kept in the state directory)")
+      ->check(cli::integer(1, 0x7fffffff));
   app.add_option("--state-dir", o.state_dir,
                  "where the sender's counter is kept (default $XDG_STATE_HOME/lqdg, else "
                  "~/.local/state/lqdg)");
-  app.add_option("--timeout", timeout, "seconds to wait for the answer, 0.05..60")
-      ->check(finite_in(0.05, 60.0))
+  app.add_option("--timeout", timeout, "how long to wait for the answer")
+      ->check(cli::number(0.05, 60.0, "s"))
       ->capture_default_str();
   app.add_option("--resend", resend,
-                 "resend the same datagram every this many seconds until answered, 0..10 (0: "
-                 "never; a copy is refused as a replay, never obeyed twice)")
-      ->check(finite_in(0.0, 10.0))
+                 "resend every this often until answered (0: never): the same datagram (a copy "
+                 "is refused as a replay, never obeyed twice), a disarm as a new disarm")
+      ->check(cli::number(0.0, 10.0, "s"))
       ->capture_default_str();
   app.add_flag("--no-wait", no_wait, "send once and exit 0 without waiting for the answer");
   app.require_subcommand(1);
@@ -145,27 +131,45 @@ int main(int argc, char** argv) {
   lqdg::host::HoldOptions hold_o;
   auto* hold = app.add_subcommand(
       "hold", "send heartbeats (the operator watchdog) until Ctrl-C or --duration, then disarm");
-  hold->add_option("--rate", hold_o.rate_hz, "heartbeats per second, 1..100")
-      ->check(finite_in(1.0, 100.0))
+  hold->add_option("--rate", hold_o.rate_hz, "heartbeats per second")
+      ->check(cli::number(1.0, 100.0, "Hz"))
       ->capture_default_str();
   hold->add_flag("--arm", hold_o.arm, "arm once the first heartbeats are answered");
-  hold->add_option("--duration", hold_o.duration_s, "stop (and disarm) after this many seconds, "
-                                                    "0..86400 (0: until Ctrl-C)")
-      ->check(finite_in(0.0, 86400.0));
-  hold->add_option("--status-period", hold_o.status_period_s,
-                   "seconds between status lines, 0..3600 (0: none)")
-      ->check(finite_in(0.0, 3600.0))
+  hold->add_option("--duration", hold_o.duration_s, "stop (and disarm) after this long (0: "
+                                                    "until Ctrl-C)")
+      ->check(cli::number(0.0, 86400.0, "s"))
       ->capture_default_str();
+  hold->add_option("--status-period", hold_o.status_period_s,
+                   "time between status lines (0: none)")
+      ->check(cli::number(0.0, 3600.0, "s"))
+      ->capture_default_str();
+  std::vector<std::string> excite_args;
+  std::string excite_config = lqdg::host::default_config_path();
+  auto* excite_opt = hold->add_option(
+      "--excite", excite_args,
+      "identification excitation on one axis' setpoint, from the first answer that reports "
+      "ARMED (docs/identification.md): AXIS:chirp:AMP_DEG:F0-F1@T[:DURATION] or "
+      "AXIS:prbs:AMP_DEG:BIT_S@T[:DURATION], e.g. roll:chirp:2:0.1-1.5@1:30; repeatable, one per "
+      "axis; AMP in (0, 10] deg and within the --config's slew and angle limits. Every "
+      "heartbeat then carries the setpoint (--rate 50 unless given)");
+  hold->add_option("--config", excite_config,
+                   "with --excite: the rig config the excitation is checked against (the "
+                   "board's; default " + excite_config + ")")
+      ->needs(excite_opt);
+  std::int64_t excite_seed = 1;
+  hold->add_option("--excite-seed", excite_seed, "with --excite: the PRBS bits' seed")
+      ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))
+      ->needs(excite_opt);
 
   lqdg::host::ConsoleOptions console_o;
   auto* console = app.add_subcommand(
       "console", std::string("interactive: heartbeats, keys and a live status line; ") +
                      lqdg::host::console_keys_help());
-  console->add_option("--rate", console_o.rate_hz, "heartbeats per second, 1..100")
-      ->check(finite_in(1.0, 100.0))
+  console->add_option("--rate", console_o.rate_hz, "heartbeats per second")
+      ->check(cli::number(1.0, 100.0, "Hz"))
       ->capture_default_str();
-  console->add_option("--step", console_o.step_deg, "degrees per key press, 0.1..10 (yaw 5x)")
-      ->check(finite_in(0.1, 10.0))
+  console->add_option("--step", console_o.step_deg, "setpoint change per key press (yaw 5x)")
+      ->check(cli::number(0.1, 10.0, "deg"))
       ->capture_default_str();
 
   lqdg::host::KeygenOptions kg;
@@ -174,19 +178,17 @@ int main(int argc, char** argv) {
       "keygen", "write a new key file (never over an existing one without --force)");
   keygen->add_option("--out", kg.path,
                      "the file (default: the --key-file default, ~/.config/lqdg/command.key)");
-  keygen->add_option("--key-id", kg.key_id, "the key's id, 1..2147483647 (default: random)")
-      ->check(CLI::Range(1U, 0x7fffffffU));
+  keygen->add_option("--key-id", kg.key_id, "the key's id (default: random)")
+      ->check(cli::integer(1, 0x7fffffff));
   keygen->add_option("--group", kg.group, "give the file to this group (the firmware's)");
   keygen->add_option("--mode", mode, "600 or 640")->check(CLI::IsMember({"600", "640", "0600", "0640"}))
       ->capture_default_str();
   keygen->add_flag("--if-missing", kg.if_missing, "keep an existing file (exit 0): for a postinst");
   keygen->add_flag("--force", kg.force, "replace an existing file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // --help and --version print and exit 0; every bad option is exit status 2.
-    return app.exit(e) == 0 ? lqdg::host::kExitAccepted : lqdg::host::kExitUsage;
-  }
+  // --help and --version print and exit 0 (kExitAccepted); every bad option is exit status 2
+  // (kExitUsage, the same as cli::kExitUsage).
+  static_assert(lqdg::host::kExitUsage == cli::kExitUsage && lqdg::host::kExitAccepted == 0);
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
 
   if (keygen->parsed()) {
     if (kg.path.empty()) kg.path = lqdg::host::default_operator_key_path();
@@ -228,11 +230,49 @@ int main(int argc, char** argv) {
     f.controller = static_cast<std::int8_t>(k);
   }
 
+  if (hold->parsed() && !excite_args.empty()) {
+    if (hold->get_option("--rate")->count() == 0) hold_o.rate_hz = 50.0;
+    const auto cfg = lqdg::host::load_config_file(excite_config);
+    if (!cfg) {
+      std::cerr << "lqdg-cmd: --config: " << cfg.message() << "\n";
+      return lqdg::host::kExitUsage;
+    }
+    for (const std::string& a : excite_args) {
+      const auto e = lqdg::host::parse_excitation(a, "--excite");
+      if (!e) {
+        std::cerr << "lqdg-cmd: " << e.message() << "\n";
+        return lqdg::host::kExitUsage;
+      }
+      lqdg::host::ExcitationCheck c = lqdg::host::check_excitation(*e, 1e300);
+      if (c.ok()) c = lqdg::host::check_excitation_flight(*e, 0.0, *cfg);
+      for (const lqdg::host::Excitation& x : hold_o.excite) {
+        if (c.ok() && x.axis == e->axis) c = {"axis", "a second excitation on this axis"};
+      }
+      const bool chirp = e->kind == lqdg::host::ExcitationKind::chirp;
+      if (c.ok() && chirp && 20.0 * e->f1_hz > hold_o.rate_hz) {
+        c = {"f1_hz", lqdg::host::format("a %g Hz chirp needs at least %g setpoints per second "
+                                         "(--rate %g)", e->f1_hz, 20.0 * e->f1_hz, hold_o.rate_hz)};
+      }
+      if (c.ok() && !chirp && e->bit_s * hold_o.rate_hz < 2.0) {
+        c = {"bit_s", lqdg::host::format("%g s bits need at least %g setpoints per second "
+                                         "(--rate %g)", e->bit_s, 2.0 / e->bit_s, hold_o.rate_hz)};
+      }
+      if (!c.ok()) {
+        std::cerr << "lqdg-cmd: --excite " << safe_quote(a) << ": " << c.key << ": " << c.reason
+                  << "\n";
+        return lqdg::host::kExitUsage;
+      }
+      hold_o.excite.push_back(*e);
+    }
+    hold_o.excite_seed = static_cast<std::uint64_t>(excite_seed);
+  }
   auto link = lqdg::host::OperatorLink::open(o);
   if (!link) {
     std::cerr << "lqdg-cmd: " << link.message() << "\n";
-    const bool lcm = link.message().rfind("LCM", 0) == 0 ||
-                     link.message().find("LCM URL") != std::string::npos;
+    // LCM's own failures (telemetry_lcm.cpp, operator_link.cpp) start so; a key file's
+    // messages start with its path, whatever that path is (a file named "LCM..." too).
+    const bool lcm = link.message().rfind("LCM URL", 0) == 0 ||
+                     link.message().rfind("LCM cannot", 0) == 0;
     return lcm ? lqdg::host::kExitNoAnswer : lqdg::host::kExitUsage;
   }
   if (o.insecure) {

@@ -23,7 +23,8 @@ set(design_json_src ${src}/design_json.cpp ${src}/text_format.cpp design_reader_
 # The config loader and the scenario loader over the strict reader; toml++ header-only, so it is
 # instrumented and fuzzed too (Debian's shared library is not).
 set(toml_src ${src}/config_toml.cpp ${src}/toml_reader.cpp ${src}/text_file.cpp
-    ${src}/text_format.cpp ${src}/install_paths.cpp ${PROJECT_SOURCE_DIR}/sil/scenario.cpp)
+    ${src}/text_format.cpp ${src}/install_paths.cpp ${src}/excitation.cpp
+    ${PROJECT_SOURCE_DIR}/sil/scenario.cpp)
 
 # lqdg_fuzz_target(<name> <corpus> <extra sources...>): <name>.cpp over the seeds in
 # corpus/<corpus>, with the libFuzzer dictionary <corpus>.dict when there is one.

@@ -5,7 +5,8 @@
 // <prefix>COMMAND_ACK to them. An "accepted" counts only if the answer's MAC is right; an
 // unauthenticated refusal is reported as such (anyone on the LAN could have sent it).
 //
-// The programs' loops live here too: request() (send, resend the same bytes until answered),
+// The programs' loops live here too: request() (send, resend until answered: the same bytes,
+// or for a disarm a new disarm),
 // run_hold() (`lqdg-cmd hold`: heartbeats, Ctrl-C disarms) and run_console() (`lqdg-cmd
 // console`: keys for arm/disarm/reset/setpoints, a live status line).
 #pragma once
@@ -19,9 +20,11 @@
 #include <memory>
 #include <string>
 #include <vector>
+#include <vector>
 
 #include "lqdg/control/loop.hpp"
 #include "lqdg/host/command_auth.hpp"
+#include "lqdg/host/excitation.hpp"
 #include "lqdg/host/result.hpp"
 
 namespace lcm {
@@ -95,9 +98,12 @@ class OperatorLink {
 
   /// Fills in key id, sender, counter and time, signs, sends once. Returns the counter.
   [[nodiscard]] Result<std::uint64_t> send(CommandFields body);
-  /// Sends `body` and waits up to `timeout_s` for its answer, resending the same bytes every
-  /// `resend_s` (0: never). A final answer: authenticated (or insecure) and not a replay of a
-  /// copy; an unauthenticated refusal is returned only when nothing better came in time.
+  /// Sends `body` and waits up to `timeout_s` for its answer, resending every `resend_s` (0:
+  /// never): the same bytes, except a disarm, which is resent as a new disarm (new counter,
+  /// signed again; disarms are idempotent, and a copy of one whose answer a flood lost could
+  /// only be answered `replay`). The answer to any of them is the answer. A final answer:
+  /// authenticated (or insecure) and not a replay of a copy; an unauthenticated refusal is
+  /// returned only when nothing better came in time.
   [[nodiscard]] Result<Answer> request(CommandFields body, double timeout_s, double resend_s);
   /// Handles incoming messages for up to `timeout_ms`.
   void pump(int timeout_ms);
@@ -146,11 +152,18 @@ inline constexpr int kExitNoAnswer = 3;
 [[nodiscard]] int answer_exit(const Answer& a);
 
 struct HoldOptions {
-  double rate_hz = 10.0;        ///< heartbeats per second
+  double rate_hz = 10.0;        ///< heartbeats per second (with `excite`: setpoints per second)
   bool arm = false;             ///< arm once the first heartbeats are answered
   double duration_s = 0.0;      ///< 0: until stopped
   double timeout_s = 1.0;       ///< for the arm and the final disarm's answers
   double status_period_s = 1.0; ///< status line on `out` (0: none)
+  /// Identification excitation (docs/identification.md), checked by the caller: from the
+  /// first answer that reports ARMED, every heartbeat is a setpoint command carrying the
+  /// excitation of each axis named here (0 on the others: the rig is held level), timed from
+  /// that answer; once every excitation has ended, a level setpoint and plain heartbeats again.
+  /// Leaving ARMED stops it.
+  std::vector<Excitation> excite;
+  std::uint64_t excite_seed = 1;  ///< the PRBS bits' seed
 };
 /// `lqdg-cmd hold`: heartbeats at `rate_hz` until `stop` (SIGINT/SIGTERM) or the duration,
 /// then a disarm. Returns the exit status: that of the disarm's answer.
