@@ -46,6 +46,9 @@ install(FILES ${PROJECT_SOURCE_DIR}/docs/firmware.md ${PROJECT_SOURCE_DIR}/docs/
               ${PROJECT_SOURCE_DIR}/docs/loop.md ${PROJECT_SOURCE_DIR}/README.md
         DESTINATION ${LQDG_DOCDIR})
 install(FILES examples/80-lqdg-can0.network DESTINATION ${LQDG_DOCDIR}/examples)
+# The command socket's receive-buffer limit (net.core.rmem_max), read by systemd-sysctl at boot
+# and by the postinst on a running system (docs/security.md "Floods").
+install(FILES package/60-lqdg.conf DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysctl.d)
 # The board's operator command key (docs/security.md "Keys"; the script lives with the other
 # scripts in tools/scripts/).
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/tools/scripts/install-command-key.sh

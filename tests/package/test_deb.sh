@@ -66,6 +66,7 @@ for f in /usr/bin/lqdg-fw /usr/bin/lqdg-cmd /usr/bin/lqdg-candump /usr/bin/lqdg-
          /lib/systemd/system/lqdg-can@.service /usr/share/doc/lqdg-fw/copyright \
          /usr/share/doc/lqdg-fw/firmware.md /usr/share/doc/lqdg-fw/examples/80-lqdg-can0.network \
          /usr/share/lqdg/lcm/command_t.lcm /usr/lib/lqdg/install-command-key.sh \
+         /usr/lib/sysctl.d/60-lqdg.conf \
          /usr/lib/python3/dist-packages/lqdg_lcm/__init__.py \
          /usr/lib/python3/dist-packages/lqdg_lcm/telemetry_t.py; do
   check "the package holds $f" grep -qxF "$f" "$WORK/contents"
@@ -91,6 +92,13 @@ check "postrm removes the key and the counters on purge" \
 root=$WORK/root
 mkdir -p "$root"
 dpkg -x "$deb" "$root"
+# The sysctl drop-in lets the command socket have the receive buffer lqdg-fw asks for
+# (LcmCommands::kRecvBufBytes, written there as "<n>u << <shift>").
+want_rmem=$(sed -n 's/.*kRecvBufBytes = \([0-9]*\)u << \([0-9]*\);.*/\1 \2/p' \
+  "$SRC/src/include/lqdg/host/command_lcm.hpp")
+check "60-lqdg.conf raises net.core.rmem_max to the command socket's request" \
+  grep -qx "net.core.rmem_max = $(( ${want_rmem% *} << ${want_rmem#* } ))" \
+  "$root/usr/lib/sysctl.d/60-lqdg.conf"
 # No path of the build machine in anything installed (the programs' strings included).
 for p in "$SRC" "$BUILD"; do
   check "no installed file contains $p" bash -c "! grep -rqaF -- '$p' '$root'"
