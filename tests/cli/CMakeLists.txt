@@ -24,10 +24,10 @@ if(program_lqdg-sil)
                    ${program_lqdg-sil} ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_sil)
   set_tests_properties(cli_lqdg_sil PROPERTIES LABELS "cli;sil" TIMEOUT 600)
 endif()
-if(TARGET lqdg-sweep)
+if(program_lqdg-sweep)
   add_test(NAME cli_lqdg_sweep
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lqdg_sweep.sh
-                   $<TARGET_FILE:lqdg-sweep> ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_sweep)
+                   ${program_lqdg-sweep} ${CMAKE_CURRENT_BINARY_DIR}/cli_lqdg_sweep)
   set_tests_properties(cli_lqdg_sweep PROPERTIES LABELS "cli;sil" TIMEOUT 300)
 endif()
 # The firmware's and the rig simulator's refusals on this CAN-less host; flying is vm_flight.
