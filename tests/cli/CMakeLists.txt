@@ -1,6 +1,6 @@
 # cli/: every program end to end, in bash (checks.sh is the shared harness), label cli.
 
-foreach(t lqdg-design lqdg-candump lqdg-sil lqdg-sweep lqdg-fw lqdg-rig-sim lqdg-cmd)
+foreach(t lqdg-design lqdg-candump lqdg-sil lqdg-sweep lqdg-fw lqdg-rig-sim lqdg-cmd lqdg-log-record)
   if(TARGET ${t})
     lqdg_program(program_${t} ${t})
   endif()
