@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <condition_variable>
 #include <cstring>
@@ -18,6 +19,7 @@
 
 #include "lqdg/base/spsc_queue.hpp"
 #include "lqdg_lcm/event_t.hpp"
+#include "lqdg/host/lcm_url.hpp"
 #include "lqdg/host/telemetry_lcm.hpp"  // check_url
 #include "lqdg/host/text_file.hpp"
 #include "lqdg/host/text_format.hpp"
@@ -30,27 +32,14 @@ std::int64_t wall_clock_us() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000 + ts.tv_nsec / 1000;
 }
 
-std::string command_reader_url(const std::string& url, std::size_t recv_buf_bytes) {
-  if (url.rfind("udpm://", 0) != 0 || url.find("recv_buf_size=") != std::string::npos ||
-      recv_buf_bytes == 0) {
-    return url;
-  }
-  return url + (url.find('?') == std::string::npos ? "?" : "&") +
-         "recv_buf_size=" + std::to_string(recv_buf_bytes);
-}
-
 std::size_t kernel_rmem_max() {
   const int fd = ::open("/proc/sys/net/core/rmem_max", O_RDONLY | O_CLOEXEC);
   if (fd < 0) return 0;
   char buf[32] = {};
   const ssize_t n = ::read(fd, buf, sizeof buf - 1);
   ::close(fd);
-  if (n <= 0) return 0;
   std::size_t v = 0;
-  for (ssize_t i = 0; i < n && buf[i] >= '0' && buf[i] <= '9'; ++i) {
-    if (v > (std::size_t{1} << 40)) return 0;
-    v = v * 10 + static_cast<std::size_t>(buf[i] - '0');
-  }
+  if (n <= 0 || std::from_chars(buf, buf + n, v).ec != std::errc{}) return 0;
   return v;
 }
 
@@ -429,8 +418,7 @@ Result<std::unique_ptr<LcmCommands>> LcmCommands::open(CommandReaderOptions o) {
   // the kernel drops the excess here (by bytes), and the operator's resent disarm finds room.
   // Asked only up to net.core.rmem_max (docs/security.md, "Floods": the board sets it).
   const std::size_t rmem_max = kernel_rmem_max();
-  impl->url = command_reader_url(
-      impl->opt.url, std::min(LcmCommands::kRecvBufBytes, rmem_max > 0 ? rmem_max : 0));
+  impl->url = with_recv_buf_size(impl->opt.url, std::min(LcmCommands::kRecvBufBytes, rmem_max));
   impl->lcm = std::make_unique<lcm::LCM>(impl->url);
   if (!impl->lcm->good()) return error("LCM cannot open '" + impl->opt.url + "' for commands");
   lcm::Subscription* sub = impl->lcm->subscribeFunction(

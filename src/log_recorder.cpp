@@ -10,6 +10,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "lqdg/host/lcm_url.hpp"
 #include "lqdg_lcm/sil_truth_t.hpp"
 #include "lqdg_lcm/stats_t.hpp"
 #include "lqdg_lcm/telemetry_t.hpp"
@@ -140,13 +141,7 @@ void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Sink
 }  // namespace
 
 std::string recording_url(const RecordOptions& o) {
-  std::string url = o.url;
-  if (o.recv_buffer_bytes > 0 && url.rfind("udpm://", 0) == 0 &&
-      url.find("recv_buf_size=") == std::string::npos) {
-    url += url.find('?') == std::string::npos ? '?' : '&';
-    url += "recv_buf_size=" + std::to_string(o.recv_buffer_bytes);
-  }
-  return url;
+  return with_recv_buf_size(o.url, o.recv_buffer_bytes > 0 ? static_cast<std::size_t>(o.recv_buffer_bytes) : 0);
 }
 
 Result<RecordReport> record(const RecordOptions& o, std::ostream& progress,

@@ -20,6 +20,7 @@
 #include "lqdg/base/units.hpp"
 #include "lqdg/host/command_auth.hpp"
 #include "lqdg/host/command_lcm.hpp"
+#include "lqdg/host/lcm_url.hpp"
 
 namespace lqdg::host {
 namespace {
@@ -803,16 +804,16 @@ TEST(Quoted, BoundedAndPrintable) {
 // The command reader's subscription asks the kernel for a larger receive buffer (LCM's udpm
 // recv_buf_size) unless the URL says otherwise or is not udpm.
 TEST(CommandReaderUrl, AsksForTheReceiveBufferOnlyWhereItMeansSomething) {
-  EXPECT_EQ(command_reader_url("udpm://239.255.76.67:7667?ttl=1", 8388608),
+  EXPECT_EQ(with_recv_buf_size("udpm://239.255.76.67:7667?ttl=1", 8388608),
             "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=8388608");
-  EXPECT_EQ(command_reader_url("udpm://239.255.76.67:7667", 4194304),
+  EXPECT_EQ(with_recv_buf_size("udpm://239.255.76.67:7667", 4194304),
             "udpm://239.255.76.67:7667?recv_buf_size=4194304");
-  EXPECT_EQ(command_reader_url("udpm://239.255.76.67:7667?recv_buf_size=1000000", 8388608),
+  EXPECT_EQ(with_recv_buf_size("udpm://239.255.76.67:7667?recv_buf_size=1000000", 8388608),
             "udpm://239.255.76.67:7667?recv_buf_size=1000000")
       << "the operator's own choice";
-  EXPECT_EQ(command_reader_url("memq://", 8388608), "memq://");
-  EXPECT_EQ(command_reader_url("file:///tmp/x.lcm?mode=r", 8388608), "file:///tmp/x.lcm?mode=r");
-  EXPECT_EQ(command_reader_url("udpm://239.255.76.67:7667?ttl=1", 0), "udpm://239.255.76.67:7667?ttl=1")
+  EXPECT_EQ(with_recv_buf_size("memq://", 8388608), "memq://");
+  EXPECT_EQ(with_recv_buf_size("file:///tmp/x.lcm?mode=r", 8388608), "file:///tmp/x.lcm?mode=r");
+  EXPECT_EQ(with_recv_buf_size("udpm://239.255.76.67:7667?ttl=1", 0), "udpm://239.255.76.67:7667?ttl=1")
       << "rmem_max unreadable: LCM's default";
   EXPECT_GT(kernel_rmem_max(), 0U) << "/proc/sys/net/core/rmem_max";
 }

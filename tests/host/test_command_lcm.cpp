@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -497,6 +498,10 @@ long vm_hwm_kib() {
 TEST(CommandReaderHostile, AFloodOfBadDatagramsKeepsMemoryBoundedIsCountedAndTheOperatorStillCommands) {
   Bench b;
   Firmware fw(b.reader());
+  // The reader's socket asks for the larger kernel buffer, up to what the kernel allows.
+  const std::size_t asked = std::min(LcmCommands::kRecvBufBytes, kernel_rmem_max());
+  ASSERT_GT(asked, 0U) << "/proc/sys/net/core/rmem_max";
+  EXPECT_EQ(fw.cmds().subscribed_url(), std::string(kUrl) + "&recv_buf_size=" + std::to_string(asked));
   auto op = b.link();
   ASSERT_TRUE(op);
   ASSERT_TRUE(ask(*op, CommandFields{}).accepted) << "the link works before the flood";

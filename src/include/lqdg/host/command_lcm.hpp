@@ -93,7 +93,7 @@ class LcmCommands {
   [[nodiscard]] const std::string& ack_channel() const { return ack_channel_; }
   [[nodiscard]] bool insecure() const;
   [[nodiscard]] std::size_t key_count() const;
-  /// The URL the reader subscribed with (command_reader_url()): shows the receive buffer asked.
+  /// The URL the reader subscribed with (with_recv_buf_size(), lcm_url.hpp): shows the receive buffer asked.
   [[nodiscard]] const std::string& subscribed_url() const;
   /// Stops the threads; the counter file is written one last time.
   void stop();
@@ -112,10 +112,6 @@ class LcmCommands {
 /// accepted_by_kind (the non-zero ones, by name), the answers and the counter file's writes.
 [[nodiscard]] std::string counters_json(const LcmCommandCounters& c);
 
-/// The URL the command reader subscribes with: `url` itself unless it is udpm:// without a
-/// recv_buf_size, which then asks for `recv_buf_bytes` (callers: at most net.core.rmem_max, or
-/// liblcm warns that the kernel gave less).
-[[nodiscard]] std::string command_reader_url(const std::string& url, std::size_t recv_buf_bytes);
 /// net.core.rmem_max (/proc/sys/net/core/rmem_max), 0 if it cannot be read.
 [[nodiscard]] std::size_t kernel_rmem_max();
 
