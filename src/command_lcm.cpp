@@ -274,7 +274,13 @@ struct LcmCommands::Impl {
   }
 
   void on_message(const lcm::ReceiveBuffer* rbuf) {
-    received.fetch_add(1, std::memory_order_relaxed);
+    // Counted once the datagram is dealt with (refused and answered, or handed to the loop),
+    // on every return: a reader of the counters who saw `received` reach n knows the first n
+    // datagrams are where the loop's next step finds them, not still being checked.
+    struct CountOnReturn {
+      std::atomic<std::uint64_t>& n;
+      ~CountOnReturn() { n.fetch_add(1, std::memory_order_release); }
+    } counted{received};
     // A flood's garbage, unsigned datagrams and unknown keys are refused here in a few
     // comparisons, without a decode, a string or the rate budget; only the few that will be
     // answered go through the full check (for the answer's detail).
@@ -529,7 +535,7 @@ void LcmCommands::report(const LoopEvent& event, LoopState state) {
 LcmCommandCounters LcmCommands::counters() const {
   Impl& m = *impl_;
   LcmCommandCounters c;
-  c.received = m.received.load(std::memory_order_relaxed);
+  c.received = m.received.load(std::memory_order_acquire);
   c.accepted = m.n_accepted.load(std::memory_order_relaxed);
   c.refused = m.n_refused.load(std::memory_order_relaxed);
   for (std::size_t i = 0; i < c.by_outcome.size(); ++i) {

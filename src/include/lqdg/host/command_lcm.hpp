@@ -37,7 +37,7 @@ struct CommandReaderOptions {
 };
 
 struct LcmCommandCounters {
-  std::uint64_t received = 0;  ///< datagrams on the channel
+  std::uint64_t received = 0;  ///< datagrams on the channel, each counted once dealt with
   std::uint64_t accepted = 0;  ///< commands the firmware obeyed (answered accepted)
   std::uint64_t refused = 0;   ///< refused, at the boundary or by the loop
   std::array<std::uint64_t, kOutcomeSlots> by_outcome{};  ///< outcome_slot() -> count
