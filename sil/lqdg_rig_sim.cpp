@@ -159,10 +159,12 @@ int main(int argc, char** argv) {
   double max_abs_after_1s = 0.0;      // largest |roll|, |pitch| from 1 s after the release
   std::uint64_t zero_since_us = 0;    // first time all commands were zero after the AHRS stopped
   const double t_end = o.duration;
+  std::uint64_t steps = 0;  // steps flown (the summary's "steps": overruns are out of these)
   while (!stop.load()) {
     const std::uint64_t now = timer.wait();
     const double t = rig.since_start_s(now);
     if (t >= t_end) break;
+    ++steps;
     rig.set_time(now);
     dc::CanFrame f{};
     std::uint64_t rx_us = 0;
@@ -215,7 +217,8 @@ int main(int argc, char** argv) {
   std::printf(
       "{\"released\": %s, \"release_s\": %.3f, \"final_angle_deg\": [%.4f, %.4f, %.4f], "
       "\"max_tilt_after_1s_deg\": %.4f, \"esc_commands\": %llu, \"ahrs_stop_s\": %.3f, "
-      "\"zero_commands_after_stop_s\": %.4f, \"overruns\": %llu, \"can_aborted\": %llu}\n",
+      "\"zero_commands_after_stop_s\": %.4f, \"steps\": %llu, \"overruns\": %llu, "
+      "\"max_lateness_us\": %llu, \"can_aborted\": %llu}\n",
       released ? "true" : "false",
       released ? static_cast<double>(release_us - t0) * 1e-6 : -1.0, e[0] * lqdg::kDegPerRad, e[1] * lqdg::kDegPerRad,
       e[2] * lqdg::kDegPerRad, max_abs_after_1s * lqdg::kDegPerRad, static_cast<unsigned long long>(rig.escs().commands()),
@@ -223,7 +226,8 @@ int main(int argc, char** argv) {
       zero_since_us != 0 && stop_t >= 0.0
           ? static_cast<double>(zero_since_us - t0) * 1e-6 - stop_t
           : -1.0,
-      static_cast<unsigned long long>(timer.overruns()),
+      static_cast<unsigned long long>(steps), static_cast<unsigned long long>(timer.overruns()),
+      static_cast<unsigned long long>(timer.max_lateness_us()),
       static_cast<unsigned long long>(can.tx_counters().transfers_aborted));
   return released ? 0 : 1;
 }

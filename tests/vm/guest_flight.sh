@@ -11,8 +11,10 @@
 # goes FAILSAFE and the ESCs are commanded to zero.
 #
 # Real time in an emulated CPU: the checks mean something only if the firmware kept its
-# period. A flight in which more than 5 % of the loop's steps overran is not judged but flown
-# again; if the second one overruns too, the test reports itself skipped (77) with the figure.
+# period. A flight in which more than 5 % of the loop's steps overran, or which failed a check
+# while the simulated rig itself fell behind (over 5 % of its steps, or one wake-up later than
+# the 0.25 s the devices may be silent), is not judged but flown again; if the second one is
+# slow too, the test reports itself skipped (77) with the figure.
 set -u
 url='udpm://239.255.76.67:7667?ttl=0'
 ip route add 224.0.0.0/4 dev lo 2>/dev/null || true
@@ -109,6 +111,23 @@ fly() {
     verdict=slow why="the loop overran in $overruns of $steps steps (over 5 %)"
     return
   fi
+  judge
+  # The simulated rig is the test's own real-time program: when it fell behind (over 5 % of
+  # its steps overran, or one wake-up came later than the 0.25 s the widened limits give the
+  # AHRS and the ESCs), the firmware rightly saw its devices late or silent, and a failed
+  # check says nothing about the firmware: such a flight is flown again, not judged.
+  rig_steps=$(sed -n 's/.*"steps": \([0-9]*\).*/\1/p' /tmp/rig.json)
+  rig_overruns=$(sed -n 's/.*"overruns": \([0-9]*\).*/\1/p' /tmp/rig.json)
+  rig_late=$(sed -n 's/.*"max_lateness_us": \([0-9]*\).*/\1/p' /tmp/rig.json)
+  echo "guest_flight: lqdg-rig-sim overran in ${rig_overruns:-?} of ${rig_steps:-?} steps, latest wake-up ${rig_late:-?} us"
+  if [ "$verdict" = fail ] && [ -n "$rig_steps" ] && [ -n "$rig_overruns" ] && [ -n "$rig_late" ] &&
+     { [ $((rig_overruns * 20)) -gt "$rig_steps" ] || [ "$rig_late" -ge 250000 ]; }; then
+    verdict=slow why="$why, but the simulated rig fell behind (overran in $rig_overruns of $rig_steps steps, one wake-up $rig_late us late)"
+  fi
+}
+
+# judge: the checks of one flight flown in real time; sets $verdict and $why.
+judge() {
   [ -z "$why" ] || return
   [ "$rig_status" -eq 0 ] || { why="lqdg-rig-sim exited $rig_status (rig never released: not armed?)"; return; }
   [ "$fw_status" -eq 0 ] || { why="lqdg-fw exited $fw_status"; return; }
