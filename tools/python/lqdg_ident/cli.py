@@ -38,6 +38,8 @@ examples:
   lqdg-sil --scenario sil/scenarios/ident-chirp.toml --out fit
   lqdg-sil --scenario sil/scenarios/ident-prbs.toml --out val
   lqdg-ident fit/lqdg.csv --validate val/lqdg.csv --report ident --write-config patch.toml
+  (the patch scales the design weights to keep the designed closed loop; --weights keep
+  leaves them as configured)
 
 exit status:
   0  identified (and the validation flight, if given, fits at least --min-fit)
@@ -124,9 +126,19 @@ def parser() -> argparse.ArgumentParser:
                         "%% (default 80)")
     p.add_argument("--write-config", metavar="PATCH.toml",
                    help="write the identified keys only (rig inertias or coefficients, "
-                        "design.rotor_tau_s, esc.full_scale_rpm) as TOML")
+                        "design.rotor_tau_s, esc.full_scale_rpm) as TOML, and the design "
+                        "weights as --weights says")
     p.add_argument("--merged-config", metavar="RIG.toml",
-                   help="write the whole --config with the identified keys replaced (comments kept)")
+                   help="write the whole --config with the identified keys replaced (comments "
+                        "kept), the weights as --weights says")
+    p.add_argument("--weights", choices=("scale", "keep"), default=None,
+                   help="the design weights in torque units ([design.game.<axis>] r, rd and "
+                        "[design.lqr.<axis>] r) in --write-config / --merged-config: 'scale' "
+                        "multiplies them by (I_config / I_identified)^2 per axis, which keeps "
+                        "the closed loop the config designed (the design depends on I only "
+                        "through r I^2 and rd I^2) and the game's R_d margin; 'keep' leaves "
+                        "them, so the same weights design a different loop on the identified "
+                        "inertias. Default: scale")
     p.add_argument("--report", metavar="DIR",
                    help="write DIR/identification.md with the fit plots (PNG)")
     p.add_argument("--json", metavar="FILE", help="write the results as JSON ('-': stdout)")
@@ -144,6 +156,9 @@ def main(argv: list[str] | None = None) -> int:
 
     if a.validate_flight is not None and a.validate is None:
         return fail("--validate-flight needs --validate", EXIT_USAGE)
+    if a.weights is not None and not (a.write_config or a.merged_config):
+        return fail("--weights applies to --write-config and --merged-config", EXIT_USAGE)
+    weights_mode = a.weights or "scale"
     try:
         import numpy  # noqa: F401
         import scipy  # noqa: F401
@@ -152,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
                     "(source tools/scripts/venv.sh; run it with .venv/bin/python)")
     from lqdg_ident import fit, report
     from lqdg_ident.flight import FlightError, read_flight
-    from lqdg_ident.rig import AXES, ConfigError, load_rig
+    from lqdg_ident.rig import AXES, ConfigError, load_rig, load_weights
 
     config = a.config or default_config()
     if config is None:
@@ -161,6 +176,8 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.monotonic()
     try:
         rig = load_rig(config)
+        weights = (load_weights(config) if weights_mode == "scale"
+                   and (a.write_config or a.merged_config) else None)
         if a.cutoff_hz > 0.4 / rig.period_s:
             return fail(f"--cutoff-hz {a.cutoff_hz:g} is above 0.4 x the loop rate "
                         f"({0.4 / rig.period_s:g} Hz)", EXIT_USAGE)
@@ -198,6 +215,11 @@ def main(argv: list[str] | None = None) -> int:
     values = res.patch_values(warnings)
     for w in warnings:
         say("warning:", w)
+    scaled = report.scale_weights(res, values, weights) if weights is not None else {}
+    for ax, d in scaled.items():
+        say(f"{ax}: weights r {d['game_r'][0]:g} -> {d['game_r'][1]:g}, rd {d['game_rd'][0]:g} "
+            f"-> {d['game_rd'][1]:g} (x (I_config / I_identified)^2 = {d['factor']:.4g}: the "
+            "designed loop kept; --weights keep leaves them)")
     validation = None
     code = EXIT_OK
     if g is not None:
@@ -220,10 +242,10 @@ def main(argv: list[str] | None = None) -> int:
                                                                  else sys.argv[1:]))
     try:
         if a.write_config:
-            report.write_patch(a.write_config, res, values, f.name)
+            report.write_patch(a.write_config, res, values, f.name, scaled)
             say(f"wrote {a.write_config}")
         if a.merged_config:
-            report.write_merged(a.merged_config, res, values)
+            report.write_merged(a.merged_config, res, values, scaled)
             say(f"wrote {a.merged_config}")
         if a.report:
             d = pathlib.Path(a.report)
@@ -239,11 +261,13 @@ def main(argv: list[str] | None = None) -> int:
                                 seg_times(g, per_axis), per_axis)
                 plots.append("validation.png")
             (d / "identification.md").write_text(
-                report.markdown(res, values, validation, plots, warnings, command),
+                report.markdown(res, values, validation, plots, warnings, command, scaled,
+                                weights_mode),
                 encoding="utf-8")
             say(f"wrote {d / 'identification.md'} and {', '.join(plots)}")
         if a.json:
-            text = json.dumps(report.to_json(res, values, validation), indent=2)
+            text = json.dumps(report.to_json(res, values, validation, scaled, weights_mode),
+                              indent=2)
             if a.json == "-":
                 print(text)
             else:

@@ -8,7 +8,13 @@ import pathlib
 import numpy as np
 
 from lqdg_ident.fit import AxisFit
-from lqdg_ident.rig import AXES, INERTIA_KEYS, Rig
+from lqdg_ident.rig import AXES, INERTIA_KEYS, Rig, Weights
+
+WEIGHTS_WHY = ("the weights are in torque units and the design (double integrator or delay "
+               "aware) depends on an axis' inertia I only through r I^2 and rd I^2, so "
+               "scaling r and rd by (I_config / I_identified)^2 keeps the designed closed loop "
+               "(the same poles; gains on rate, angle and integral x I_identified / I_config) "
+               "and the game's margin rd / rd_min (docs/identification.md, \"Redesign\")")
 
 
 def sig(x: float, n: int = 5) -> float:
@@ -79,7 +85,37 @@ class Result:
                 f"{sig(r['friction_ci'], 2)} N m s/rad" for r in self.rows]
 
 
-def write_patch(path: str, res: Result, values: dict, source: str) -> None:
+def scale_weights(res: Result, values: dict, weights: dict[str, Weights]) -> dict:
+    """axis -> the config's weights in torque units scaled by (I_config / I_identified)^2,
+    with I_identified as written in the patch (so the designed loop is the config's exactly).
+    Only the axes whose inertia was identified (--solve inertia): with --solve coefficients
+    the inertias are the config's and the identified coefficients correct the torque itself."""
+    out = {}
+    for r in res.rows:
+        key = INERTIA_KEYS[AXES.index(r["axis"])]
+        i_id = values.get("rig", {}).get(key) if res.solve == "inertia" else None
+        if i_id is None:
+            continue
+        i_cfg = res.rig.inertia[AXES.index(r["axis"])]
+        f = (i_cfg / i_id) ** 2
+        w = weights[r["axis"]]
+        out[r["axis"]] = {"inertia_config": i_cfg, "inertia": i_id, "factor": f,
+                          "game_r": [w.game_r, sig(w.game_r * f, 6)],
+                          "game_rd": [w.game_rd, sig(w.game_rd * f, 6)],
+                          "lqr_r": [w.lqr_r, sig(w.lqr_r * f, 6)]}
+    return out
+
+
+def weight_items(scaled: dict):
+    """(axis, table path, key, old, new) for every scaled weight."""
+    for ax, d in scaled.items():
+        yield ax, ("design", "game", ax), "r", *d["game_r"]
+        yield ax, ("design", "game", ax), "rd", *d["game_rd"]
+        yield ax, ("design", "lqr", ax), "r", *d["lqr_r"]
+
+
+def write_patch(path: str, res: Result, values: dict, source: str,
+                scaled: dict | None = None) -> None:
     import tomlkit
 
     doc = tomlkit.document()
@@ -98,27 +134,72 @@ def write_patch(path: str, res: Result, values: dict, source: str) -> None:
             if c:
                 t[k].comment(f"+- {sig(c, 2)} (95 %)")
         doc.add(table, t)
+    if scaled:
+        # the weights scaled to keep the designed closed loop (--weights scale)
+        if "design" not in doc:
+            doc.add("design", tomlkit.table())
+        for kind in ("game", "lqr"):
+            sup = tomlkit.table(is_super_table=True)
+            for ax, d in scaled.items():
+                t = tomlkit.table()
+                if kind == "game":
+                    t.add(tomlkit.comment(f"{ax}: r and rd x ({sig(d['inertia_config'])} / "
+                                          f"{sig(d['inertia'])})^2 = {d['factor']:.5g} (were "
+                                          f"{d['game_r'][0]:g} and {d['game_rd'][0]:g}): keeps "
+                                          "the designed closed loop."))
+                    if ax == next(iter(scaled)):
+                        for line in _wrap("Why: " + WEIGHTS_WHY + ". lqdg-ident --weights keep "
+                                          "leaves the weights as they are."):
+                            t.add(tomlkit.comment(line))
+                    t.add("r", d["game_r"][1])
+                    t.add("rd", d["game_rd"][1])
+                else:
+                    t.add(tomlkit.comment(f"{ax}: the LQR baseline's r x {d['factor']:.5g} "
+                                          f"(was {d['lqr_r'][0]:g}), the same rule"))
+                    t.add("r", d["lqr_r"][1])
+                sup.add(ax, t)
+            doc["design"].add(kind, sup)
     pathlib.Path(path).write_text(tomlkit.dumps(doc), encoding="utf-8")
 
 
-def write_merged(path: str, res: Result, values: dict) -> None:
-    """The whole config with the identified keys replaced (its comments kept)."""
+def _wrap(text: str, width: int = 94) -> list[str]:
+    import textwrap
+
+    return textwrap.wrap(text, width)
+
+
+def write_merged(path: str, res: Result, values: dict, scaled: dict | None = None) -> None:
+    """The whole config with the identified keys replaced (its comments kept), and the weights
+    scaled if `scaled` (their comment then says by how much)."""
     import tomlkit
 
     doc = tomlkit.parse(pathlib.Path(res.rig.path).read_text(encoding="utf-8"))
     for table, kv in values.items():
         for k, v in kv.items():
             doc[table][k] = v
+    for ax, tpath, k, old, new in weight_items(scaled or {}):
+        t = doc
+        for name in tpath:
+            t = t[name]
+        was = t[k].trivia.comment.lstrip("#").strip()
+        item = tomlkit.item(new)
+        d = scaled[ax]
+        item.comment((was + "; " if was else "") +
+                     f"lqdg-ident: {old:g} x ({sig(d['inertia_config'])} / {sig(d['inertia'])})^2,"
+                     " keeps the designed loop")
+        t[k] = item
     pathlib.Path(path).write_text(tomlkit.dumps(doc), encoding="utf-8")
 
 
-def to_json(res: Result, values: dict, validation: dict | None) -> dict:
+def to_json(res: Result, values: dict, validation: dict | None,
+            scaled: dict | None = None, weights_mode: str = "scale") -> dict:
     out = {"flight": res.flight, "config": res.rig.path, "solve": res.solve,
            "rotors": {"measured": res.rotors.measured, "esc_gain": res.rotors.s,
                       "esc_gain_ci": res.rotors.s_ci,
                       "tau_per_axis": dict(zip(AXES, res.rotors.tau)),
                       "rms_rad_s": res.rotors.rms},
-           "axes": res.rows, "not_identified": [str(e) for e in res.failed], "patch": values}
+           "axes": res.rows, "not_identified": [str(e) for e in res.failed], "patch": values,
+           "weights": {"mode": weights_mode, "scaled": scaled or {}}}
     if validation is not None:
         out["validation"] = {k: v for k, v in validation.items() if k != "per_axis"}
         out["validation"]["axes"] = {AXES[a]: {k: x for k, x in d.items() if k != "series"}
@@ -177,7 +258,8 @@ def plot_fit(path: pathlib.Path, title: str, T: np.ndarray, per_axis: dict) -> N
 
 
 def markdown(res: Result, values: dict, validation: dict | None, plots: list[str],
-             warnings: list[str], command: str) -> str:
+             warnings: list[str], command: str, scaled: dict | None = None,
+             weights_mode: str = "scale") -> str:
     L = ["# Rig identification", "",
          f"Flight: `{res.flight}`; config: `{res.rig.path}`; solved for: "
          f"{'the inertias (thrust/drag coefficients as configured)' if res.solve == 'inertia' else 'the thrust/drag coefficient scale (inertias as configured)'}.",
@@ -218,7 +300,15 @@ def markdown(res: Result, values: dict, validation: dict | None, plots: list[str
     for table, kv in values.items():
         L.append(f"[{table}]")
         L += [f"{k} = {v!r}" for k, v in kv.items()]
+    for ax, tpath, k, old, new in weight_items(scaled or {}):
+        L.append(f"{'.'.join(tpath)}.{k} = {new!r}  # was {old!r}")
     L += ["```", ""]
+    if scaled:
+        L += ["Design weights (`--weights scale`, the default): " + WEIGHTS_WHY + ". " +
+              "; ".join(f"{ax} x {d['factor']:.5g}" for ax, d in scaled.items()) + ".", ""]
+    elif weights_mode == "keep":
+        L += ["Design weights: kept as configured (`--weights keep`); the identified "
+              "inertias then change the designed closed loop.", ""]
     if validation is not None:
         L += ["## Validation on a second flight", "",
               f"Flight: `{validation['flight']}` (not used for the fit). Fit % = 100 (1 − "

@@ -52,3 +52,35 @@ def load_rig(path: str) -> Rig:
                arm_length=get("rig", "arm_length"), rotor_tau_s=get("design", "rotor_tau_s"),
                full_scale_rpm=get("esc", "full_scale_rpm"), period_s=get("loop", "period_s"),
                sensor_latency_s=get("design", "sensor_latency_s", zero_ok=True), path=str(path))
+
+
+@dataclasses.dataclass
+class Weights:
+    """One axis' design weights that carry torque units: the game's R and R_d
+    ([design.game.<axis>] r, rd) and the LQR baseline's R ([design.lqr.<axis>] r)."""
+    game_r: float
+    game_rd: float
+    lqr_r: float
+
+
+def load_weights(path: str) -> dict[str, Weights]:
+    """axis -> its weights, from the config (checked as load_rig checks its numbers)."""
+    try:
+        doc = tomllib.loads(pathlib.Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
+        raise ConfigError(f"{path}: {e}") from None
+
+    def get(kind: str, axis: str, key: str) -> float:
+        name = f"design.{kind}.{axis}.{key}"
+        try:
+            v = doc["design"][kind][axis][key]
+        except (KeyError, TypeError):
+            raise ConfigError(f"{path}: {name}: missing (--weights scale scales it; "
+                              "--weights keep leaves the weights alone)") from None
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0 or \
+                v == float("inf"):
+            raise ConfigError(f"{path}: {name}: must be a positive number, is {v!r}")
+        return float(v)
+
+    return {ax: Weights(get("game", ax, "r"), get("game", ax, "rd"), get("lqr", ax, "r"))
+            for ax in AXES}
