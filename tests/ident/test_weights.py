@@ -22,7 +22,9 @@ lqdg-ident scales them by (I_config / I_identified)^2. Checked here on a hand-ma
 """
 from __future__ import annotations
 
+import contextlib
 import copy
+import io
 import pathlib
 import sys
 import tempfile
@@ -199,12 +201,19 @@ def test_bad_weights_are_refused_by_name():
                 raise AssertionError(f"{new!r} accepted")
 
 
-def test_cli_usage(capsys=None):
-    assert cli.main(["no-such.csv", "--weights", "keep", "-q"]) == cli.EXIT_USAGE
+def test_cli_usage():
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = cli.main(["no-such.csv", "--weights", "keep", "-q"])
+    assert code == cli.EXIT_USAGE and "--weights applies to --write-config" in err.getvalue(), \
+        (code, err.getvalue())
+    err = io.StringIO()
     try:
-        cli.main(["no-such.csv", "--weights", "bogus"])
+        with contextlib.redirect_stderr(err):
+            cli.main(["no-such.csv", "--weights", "bogus"])
     except SystemExit as e:
-        assert e.code == cli.EXIT_USAGE
+        assert e.code == cli.EXIT_USAGE and "invalid choice: 'bogus'" in err.getvalue(), \
+            (e.code, err.getvalue())
     else:
         raise AssertionError("--weights bogus accepted")
 
