@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # lqdg-ident end to end on SIL flights (ctest "ident_cli"; issue 14, docs/identification.md):
 # a short chirp flight is identified (the config's inertias and rotor time constant come back
-# within 3 % / 10 %), the patch holds exactly the identified keys, the merged config flies in
-# lqdg-sil, the report and its plots are written; a validation flight of the same rig passes
+# within 3 % / 10 %), the patch holds exactly the identified keys and the design weights
+# scaled by (I_config / I_identified)^2 (--weights scale, the default; --weights keep writes
+# none), the merged config flies in lqdg-sil, the report and its plots are written; a validation flight of the same rig passes
 # (exit 0), one of a rig 30 % heavier fails (exit 3). Then the refusals: usage (exit 2), a
 # missing file, a directory, a CSV that is not a flight, a flight too short, a flight without
 # excitation, an axis asked for that the flight does not excite (exit 1, each with its reason).
@@ -52,7 +53,7 @@ fly pitchonly --scenario "$WORK/level.toml" --excitation 'pitch:chirp:2:0.2-1.5@
 
 # --help: every flag and the exit codes
 "${IDENT[@]}" --help >"$WORK/help" || fail "--help exits $?"
-for s in --validate --write-config --merged-config --report --json --solve --axes --flight \
+for s in --validate --write-config --merged-config --weights --report --json --solve --axes --flight \
          --max-ci --min-fit "exit status:" "  3  identified, but the validation"; do
   grep -qF -- "$s" "$WORK/help" || fail "--help lacks $s"
 done
@@ -70,7 +71,8 @@ cfg = tomllib.loads(pathlib.Path(sys.argv[2]).read_text())
 r = json.loads((w / "r.json").read_text())
 patch = tomllib.loads((w / "patch.toml").read_text())
 bad = []
-want = {"rig": {"ixx", "iyy", "izz"}, "design": {"rotor_tau_s"}, "esc": {"full_scale_rpm"}}
+want = {"rig": {"ixx", "iyy", "izz"}, "design": {"rotor_tau_s", "game", "lqr"},
+        "esc": {"full_scale_rpm"}}
 if {k: set(v) for k, v in patch.items()} != want:
     bad.append(f"patch keys {patch} are not {want}")
 for i, k in enumerate(("ixx", "iyy", "izz")):
@@ -90,6 +92,17 @@ if not v["ok"] or v["min_fit"] < 80:
 merged = tomllib.loads((w / "rig.toml").read_text())
 if merged["rig"]["ixx"] != patch["rig"]["ixx"] or merged["loop"] != cfg["loop"]:
     bad.append("the merged config is not the config with the patch")
+# --weights scale (the default): r and rd x (I_config / I_identified)^2 in patch and merged
+for i, ax in enumerate(("roll", "pitch", "yaw")):
+    f = (cfg["rig"][("ixx", "iyy", "izz")[i]] / patch["rig"][("ixx", "iyy", "izz")[i]]) ** 2
+    for kind, k in (("game", "r"), ("game", "rd"), ("lqr", "r")):
+        want_w = cfg["design"][kind][ax][k] * f
+        for name, doc in (("patch", patch), ("merged config", merged)):
+            got = doc["design"][kind][ax][k]
+            if abs(got / want_w - 1) > 1e-5:
+                bad.append(f"{name}: design.{kind}.{ax}.{k} {got}, not {want_w:.6g}")
+    if merged["design"]["game"][ax]["q"] != cfg["design"]["game"][ax]["q"]:
+        bad.append(f"merged config: the {ax} q changed")
 for f in ("identification.md", "fit.png", "validation.png"):
     p = w / "report" / f
     if not p.is_file() or (f.endswith(".png") and p.read_bytes()[:8] != b"\x89PNG\r\n\x1a\n"):
@@ -117,6 +130,16 @@ expect 2 "unrecognized arguments" "${IDENT[@]}" "$WORK/fit/lqdg.csv" --bogus
 expect 2 "outside [0.1, 10] s" "${IDENT[@]}" "$WORK/fit/lqdg.csv" --segment-s 0
 expect 2 "expected a comma list of roll, pitch, yaw" "${IDENT[@]}" "$WORK/fit/lqdg.csv" --axes tilt
 expect 2 "--validate-flight needs --validate" "${IDENT[@]}" "$WORK/fit/lqdg.csv" --validate-flight 1
+expect 2 "--weights applies to --write-config and --merged-config" "${IDENT[@]}" \
+    "$WORK/fit/lqdg.csv" --weights keep
+expect 2 "invalid choice: 'both'" "${IDENT[@]}" "$WORK/fit/lqdg.csv" --weights both
+# --weights keep: the patch holds the identified keys only
+"${IDENT[@]}" "$WORK/fit/lqdg.csv" --weights keep --write-config "$WORK/keep.toml" 2>"$WORK/err" ||
+  fail "--weights keep exits $?"
+grep -q '^\[design.game' "$WORK/keep.toml" && fail "--weights keep wrote weights: $(cat "$WORK/keep.toml")"
+sed 's/^rd = 16.0 *$/rd = -16.0/' "$REPO/config/rig.toml" >"$WORK/badrd.toml"
+expect 1 "design.game.pitch.rd: must be a positive number" "${IDENT[@]}" "$WORK/fit/lqdg.csv" \
+    --config "$WORK/badrd.toml" --write-config "$WORK/x.toml"
 expect 1 "not a regular file" "${IDENT[@]}" "$WORK/nonexistent.csv"
 mkdir -p "$WORK/dir.csv"
 expect 1 "not a regular file" "${IDENT[@]}" "$WORK/dir.csv"

@@ -5,10 +5,13 @@ off by up to 2x, bearing friction, an ESC full scale or thrust/drag coefficients
 from the config), fly the chirp excitation (fit) and the PRBS one (validation) with lqdg-sil
 against the rig while the gains come from the unchanged config, run lqdg-ident, and compare
 with the true values: inertia (or coefficient scale) within 3 %, rotor time constant within
-10 %. Then fly the default scenario three ways: the nominal rig with the config's gains, the
-perturbed rig with the config's gains, the perturbed rig with gains designed from the
-identified config (lqdg-sil designs its gains from --config, as lqdg-design does), and report
-how far each flight's metrics are from the nominal ones.
+10 %. Then fly the default scenario on the nominal rig with the config's gains and on the
+perturbed rig with: the config's gains; gains designed from the identified config with the
+config's weights kept (lqdg-sil designs its gains from --config, as lqdg-design does); gains
+from the identified config as lqdg-ident writes it by default (--weights scale: r and rd x
+(I_config / I_identified)^2, which keeps the designed closed loop); with --design, the
+identified config with R_d re-chosen as twice the smallest admissible. Report how far each
+flight's metrics are from the nominal ones.
 
     python -m lqdg_ident.silcheck --sil build/ci/bin/lqdg-sil --out DIR [--quick]
 
@@ -108,6 +111,18 @@ def rechoose_rd(design: str, config: pathlib.Path, out: pathlib.Path, log) -> di
     return rds
 
 
+def merged_keep(config: str, patch: dict) -> str:
+    """config with the identified keys of `patch` replaced and its weights kept: what
+    lqdg-ident --weights keep --merged-config writes."""
+    import tomlkit
+
+    doc = tomlkit.parse(pathlib.Path(config).read_text(encoding="utf-8"))
+    for table, kv in patch.items():
+        for k, v in kv.items():
+            doc[table][k] = v
+    return tomlkit.dumps(doc)
+
+
 def distance(m: dict, nominal: dict) -> float:
     """Mean relative distance of the lqdg flight's metrics from the nominal flight's."""
     d, n = 0.0, 0
@@ -162,13 +177,17 @@ def main(argv=None) -> int:
                 sc.write_text(scenario_text(scen / f"ident-{kind}.toml", plant, scale),
                               encoding="utf-8")
                 files[kind] = fly(a.sil, a.config, str(sc), d / kind, log)
+            # the default --weights scale: the merged config keeps the designed closed loop
             r = run([sys.executable, "-m", "lqdg_ident", files["chirp"], "--validate",
                      files["prbs"], "--config", a.config, "--solve", solve, "--json",
-                     d / "ident.json", "--merged-config", d / "identified.toml",
+                     d / "ident.json", "--merged-config", d / "identified-scaled.toml",
                      "--write-config", d / "patch.toml", "--report", d / "report", "-q"], log)
             if r.returncode not in (0, 3):
                 raise RuntimeError(f"lqdg-ident failed (exit {r.returncode}): {r.stderr.strip()}")
             ident = json.loads((d / "ident.json").read_text())
+            # the same identified keys with the config's weights (--weights keep)
+            (d / "identified.toml").write_text(merged_keep(a.config, ident["patch"]),
+                                               encoding="utf-8")
         except (RuntimeError, OSError, ValueError) as e:
             print(f"  FAIL: {e}", file=sys.stderr)
             results.append({"case": name, "error": str(e)})
@@ -227,12 +246,16 @@ def main(argv=None) -> int:
             rd = d / "default-redesigned.toml"
             rd.write_text(scenario_text(scen / "default.toml", rel, 1.0), encoding="utf-8")
             fly(a.sil, str(d / "identified.toml"), str(rd), d / "redesigned", log)
+            fly(a.sil, str(d / "identified-scaled.toml"), str(rd), d / "redesigned-scaled", log)
             mm = json.loads((d / "mismatched" / "metrics.json").read_text())
             mr = json.loads((d / "redesigned" / "metrics.json").read_text())
+            ms = json.loads((d / "redesigned-scaled" / "metrics.json").read_text())
             entry["closed_loop"] = {
                 "distance_mismatched": distance(mm, nominal_metrics),
                 "distance_redesigned": distance(mr, nominal_metrics),
-                "mismatched": mm["lqdg"], "redesigned": mr["lqdg"],
+                "distance_scaled": distance(ms, nominal_metrics),
+                "mismatched": mm["lqdg"], "redesigned": mr["lqdg"], "scaled": ms["lqdg"],
+                "weights": ident.get("weights", {}).get("scaled", {}),
                 "nominal": nominal_metrics["lqdg"]}
             if a.design:
                 rds = rechoose_rd(a.design, d / "identified.toml", d / "identified-rd.toml", log)
@@ -277,16 +300,20 @@ def table(results: list, quick: bool, seconds: float) -> str:
         for e in results if "error" not in e), ""]
     L += ["Closed loop, default scenario (lqdg): mean relative distance of settling time, "
           "overshoot, peak deviation and IAE from the nominal flight", "",
-          "| case | config gains on the true rig | gains from the identified config | identified config, R_d = 2 x smallest admissible |",
-          "|---|---|---|---|"]
+          "| case | config gains on the true rig | identified config, weights kept | identified config, weights x (I_cfg/I_id)^2 (lqdg-ident's default) | identified config, R_d = 2 x smallest admissible |",
+          "|---|---|---|---|---|"]
     for e in results:
         c = e.get("closed_loop")
         if c:
             rd = (f"{100 * c['distance_redesigned_rd']:.1f} % (R_d " +
                   ", ".join(f"{v:g}" for v in c["rd"].values()) + ")"
                   if "distance_redesigned_rd" in c else "—")
+            w = c.get("weights") or {}
+            sc = (f"{100 * c['distance_scaled']:.1f} %" +
+                  (" (R_d " + ", ".join(f"{w[ax]['game_rd'][1]:.4g}" for ax in AXES if ax in w)
+                   + ")" if w else ""))
             L.append(f"| {e['case']} | {100 * c['distance_mismatched']:.1f} % | "
-                     f"{100 * c['distance_redesigned']:.1f} % | {rd} |")
+                     f"{100 * c['distance_redesigned']:.1f} % | {sc} | {rd} |")
     return "\n".join(L) + "\n"
 
 
