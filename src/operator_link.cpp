@@ -150,7 +150,8 @@ Result<SenderState> SenderState::open(const std::string& dir, std::uint32_t key_
   SenderState s;
   s.path_ = dir + "/sender-" + std::to_string(key_id);
   if (sender != 0) {
-    s.path_ += "-" + std::to_string(sender);
+    s.path_ += '-';  // not "-" + to_string(): GCC 12's false -Wrestrict at -O2 (bug 105329)
+    s.path_ += std::to_string(sender);
     s.fixed_sender_ = true;
   }
   if (const Result<void> c = crypto_init(); !c) return c.error();

@@ -184,8 +184,19 @@ Nesting nesting_problem(std::string_view text) {
 }
 
 /// How a table is named in a message: "[rig]", "[disturbance[2]]", "the top level".
+/// open + text + close, appended to one string: `"[" + std::string(text) + "]"` trips GCC 12's
+/// false -Wrestrict at -O2 (GCC bug 105329), a warning the release presets would print.
+std::string enclosed(std::string_view open, std::string_view text, std::string_view close) {
+  std::string s;
+  s.reserve(open.size() + text.size() + close.size());
+  s += open;
+  s += text;
+  s += close;
+  return s;
+}
+
 std::string section_of(std::string_view key) {
-  return key.empty() ? std::string("the top level") : "[" + std::string(key) + "]";
+  return key.empty() ? std::string("the top level") : enclosed("[", key, "]");
 }
 
 }  // namespace
@@ -405,7 +416,7 @@ bool TomlTable::to_int64(const toml::node& n, const std::string& key, std::strin
 bool TomlTable::number(std::string_view name, double& out, Need need, std::string_view what) {
   if (!ok()) return false;
   const toml::node* n = nullptr;
-  if (!lookup(name, need, "<" + std::string(what) + ">", n)) return false;
+  if (!lookup(name, need, enclosed("<", what, ">"), n)) return false;
   return n == nullptr || to_double(*n, key_of(name), what, out);
 }
 
@@ -413,7 +424,7 @@ bool TomlTable::integer(std::string_view name, std::int64_t& out, Need need,
                         std::string_view what) {
   if (!ok()) return false;
   const toml::node* n = nullptr;
-  if (!lookup(name, need, "<" + std::string(what) + ">", n)) return false;
+  if (!lookup(name, need, enclosed("<", what, ">"), n)) return false;
   return n == nullptr || to_int64(*n, key_of(name), what, out);
 }
 
@@ -442,7 +453,7 @@ bool TomlTable::string(std::string_view name, std::string& out, Need need,
                        std::string_view what) {
   if (!ok()) return false;
   const toml::node* n = nullptr;
-  if (!lookup(name, need, "\"<" + std::string(what) + ">\"", n)) return false;
+  if (!lookup(name, need, enclosed("\"<", what, ">\""), n)) return false;
   if (n == nullptr) return true;
   doc_->remember(key_of(name), n->source());
   const auto* s = n->as_string();
@@ -476,7 +487,7 @@ bool TomlTable::choice(std::string_view name, std::span<const char* const> names
   if (!ok()) return false;
   const std::string valid = list_of(names, true);
   const toml::node* n = nullptr;
-  if (!lookup(name, need, names.empty() ? "" : "\"" + std::string(names[0]) + "\"", n,
+  if (!lookup(name, need, names.empty() ? "" : enclosed("\"", names[0], "\""), n,
               "valid values: " + valid)) {
     return false;
   }
@@ -507,7 +518,7 @@ bool TomlTable::choices(std::string_view name, std::span<const char* const> name
   if (!ok()) return false;
   const std::string valid = list_of(names, true);
   const toml::node* n = nullptr;
-  if (!lookup(name, need, "[" + valid + "]", n)) return false;
+  if (!lookup(name, need, enclosed("[", valid, "]"), n)) return false;
   if (n == nullptr) return true;
   const std::string key = key_of(name);
   doc_->remember(key, n->source());
