@@ -73,13 +73,15 @@ void print_summary(const Snapshot& s, const host::LcmCommandCounters& cc, Comman
       "\"outages\": %llu, \"reopens\": %llu, \"frames_written\": %llu, \"transfers_sent\": %llu, "
       "\"transfers_aborted\": %llu, \"busy_refusals\": %llu, \"esc_commands_replaced\": %u, "
       "\"bus\": \"%s\"}, \"tx_refusals\": %llu, \"rx_budget_hits\": %llu, "
-      "\"command_mode\": \"%s\", \"commands\": %s, \"telemetry_dropped\": %llu",
+      "\"rx_after_wake\": %llu, \"command_mode\": \"%s\", \"commands\": %s, "
+      "\"telemetry_dropped\": %llu",
       s.t_s, u(s.steps), u(s.overruns), u(s.max_late_us), to_string(s.state),
       s.armed_once ? "true" : "false", s.angle[0] * kDegPerRad, s.angle[1] * kDegPerRad,
       s.angle[2] * kDegPerRad, u(s.can.rx_frames), u(s.can.rx_kernel_drops),
       u(s.can.error_frames), u(s.can.outages), u(s.can.reopens), u(s.tx.frames_written),
       u(s.tx.transfers_sent), u(s.tx.transfers_aborted), u(s.tx.busy_refusals), s.esc_replaced,
       s.sim ? "sim" : host::to_string(s.bus), u(s.flight.tx_refusals), u(s.flight.rx_budget_hits),
+      u(s.flight.rx_after_wake),
       to_string(mode), host::counters_json(cc).c_str(), u(tel_dropped));
   if (s.sim) {
     const SimRigStatus& r = s.sim_rig;

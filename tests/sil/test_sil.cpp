@@ -10,10 +10,13 @@
 #include <vector>
 
 #include "lqdg/control/loop_instances.hpp"
+#include "lqdg/dronecan/settings.hpp"
+#include "lqdg/flight/stack.hpp"
 #include "lqdg/host/config_toml.hpp"
 #include "sil/metrics.hpp"
 #include "sil/outputs.hpp"
 #include "sil/scenario.hpp"
+#include "sil/sim_rig.hpp"
 #include "sil/simulation.hpp"
 
 namespace {
@@ -542,6 +545,57 @@ TEST(SilFlight, NoControlDriftsAndAWrongAhrsNodeNeverArms) {
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.failure.find("did not arm"), std::string::npos) << r.failure;
   EXPECT_NE(r.failure.find("ahrs_stale"), std::string::npos) << r.failure;
+}
+
+// The firmware's step wakes at now_us and then drains the bus: a frame that reaches the bus in
+// between carries a later stamp (SocketCAN stamps on arrival, or on the read). Here every
+// device frame of the step is put on the bus `lag` after the step's time, as when the drain
+// runs that much after the wake-up. The stack must take those as fresh, not as samples from
+// the future (ahrs_stale) or ESCs stamped ahead (esc_missing): it arms and holds the rig.
+// (The arm64 VM flight, whose emulated step drains the bus milliseconds after its wake-up,
+// went ARMING -> FAILSAFE (esc_missing) this way.)
+TEST(FlightStackClock, FramesThatArriveWhileTheStepDrainsTheBusAreFresh) {
+  const std::uint64_t period = setup().period_us;
+  // Lags under a period: each step's frames are all taken in that step.
+  for (const std::uint64_t lag : {std::uint64_t{0}, period / 8, 3 * period / 4}) {
+    SCOPED_TRACE(lag);
+    const std::uint64_t t0 = 1'000'000;
+    SimRig rig(SimRigParams::from_config(config()), t0);
+    FlightStack<double> stack(setup(), dronecan::node_settings<double>(config()), t0);
+    OperatorCommand<double> cmd{};
+    cmd.controller = config().control.controller;
+    cmd.heartbeat = true;
+    bool failsafe = false, released = false;
+    std::uint64_t armed_at = 0;
+    std::uint64_t step = 0;
+    for (std::uint64_t now = t0; now < t0 + 3'000'000; now += period, ++step) {
+      rig.set_time(now + lag);  // the devices' frames of this step are on the bus lag later
+      rig.deliver_ahrs();
+      rig.publish_escs();
+      cmd.request = step == 100 ? Request::arm : Request::none;
+      stack.step(now, cmd, rig.stack_port(), nullptr);
+      failsafe = failsafe || stack.loop().state() == LoopState::failsafe;
+      if (armed_at == 0 && stack.loop().state() == LoopState::armed) armed_at = now;
+      const Vec4 w = rig.receive_escs();
+      if (rig.held() && rig.rotors_at(0.9)) {
+        rig.release();
+        released = true;
+      }
+      rig.step_plant(static_cast<double>(period) * 1e-6, w, Vec3{});
+      (void)rig.sample_ahrs();
+    }
+    EXPECT_FALSE(failsafe) << to_string(stack.outputs().telemetry.event.reason);
+    EXPECT_NE(armed_at, 0U);
+    EXPECT_TRUE(released);
+    EXPECT_LT(std::abs(rig.state().euler[0]), 0.5 * kRadPerDeg);
+    EXPECT_LT(std::abs(rig.state().euler[1]), 0.5 * kRadPerDeg);
+    if (lag == 0) {
+      EXPECT_EQ(stack.counters().rx_after_wake, 0U);
+    } else {  // every AHRS and ESC frame of every step came in after its wake-up
+      EXPECT_GT(stack.counters().rx_after_wake, stack.counters().steps);
+      EXPECT_EQ(stack.counters().rx_after_wake, stack.counters().rx_frames);
+    }
+  }
 }
 
 TEST(SilFlight, CsvAndMetricsJsonHaveTheDocumentedShape) {

@@ -7,7 +7,8 @@
 //   bus <──frames── TX queue <── RawCommand (every step), NodeStatus (1 Hz) <──┘
 //                                                     telemetry ──> TelemetrySink
 //
-// One step(): take the frames received since the last step (at most kRxBudget), step the loop,
+// One step(): take the frames received since the last step (at most kRxBudget; one stamped after
+// the step's time counts as received at it), step the loop,
 // queue its ESC command as one RawCommand, let the node queue what is due, hand queued frames
 // to the bus in order until it refuses one (that one is offered again next step, never
 // skipped), publish the telemetry record. No heap, no exceptions, bounded work per step.
@@ -27,6 +28,7 @@ struct FlightCounters {
   std::uint64_t steps = 0;
   std::uint64_t rx_frames = 0;       ///< frames taken from the bus
   std::uint64_t rx_budget_hits = 0;  ///< steps that left frames on the bus (more than kRxBudget)
+  std::uint64_t rx_after_wake = 0;   ///< frames stamped after the step's now_us, taken as now_us
   std::uint64_t tx_frames = 0;       ///< frames the bus accepted
   std::uint64_t tx_refusals = 0;     ///< steps whose TX flush stopped at a refused frame
   std::uint64_t esc_command_refused = 0;  ///< RawCommands the TX queue had no room for
@@ -51,6 +53,15 @@ class FlightStack {
     std::uint64_t rx_us = 0;
     std::size_t n = 0;
     for (; n < kRxBudget && bus.receive(f, rx_us); ++n) {
+      // A frame that reached the bus while this step drains it, after the wake-up at now_us,
+      // carries a later stamp (SocketCAN's, or the read time). The loop judges its inputs as
+      // of now_us and reads a stamp from the future as stale (loop.hpp), so such an AHRS
+      // sample or ESC status, the freshest there is, would fail the step. It is taken as
+      // received at now_us and counted (rx_after_wake); the order of the stamps is kept.
+      if (rx_us > now_us) {
+        rx_us = now_us;
+        ++counters_.rx_after_wake;
+      }
       (void)node_.on_frame(rx_us, f.id, f.data.data(), f.len);
     }
     counters_.rx_frames += n;
