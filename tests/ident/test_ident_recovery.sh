@@ -4,8 +4,9 @@
 # true values, and the default scenario flown with gains from the identified config: both with
 # the config's weights and with the weights lqdg-ident writes by default (x (I_cfg/I_id)^2,
 # keeping the designed closed loop), each closer to the nominal flight's metrics than the
-# config's gains on the true rig. The recovery is checked by lqdg_ident.silcheck against the
-# [plant] the SIL flew, not against numbers kept here.
+# config's gains on the true rig, and the default one within 1 percentage point of the
+# redesign from the true values (a perfect identification). The recovery is checked by
+# lqdg_ident.silcheck against the [plant] the SIL flew, not against numbers kept here.
 #   usage: test_ident_recovery.sh <lqdg-sil> <scratch directory>
 # Exit 77 (skipped) without a Python with lqdg-ident's packages ($LQDG_PYTHON or .venv).
 set -u
@@ -39,6 +40,12 @@ for e in res:
               f"{100 * c['distance_mismatched']:.1f} %: {'closer' if ok else 'NOT closer'}")
         if not ok:
             bad.append(f"{e['case']}: {what}")
+    # the identified config (weights scaled) flies as the config built from the true values
+    gap = abs(c["distance_scaled"] - c["distance_true"])
+    print(f"{e['case']}: identified {100 * c['distance_scaled']:.1f} % vs true values "
+          f"{100 * c['distance_true']:.1f} %: {'within' if gap <= 0.01 else 'NOT within'} 1 point")
+    if not gap <= 0.01:
+        bad.append(f"{e['case']}: identified vs true-values redesign {100 * gap:.2f} points apart")
     if set(c.get("weights", {})) != {"roll", "pitch", "yaw"}:
         bad.append(f"{e['case']}: lqdg-ident scaled the weights of {sorted(c.get('weights', {}))}")
 print("redesign closer to nominal:", "all" if not bad else f"not for {bad}")

@@ -9,8 +9,10 @@ with the true values: inertia (or coefficient scale) within 3 %, rotor time cons
 perturbed rig with: the config's gains; gains designed from the identified config with the
 config's weights kept (lqdg-sil designs its gains from --config, as lqdg-design does); gains
 from the identified config as lqdg-ident writes it by default (--weights scale: r and rd x
-(I_config / I_identified)^2, which keeps the designed closed loop); with --design, the
-identified config with R_d re-chosen as twice the smallest admissible. Report how far each
+(I_config / I_identified)^2, which keeps the designed closed loop); the config with the true
+values in place of the identified ones, weights scaled the same way (what a perfect
+identification would give); with --design, the identified config with R_d
+re-chosen as twice the smallest admissible. Report how far each
 flight's metrics are from the nominal ones.
 
     python -m lqdg_ident.silcheck --sil build/ci/bin/lqdg-sil --out DIR [--quick]
@@ -120,6 +122,34 @@ def merged_keep(config: str, patch: dict) -> str:
     for table, kv in patch.items():
         for k, v in kv.items():
             doc[table][k] = v
+    return tomlkit.dumps(doc)
+
+
+def merged_true(config: str, patch: dict, tr: dict, cfg: dict, solve: str) -> str:
+    """config with the keys lqdg-ident identified set to the true rig's values instead, and
+    the weights scaled as --weights scale does: the redesign a perfect identification would
+    give, what the identified config is to be compared with (friction is no config key, the
+    design does not model it)."""
+    import tomlkit
+
+    doc = tomlkit.parse(pathlib.Path(config).read_text(encoding="utf-8"))
+    keys = ("ixx", "iyy", "izz")
+    for k, v in patch.get("rig", {}).items():
+        if k in keys:
+            doc["rig"][k] = tr["inertia"][keys.index(k)]
+        elif k == "thrust_coeff":
+            doc["rig"][k] = cfg["rig"][k] * tr["coeff_scale"][0]
+        elif k == "drag_coeff":
+            doc["rig"][k] = cfg["rig"][k] * tr["coeff_scale"][2]
+    if "rotor_tau_s" in patch.get("design", {}):
+        doc["design"]["rotor_tau_s"] = tr["rotor_tau_s"]
+    if "full_scale_rpm" in patch.get("esc", {}):
+        doc["esc"]["full_scale_rpm"] = tr["full_scale_rpm"]
+    if solve == "inertia":
+        for i, ax in enumerate(AXES):
+            f = (cfg["rig"][keys[i]] / tr["inertia"][i]) ** 2
+            for kind, k in (("game", "r"), ("game", "rd"), ("lqr", "r")):
+                doc["design"][kind][ax][k] = cfg["design"][kind][ax][k] * f
     return tomlkit.dumps(doc)
 
 
@@ -247,6 +277,20 @@ def main(argv=None) -> int:
             rd.write_text(scenario_text(scen / "default.toml", rel, 1.0), encoding="utf-8")
             fly(a.sil, str(d / "identified.toml"), str(rd), d / "redesigned", log)
             fly(a.sil, str(d / "identified-scaled.toml"), str(rd), d / "redesigned-scaled", log)
+            # perfect identification: gains designed from the true values, on the same true rig
+            (d / "true.toml").write_text(merged_true(a.config, ident["patch"], tr, cfg, solve),
+                                         encoding="utf-8")
+            tru = {k: v for k, v in plant.items() if k in ("rotor_tau_s", "viscous_nm_s")}
+            tru["rotor_tau_s"] = tr["rotor_tau_s"]
+            if "rig" not in ident["patch"] or not {"thrust_coeff", "drag_coeff"} & set(
+                    ident["patch"]["rig"]):
+                for k in ("thrust_coeff_scale", "drag_coeff_scale"):
+                    if k in plant:
+                        tru[k] = plant[k]
+            td = d / "default-true.toml"
+            td.write_text(scenario_text(scen / "default.toml", tru, 1.0), encoding="utf-8")
+            fly(a.sil, str(d / "true.toml"), str(td), d / "redesigned-true", log)
+            mt = json.loads((d / "redesigned-true" / "metrics.json").read_text())
             mm = json.loads((d / "mismatched" / "metrics.json").read_text())
             mr = json.loads((d / "redesigned" / "metrics.json").read_text())
             ms = json.loads((d / "redesigned-scaled" / "metrics.json").read_text())
@@ -254,6 +298,7 @@ def main(argv=None) -> int:
                 "distance_mismatched": distance(mm, nominal_metrics),
                 "distance_redesigned": distance(mr, nominal_metrics),
                 "distance_scaled": distance(ms, nominal_metrics),
+                "distance_true": distance(mt, nominal_metrics), "true": mt["lqdg"],
                 "mismatched": mm["lqdg"], "redesigned": mr["lqdg"], "scaled": ms["lqdg"],
                 "weights": ident.get("weights", {}).get("scaled", {}),
                 "nominal": nominal_metrics["lqdg"]}
@@ -300,8 +345,8 @@ def table(results: list, quick: bool, seconds: float) -> str:
         for e in results if "error" not in e), ""]
     L += ["Closed loop, default scenario (lqdg): mean relative distance of settling time, "
           "overshoot, peak deviation and IAE from the nominal flight", "",
-          "| case | config gains on the true rig | identified config, weights kept | identified config, weights x (I_cfg/I_id)^2 (lqdg-ident's default) | identified config, R_d = 2 x smallest admissible |",
-          "|---|---|---|---|---|"]
+          "| case | config gains on the true rig | identified config, weights kept | identified config, weights x (I_cfg/I_id)^2 (lqdg-ident's default) | the true values, weights x (I_cfg/I_true)^2 (perfect identification) | identified config, R_d = 2 x smallest admissible |",
+          "|---|---|---|---|---|---|"]
     for e in results:
         c = e.get("closed_loop")
         if c:
@@ -313,7 +358,8 @@ def table(results: list, quick: bool, seconds: float) -> str:
                   (" (R_d " + ", ".join(f"{w[ax]['game_rd'][1]:.4g}" for ax in AXES if ax in w)
                    + ")" if w else ""))
             L.append(f"| {e['case']} | {100 * c['distance_mismatched']:.1f} % | "
-                     f"{100 * c['distance_redesigned']:.1f} % | {sc} | {rd} |")
+                     f"{100 * c['distance_redesigned']:.1f} % | {sc} | "
+                     f"{100 * c['distance_true']:.1f} % | {rd} |")
     return "\n".join(L) + "\n"
 
 
