@@ -5,7 +5,8 @@
 # --realtime flight read through lqdg_log (ident_lcm, ~20 s, network namespace), and the rig's
 # path: lqdg-cmd hold --excite flying lqdg-fw --sim-rig, identified from its log (ident_fw). They skip
 # (77) without a Python that has the packages of tools/python/requirements.txt
-# ($LQDG_PYTHON, else <repo>/.venv: tools/scripts/venv.sh). ident_weights (~3 s, no SIL): the
+# ($LQDG_PYTHON, else <repo>/.venv: tools/scripts/venv.sh), and fail if $LQDG_PYTHON names
+# one without them (tests/support/python.sh). ident_weights (~3 s, no SIL): the
 # --weights rule on a hand-made config and the claim behind it by an independent design.
 add_test(NAME ident_weights COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ident_weights.sh)
 set_tests_properties(ident_weights PROPERTIES LABELS "ident" SKIP_RETURN_CODE 77 TIMEOUT 120)

@@ -9,16 +9,15 @@
 # excitation, an axis asked for that the flight does not excite (exit 1, each with its reason).
 #   usage: test_ident_cli.sh <lqdg-sil> <scratch directory>
 # Python: $LQDG_PYTHON, else <repo>/.venv/bin/python (tools/scripts/venv.sh makes it); exit 77
-# (skipped) if it lacks the packages of tools/python/requirements.txt that lqdg-ident needs.
+# (skipped) if it lacks the packages of tools/python/requirements.txt that lqdg-ident needs, 1
+# if $LQDG_PYTHON names it (tests/support/python.sh).
 set -u
 SIL=${1:?lqdg-sil}
 WORK=${2:?scratch directory}
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-PY=${LQDG_PYTHON:-$REPO/.venv/bin/python}
-if ! [ -x "$PY" ] || ! "$PY" -c 'import numpy, scipy, matplotlib, tomlkit' 2>/dev/null; then
-  echo "SKIPPED: no Python with numpy, scipy, matplotlib, tomlkit ($PY): source tools/scripts/venv.sh, or set LQDG_PYTHON"
-  exit 77
-fi
+# shellcheck source=../support/python.sh
+source "$REPO/tests/support/python.sh"
+require_python "$REPO" numpy scipy matplotlib tomlkit
 export PYTHONPATH="$REPO/tools/python${PYTHONPATH:+:$PYTHONPATH}"
 IDENT=("$PY" -m lqdg_ident)
 rm -rf "$WORK"

@@ -10,7 +10,8 @@
 # model's fixed step does not have; docs/identification.md). Then lqdg-cmd's refusals of an
 # excitation out of range (exit 2, before anything is sent).
 #   usage: test_ident_fw.sh <lqdg-fw> <lqdg-cmd> <lqdg-lcm-logcheck> <types dir> <scratch>
-# Exit 77 (skipped) without a network namespace or a Python with lqdg-ident's packages.
+# Exit 77 (skipped) without a network namespace or a Python with lqdg-ident's packages (a
+# failure when $LQDG_PYTHON names one without them: tests/support/python.sh).
 set -u
 FW=${1:?lqdg-fw}
 CMD=${2:?lqdg-cmd}
@@ -18,11 +19,9 @@ CHECK=${3:?lqdg-lcm-logcheck}
 TYPES=${4:?types dir}
 WORK=${5:?scratch directory}
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-PY=${LQDG_PYTHON:-$REPO/.venv/bin/python}
-if ! [ -x "$PY" ] || ! "$PY" -c 'import numpy, scipy, matplotlib, tomlkit, lcm' 2>/dev/null; then
-  echo "SKIPPED: no Python with numpy, scipy, matplotlib, tomlkit, lcm ($PY): source tools/scripts/venv.sh, or set LQDG_PYTHON"
-  exit 77
-fi
+# shellcheck source=../support/python.sh
+source "$REPO/tests/support/python.sh"
+require_python "$REPO" numpy scipy matplotlib tomlkit lcm
 if why=$(unshare -n true 2>&1); then ns=(unshare -n)
 elif unshare -rn true 2>/dev/null; then ns=(unshare -rn)
 else echo "SKIPPED: cannot make a network namespace (${why:-failed})"; exit 77

@@ -5,18 +5,17 @@
 # with the rotor speeds the ESCs report (telemetry_t.esc_rpm, 50 Hz, integer rpm), not the
 # SIL's truth. The inertias and the rotor time constant must come back within 3 % / 10 %.
 #   usage: test_ident_lcm.sh <lqdg-lcm-logcheck> <lqdg-sil> <generated Python types dir> <scratch>
-# Exit 77 (skipped) without a network namespace or a Python with lqdg-ident's packages.
+# Exit 77 (skipped) without a network namespace or a Python with lqdg-ident's packages (a
+# failure when $LQDG_PYTHON names one without them: tests/support/python.sh).
 set -u
 CHECK=${1:?lqdg-lcm-logcheck}
 SIL=${2:?lqdg-sil}
 TYPES=${3:?types dir}
 WORK=${4:?scratch directory}
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-PY=${LQDG_PYTHON:-$REPO/.venv/bin/python}
-if ! [ -x "$PY" ] || ! "$PY" -c 'import numpy, scipy, matplotlib, tomlkit, lcm' 2>/dev/null; then
-  echo "SKIPPED: no Python with numpy, scipy, matplotlib, tomlkit, lcm ($PY): source tools/scripts/venv.sh, or set LQDG_PYTHON"
-  exit 77
-fi
+# shellcheck source=../support/python.sh
+source "$REPO/tests/support/python.sh"
+require_python "$REPO" numpy scipy matplotlib tomlkit lcm
 if ! command -v unshare >/dev/null || ! command -v ip >/dev/null; then
   echo "SKIPPED: needs unshare (util-linux) and ip (iproute2)"; exit 77
 fi

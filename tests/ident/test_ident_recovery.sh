@@ -8,16 +8,15 @@
 # redesign from the true values (a perfect identification). The recovery is checked by
 # lqdg_ident.silcheck against the [plant] the SIL flew, not against numbers kept here.
 #   usage: test_ident_recovery.sh <lqdg-sil> <scratch directory>
-# Exit 77 (skipped) without a Python with lqdg-ident's packages ($LQDG_PYTHON or .venv).
+# Exit 77 (skipped) without a Python with lqdg-ident's packages ($LQDG_PYTHON or .venv; a
+# failure when $LQDG_PYTHON names one without them: tests/support/python.sh).
 set -u
 SIL=${1:?lqdg-sil}
 WORK=${2:?scratch directory}
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-PY=${LQDG_PYTHON:-$REPO/.venv/bin/python}
-if ! [ -x "$PY" ] || ! "$PY" -c 'import numpy, scipy, matplotlib, tomlkit' 2>/dev/null; then
-  echo "SKIPPED: no Python with numpy, scipy, matplotlib, tomlkit ($PY): source tools/scripts/venv.sh, or set LQDG_PYTHON"
-  exit 77
-fi
+# shellcheck source=../support/python.sh
+source "$REPO/tests/support/python.sh"
+require_python "$REPO" numpy scipy matplotlib tomlkit
 rm -rf "$WORK"
 export PYTHONPATH="$REPO/tools/python${PYTHONPATH:+:$PYTHONPATH}"
 "$PY" -m lqdg_ident.silcheck --sil "$SIL" --out "$WORK" --quick

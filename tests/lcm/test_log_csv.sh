@@ -20,13 +20,9 @@ TYPES=${1:?types dir}
 REC=${2:?lcm_log_record scratch directory}
 WORK=${3:?scratch directory}
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-PY=${LQDG_PYTHON:-$REPO/.venv/bin/python}
-if ! [ -x "$PY" ] || ! "$PY" -c 'import lcm, pandas, mcap' 2>/dev/null; then
-  why="no Python with the PyPI packages lcm, pandas, mcap ($PY)"
-  [ -n "${LQDG_PYTHON:-}" ] && { echo "FAIL: $why, although LQDG_PYTHON names it"; exit 1; }
-  echo "SKIPPED: $why: run tools/scripts/venv.sh, or set LQDG_PYTHON"
-  exit 77
-fi
+# shellcheck source=../support/python.sh
+source "$REPO/tests/support/python.sh"
+require_python "$REPO" lcm pandas mcap
 export PYTHONPATH="$REPO/tools/python"  # this checkout's lqdg_log, not the installed copy
 TOOL=(-m lqdg_log)
 [ -s "$REC/flight.lcmlog" ] || { echo "FAIL: no recorded log in $REC (lcm_log_record did not run?)"; exit 1; }
