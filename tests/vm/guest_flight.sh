@@ -22,13 +22,14 @@ PATH=/opt/lqdg:$PATH
 
 # The guest's one vCPU is emulated (TCG) and shared by both programs, so a step is now and then
 # tens of ms late, which on the rig rightly means FAILSAFE (loop_late); the VM's copy of the
-# configuration widens the timing limits to 0.25 s; everything else is the shipped rig.toml.
+# configuration widens the timing limits to $limit_s; everything else is the shipped rig.toml.
+limit_s=0.25 limit_us=250000
 # widen_limits <in> <out>
 widen_limits() {
-  sed -e 's/^loop_late_s = [0-9.]*/loop_late_s = 0.25/' \
-      -e 's/^ahrs_timeout_s = [0-9.]*/ahrs_timeout_s = 0.25/' \
-      -e 's/^esc_timeout_s = [0-9.]*/esc_timeout_s = 0.25/' \
-      -e 's/^ahrs_max_age_s = [0-9.]*/ahrs_max_age_s = 0.25/' \
+  sed -e "s/^loop_late_s = [0-9.]*/loop_late_s = $limit_s/" \
+      -e "s/^ahrs_timeout_s = [0-9.]*/ahrs_timeout_s = $limit_s/" \
+      -e "s/^esc_timeout_s = [0-9.]*/esc_timeout_s = $limit_s/" \
+      -e "s/^ahrs_max_age_s = [0-9.]*/ahrs_max_age_s = $limit_s/" \
       -e 's/^operator_timeout_s = [0-9.]*/operator_timeout_s = 1.0/' "$1" >"$2" || return 1
   grep -E '^(loop_late_s|ahrs_timeout_s|esc_timeout_s|ahrs_max_age_s|operator_timeout_s) ' "$2"
 }
@@ -69,6 +70,9 @@ if ! command -v flight_start_fw >/dev/null 2>&1; then
 fi
 flight_prepare || { echo "guest_flight: FAIL: the preparation failed"; exit 1; }
 
+# over_5pct <overruns> <steps>: both known and more than 5 % of the steps overran.
+over_5pct() { [ -n "$1" ] && [ -n "$2" ] && [ $(($1 * 20)) -gt "$2" ]; }
+
 # fly: one flight; its verdict in $verdict (pass, fail or slow) and why in $why.
 fly() {
   verdict=fail why=""
@@ -107,21 +111,21 @@ fly() {
 
   steps=$(sed -n 's/.*"steps": \([0-9]*\).*/\1/p' /tmp/fw.json)
   overruns=$(sed -n 's/.*"overruns": \([0-9]*\), "max_lateness.*/\1/p' /tmp/fw.json)
-  if [ -n "$steps" ] && [ -n "$overruns" ] && [ $((overruns * 20)) -gt "$steps" ]; then
+  if over_5pct "$overruns" "$steps"; then
     verdict=slow why="the loop overran in $overruns of $steps steps (over 5 %)"
     return
   fi
   judge
   # The simulated rig is the test's own real-time program: when it fell behind (over 5 % of
-  # its steps overran, or one wake-up came later than the 0.25 s the widened limits give the
+  # its steps overran, or one wake-up came later than the $limit_s s the widened limits give the
   # AHRS and the ESCs), the firmware rightly saw its devices late or silent, and a failed
   # check says nothing about the firmware: such a flight is flown again, not judged.
   rig_steps=$(sed -n 's/.*"steps": \([0-9]*\).*/\1/p' /tmp/rig.json)
   rig_overruns=$(sed -n 's/.*"overruns": \([0-9]*\).*/\1/p' /tmp/rig.json)
   rig_late=$(sed -n 's/.*"max_lateness_us": \([0-9]*\).*/\1/p' /tmp/rig.json)
   echo "guest_flight: lqdg-rig-sim overran in ${rig_overruns:-?} of ${rig_steps:-?} steps, latest wake-up ${rig_late:-?} us"
-  if [ "$verdict" = fail ] && [ -n "$rig_steps" ] && [ -n "$rig_overruns" ] && [ -n "$rig_late" ] &&
-     { [ $((rig_overruns * 20)) -gt "$rig_steps" ] || [ "$rig_late" -ge 250000 ]; }; then
+  if [ "$verdict" = fail ] &&
+     { over_5pct "$rig_overruns" "$rig_steps" || [ "${rig_late:-0}" -ge "$limit_us" ]; }; then
     verdict=slow why="$why, but the simulated rig fell behind (overran in $rig_overruns of $rig_steps steps, one wake-up $rig_late us late)"
   fi
 }
