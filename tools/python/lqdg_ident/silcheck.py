@@ -153,6 +153,22 @@ def merged_true(config: str, patch: dict, tr: dict, cfg: dict, solve: str) -> st
     return tomlkit.dumps(doc)
 
 
+def true_rig_relative_to(doc: dict, plant: dict, tr: dict, cfg: dict) -> dict:
+    """The [plant] under which lqdg-sil flies the true rig when its config is `doc` (the SIL
+    scales the config's values): inertias, ESC full scale and coefficients as the ratios of the
+    true values to doc's; the rotor time constant and the friction as they are."""
+    rel = dict(plant)
+    rel["inertia_scale"] = [tr["inertia"][i] / doc["rig"][k]
+                            for i, k in enumerate(("ixx", "iyy", "izz"))]
+    rel["esc_full_scale_scale"] = tr["full_scale_rpm"] / doc["esc"]["full_scale_rpm"]
+    rel["thrust_coeff_scale"] = (cfg["rig"]["thrust_coeff"] * tr["coeff_scale"][0] /
+                                 doc["rig"]["thrust_coeff"])
+    rel["drag_coeff_scale"] = (cfg["rig"]["drag_coeff"] * tr["coeff_scale"][2] /
+                               doc["rig"]["drag_coeff"])
+    rel["rotor_tau_s"] = tr["rotor_tau_s"]
+    return rel
+
+
 def distance(m: dict, nominal: dict) -> float:
     """Mean relative distance of the lqdg flight's metrics from the nominal flight's."""
     d, n = 0.0, 0
@@ -262,17 +278,7 @@ def main(argv=None) -> int:
             fly(a.sil, a.config, str(pert), d / "mismatched", log)
             # the same true rig, described relative to the identified config
             idc = tomllib.loads((d / "identified.toml").read_text(encoding="utf-8"))
-            rel = dict(plant)
-            rel["inertia_scale"] = [tr["inertia"][i] / idc["rig"][k] for i, k in
-                                    enumerate(("ixx", "iyy", "izz"))]
-            if "esc_full_scale_scale" in plant or "esc" in ident["patch"]:
-                rel["esc_full_scale_scale"] = tr["full_scale_rpm"] / idc["esc"]["full_scale_rpm"]
-            rel["thrust_coeff_scale"] = (cfg["rig"]["thrust_coeff"] *
-                                         plant.get("thrust_coeff_scale", 1.0) /
-                                         idc["rig"]["thrust_coeff"])
-            rel["drag_coeff_scale"] = (cfg["rig"]["drag_coeff"] * plant.get("drag_coeff_scale", 1.0)
-                                       / idc["rig"]["drag_coeff"])
-            rel["rotor_tau_s"] = tr["rotor_tau_s"]
+            rel = true_rig_relative_to(idc, plant, tr, cfg)
             rd = d / "default-redesigned.toml"
             rd.write_text(scenario_text(scen / "default.toml", rel, 1.0), encoding="utf-8")
             fly(a.sil, str(d / "identified.toml"), str(rd), d / "redesigned", log)
@@ -280,13 +286,8 @@ def main(argv=None) -> int:
             # perfect identification: gains designed from the true values, on the same true rig
             (d / "true.toml").write_text(merged_true(a.config, ident["patch"], tr, cfg, solve),
                                          encoding="utf-8")
-            tru = {k: v for k, v in plant.items() if k in ("rotor_tau_s", "viscous_nm_s")}
-            tru["rotor_tau_s"] = tr["rotor_tau_s"]
-            if "rig" not in ident["patch"] or not {"thrust_coeff", "drag_coeff"} & set(
-                    ident["patch"]["rig"]):
-                for k in ("thrust_coeff_scale", "drag_coeff_scale"):
-                    if k in plant:
-                        tru[k] = plant[k]
+            tru = true_rig_relative_to(tomllib.loads((d / "true.toml").read_text(encoding="utf-8")),
+                                       plant, tr, cfg)
             td = d / "default-true.toml"
             td.write_text(scenario_text(scen / "default.toml", tru, 1.0), encoding="utf-8")
             fly(a.sil, str(d / "true.toml"), str(td), d / "redesigned-true", log)
