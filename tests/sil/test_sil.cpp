@@ -565,8 +565,7 @@ TEST(FlightStackClock, FramesThatArriveWhileTheStepDrainsTheBusAreFresh) {
     OperatorCommand<double> cmd{};
     cmd.controller = config().control.controller;
     cmd.heartbeat = true;
-    bool failsafe = false, released = false;
-    std::uint64_t armed_at = 0;
+    bool failsafe = false, armed = false, released = false;
     std::uint64_t step = 0;
     for (std::uint64_t now = t0; now < t0 + 3'000'000; now += period, ++step) {
       rig.set_time(now + lag);  // the devices' frames of this step are on the bus lag later
@@ -575,7 +574,7 @@ TEST(FlightStackClock, FramesThatArriveWhileTheStepDrainsTheBusAreFresh) {
       cmd.request = step == 100 ? Request::arm : Request::none;
       stack.step(now, cmd, rig.stack_port(), nullptr);
       failsafe = failsafe || stack.loop().state() == LoopState::failsafe;
-      if (armed_at == 0 && stack.loop().state() == LoopState::armed) armed_at = now;
+      armed = armed || stack.loop().state() == LoopState::armed;
       const Vec4 w = rig.receive_escs();
       if (rig.held() && rig.rotors_at(0.9)) {
         rig.release();
@@ -585,7 +584,7 @@ TEST(FlightStackClock, FramesThatArriveWhileTheStepDrainsTheBusAreFresh) {
       (void)rig.sample_ahrs();
     }
     EXPECT_FALSE(failsafe) << to_string(stack.outputs().telemetry.event.reason);
-    EXPECT_NE(armed_at, 0U);
+    EXPECT_TRUE(armed);
     EXPECT_TRUE(released);
     EXPECT_LT(std::abs(rig.state().euler[0]), 0.5 * kRadPerDeg);
     EXPECT_LT(std::abs(rig.state().euler[1]), 0.5 * kRadPerDeg);
