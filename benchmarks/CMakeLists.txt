@@ -10,5 +10,10 @@ target_link_libraries(lqdg-loop-count PRIVATE lqdg::core lqdg::design_instances 
 # lqdg-can-count: the DroneCAN paths for callgrind (tools/scripts/count-can-instructions.sh).
 add_executable(lqdg-can-count can_count.cpp)
 target_link_libraries(lqdg-can-count PRIVATE lqdg::core lqdg_warnings)
-set_target_properties(lqdg-bench lqdg-loop-count lqdg-can-count PROPERTIES
+# lqdg-design-count: the roll-axis gain synthesis and its parts for callgrind
+# (tools/scripts/count-design-instructions.sh).
+add_executable(lqdg-design-count design_count.cpp)
+target_link_libraries(lqdg-design-count PRIVATE lqdg::core lqdg::design_instances lqdg_warnings)
+target_compile_definitions(lqdg-design-count PRIVATE LQDG_COUNT_STABLE)
+set_target_properties(lqdg-bench lqdg-loop-count lqdg-can-count lqdg-design-count PROPERTIES
                       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

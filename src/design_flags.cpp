@@ -25,8 +25,9 @@ void flag(std::vector<std::string>& out, const RiccatiSolution<double, N, M, D>&
                          axis, controller, per_degree, authority));
   }
   double slowest = 0.0, fastest = 0.0;  // |ln z| per period, of A - BK
-  for (Eigen::Index i = 0; i < sol.controller_eigenvalues.size(); ++i) {
-    const double rate = -std::log(std::abs(std::complex<double>(sol.controller_eigenvalues(i))));
+  const auto poles = sol.controller_eigenvalues();
+  for (Eigen::Index i = 0; i < poles.size(); ++i) {
+    const double rate = -std::log(std::abs(std::complex<double>(poles(i))));
     if (i == 0 || rate < slowest) slowest = rate;
     if (i == 0 || rate > fastest) fastest = rate;
   }

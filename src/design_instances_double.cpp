@@ -7,3 +7,5 @@
 #define LQDG_DESIGN_INSTANCE_IF_DOUBLE_float(N, M, D)
 LQDG_DESIGN_SHAPES(LQDG_DEFINE_DOUBLE)
 template lqdg::RigDesign<double> lqdg::design_rig<double>(const lqdg::RigConfig&, bool);
+template bool lqdg::detail::eigenvalues<double>(const lqdg::WorkSquare<double>&,
+                                                lqdg::WorkCVector<double>&);

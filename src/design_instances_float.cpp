@@ -7,3 +7,5 @@
 #define LQDG_DESIGN_INSTANCE_IF_FLOAT_double(N, M, D)
 LQDG_DESIGN_SHAPES(LQDG_DEFINE_FLOAT)
 template lqdg::RigDesign<float> lqdg::design_rig<float>(const lqdg::RigConfig&, bool);
+template bool lqdg::detail::eigenvalues<float>(const lqdg::WorkSquare<float>&,
+                                                lqdg::WorkCVector<float>&);

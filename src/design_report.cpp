@@ -60,10 +60,10 @@ void solution_table(std::string& out, const char* name, const RiccatiSolution<do
   if (game)
     for (Eigen::Index i = 0; i < sol.Kd.rows(); ++i)
       appendf(out, "%sKd = %s\n", kIndent, row_text(sol.Kd, i).c_str());
-  appendf(out, "%spoles A-BK:     %s\n", kIndent, poles_text(sol.controller_eigenvalues, dt).c_str());
+  appendf(out, "%spoles A-BK:     %s\n", kIndent, poles_text(sol.controller_eigenvalues(), dt).c_str());
   if (game) {
     appendf(out, "%spoles A-BK+EKd: %s\n", kIndent,
-            poles_text(sol.closed_loop_eigenvalues, dt).c_str());
+            poles_text(sol.closed_loop_eigenvalues(), dt).c_str());
     appendf(out, "%ssaddle margin lambda_min(Rd - E'PE) = %.6g\n", kIndent, sol.saddle_margin);
   }
   appendf(out, "%sresidual %.3g, %d iterations\n", kIndent, sol.residual, sol.iterations);

@@ -46,7 +46,7 @@ TEST_P(LqrPaper, ContinuousGainMatchesPublishedValue) {
   EXPECT_NEAR(s.K(0, 0), g.k1, 5e-5);
   EXPECT_NEAR(s.K(0, 1), g.k2, 5e-5);
   EXPECT_LT(s.residual, 1e-12);
-  for (Eigen::Index i = 0; i < 2; ++i) EXPECT_LT(s.closed_loop_eigenvalues(i).real(), 0.0);
+  for (Eigen::Index i = 0; i < 2; ++i) EXPECT_LT(s.closed_loop_eigenvalues()(i).real(), 0.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(FivePublishedDesigns, LqrPaper,

@@ -839,8 +839,9 @@ TEST(design_flags, ASlowModeIsFlaggedWithItsTimeConstant) {
   const auto design = lqdg::host::design_rig_double(cfg, false);
   ASSERT_TRUE(design.lqr[1].ok());
   double slowest = 1e300;  // the time constant, from the eigenvalues: dt / |ln |z||
-  for (Eigen::Index i = 0; i < design.lqr[1].controller_eigenvalues.size(); ++i) {
-    slowest = std::min(slowest, -std::log(std::abs(design.lqr[1].controller_eigenvalues(i))));
+  const auto poles1 = design.lqr[1].controller_eigenvalues();
+  for (Eigen::Index i = 0; i < poles1.size(); ++i) {
+    slowest = std::min(slowest, -std::log(std::abs(poles1(i))));
   }
   ASSERT_GT(cfg.loop.period_s / slowest, lqdg::host::kSlowModeTimeConstantS);
   const std::vector<std::string> flags = lqdg::host::design_flags(design, cfg);
@@ -855,8 +856,9 @@ TEST(design_flags, AModeFasterThanTheLoopPeriodIsFlagged) {
   const auto design = lqdg::host::design_rig_double(cfg, false);
   ASSERT_TRUE(design.lqr[2].ok());
   double fastest = 0.0;  // |ln |z|| per period: above 1, faster than one period
-  for (Eigen::Index i = 0; i < design.lqr[2].controller_eigenvalues.size(); ++i) {
-    fastest = std::max(fastest, -std::log(std::abs(design.lqr[2].controller_eigenvalues(i))));
+  const auto poles2 = design.lqr[2].controller_eigenvalues();
+  for (Eigen::Index i = 0; i < poles2.size(); ++i) {
+    fastest = std::max(fastest, -std::log(std::abs(poles2(i))));
   }
   ASSERT_GT(fastest, 1.0);
   const std::vector<std::string> flags = lqdg::host::design_flags(design, cfg);

@@ -4,6 +4,8 @@
 #include <Eigen/LU>
 
 #include <array>
+#include <cmath>
+#include <limits>
 
 #include "lqdg/design/linalg.hpp"
 
@@ -129,9 +131,11 @@ Top exp_block_top(const Top& top) {
   u += b[1] * a;
   // q_m = V − U and p_m = V + U, both [[·, ·], [0, b_0 I]].
   Sq d = v.template leftCols<NR>(n) - u.template leftCols<NR>(n);
-  d.diagonal().array() += b[0];
   Top rhs = v + u;
-  rhs.template leftCols<NR>(n).diagonal().array() += b[0];
+  for (Eigen::Index i = 0; i < n; ++i) {
+    d(i, i) += b[0];
+    rhs(i, i) += b[0];
+  }
   if (k > 0) rhs.rightCols(k) = S(2) * u.rightCols(k);
   out = Eigen::PartialPivLU<Sq>(d).solve(rhs);
   // Squaring: [[X₁, X₂], [0, I]]² = [[X₁², X₁X₂ + X₂], [0, I]].

@@ -41,5 +41,11 @@
 #define LQDG_DECLARE_DESIGN_INSTANCE(S, N, M, D) LQDG_DESIGN_INSTANCE(extern, S, N, M, D)
 
 LQDG_DESIGN_SHAPES(LQDG_DECLARE_DESIGN_INSTANCE)
+// The eigenvalues behind RiccatiSolution::closed_loop_eigenvalues() / controller_eigenvalues(),
+// which the reports and tools call: Eigen's EigenSolver compiled once per scalar type.
+extern template bool lqdg::detail::eigenvalues<double>(const lqdg::WorkSquare<double>&,
+                                                       lqdg::WorkCVector<double>&);
+extern template bool lqdg::detail::eigenvalues<float>(const lqdg::WorkSquare<float>&,
+                                                      lqdg::WorkCVector<float>&);
 extern template lqdg::RigDesign<double> lqdg::design_rig<double>(const lqdg::RigConfig&, bool);
 extern template lqdg::RigDesign<float> lqdg::design_rig<float>(const lqdg::RigConfig&, bool);

@@ -91,10 +91,11 @@ struct RiccatiSolution {
   typename Dm::NN P;
   typename Dm::MN K;   ///< u = −K x
   typename Dm::DN Kd;  ///< worst-case disturbance d = K_d x (empty for LQR)
-  /// Eigenvalues of the game's closed loop A − BK + EK_d (of A − BK for LQR).
-  typename Dm::CVecN closed_loop_eigenvalues;
-  /// Eigenvalues of A − BK: the controller alone against a disturbance-free plant.
-  typename Dm::CVecN controller_eigenvalues;
+  /// The game's closed loop A − BK + EK_d (A − BK for LQR), and A − BK: the controller alone
+  /// against a disturbance-free plant. Set once the gains are formed (has_loops).
+  typename Dm::NN closed_loop;
+  typename Dm::NN controller_loop;
+  bool has_loops = false;
   /// Discrete game: λ_min(R_d − E'PE) (> 0 ⇔ saddle point). Continuous game: λ_min(P) (≥ 0).
   /// NaN for LQR.
   S saddle_margin = std::numeric_limits<S>::quiet_NaN();
@@ -102,6 +103,28 @@ struct RiccatiSolution {
   int iterations = 0;
 
   [[nodiscard]] bool ok() const { return status == Status::ok; }
+
+  /// Eigenvalues of closed_loop and of controller_loop, computed when asked for: the solver
+  /// decides stability without them (detail::schur_stable), so a synthesis that only needs the
+  /// gains does not pay for two eigenvalue problems. NaN when the solve stopped before the
+  /// gains were formed.
+  [[nodiscard]] typename Dm::CVecN closed_loop_eigenvalues() const {
+    return loop_eigenvalues(closed_loop);
+  }
+  [[nodiscard]] typename Dm::CVecN controller_eigenvalues() const {
+    return loop_eigenvalues(controller_loop);
+  }
+
+ private:
+  typename Dm::CVecN loop_eigenvalues(const typename Dm::NN& loop) const {
+    const Eigen::Index n = P.rows();
+    const S nan = std::numeric_limits<S>::quiet_NaN();
+    typename Dm::CVecN out = Dm::CVecN::Constant(n, std::complex<S>(nan, nan));
+    if (!has_loops) return out;
+    WorkCVector<S> ev;
+    if (detail::eigenvalues<S>(WorkSquare<S>(loop), ev)) out = ev;
+    return out;
+  }
 };
 
 namespace detail {
@@ -298,16 +321,22 @@ void finish_solution(const RiccatiProblem<S, N, M, D>& p, TimeDomain time,
   if constexpr (D != 0) {
     if (d > 0) acl += p.E * sol.Kd;
   }
-  const S worst = stability_measure(acl, time, sol.closed_loop_eigenvalues);
-  const S worst_u = stability_measure(acl_u, time, sol.controller_eigenvalues);
+  sol.closed_loop = acl;
+  sol.controller_loop = acl_u;
+  sol.has_loops = true;
   // Stable with a margin: an uncontrollable integrator can come out of the iteration as
   // |z| = 1 - 4e-16 (the paper's 4-state pitch model), which is no stabilizing gain.
-  const S stab_margin = std::sqrt(std::numeric_limits<S>::epsilon());
-  const auto is_stable = [&](S w) {
-    return time == TimeDomain::discrete ? w < S(1) - stab_margin : w < -stab_margin;
+  // Discrete time: every |z| < 1 − √ε, decided by Jury's test on the characteristic polynomial
+  // for up to 3 states (detail::schur_stable; the same decisions as the spectral radius except
+  // within rounding of the threshold), on the eigenvalues above that. Continuous time: every
+  // Re s < −√ε, on the eigenvalues.
+  const S stab_margin = stability_margin<S>();
+  const auto is_stable = [&](const typename Dm::NN& loop) {
+    return time == TimeDomain::discrete ? schur_stable(loop, stab_margin)
+                                        : stability_measure(loop, time) < -stab_margin;
   };
-  const bool stable = is_stable(worst);
-  const bool stable_u = is_stable(worst_u);
+  const bool stable = is_stable(acl);
+  const bool stable_u = is_stable(acl_u);
 
   // The order of the verdicts: the most fundamental cause first.
   const S eps = std::numeric_limits<S>::epsilon();
@@ -317,7 +346,7 @@ void finish_solution(const RiccatiProblem<S, N, M, D>& p, TimeDomain time,
       sol.message.set("the computed gain does not stabilize the %s (%s = %.6g)",
                       stable ? "plant without disturbance (A - BK)" : "closed loop A - BK + EKd",
                       time == TimeDomain::discrete ? "spectral radius" : "max real part",
-                      double(stable ? worst_u : worst));
+                      double(stability_measure(stable ? acl_u : acl, time)));
     return;
   }
   if (p.is_game()) {

@@ -16,6 +16,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 
+#include <array>
+
 #include "lqdg/design/linalg.hpp"
 #include "lqdg/design/status.hpp"
 
@@ -143,5 +145,100 @@ typename Mat::Scalar stability_measure(const Mat& acl, TimeDomain time, CVec& ei
   if (!ok) worst = std::numeric_limits<S>::infinity();
   return worst;
 }
+
+/// The same measure without keeping the eigenvalues.
+template <typename Mat>
+typename Mat::Scalar stability_measure(const Mat& acl, TimeDomain time) {
+  WorkCVector<typename Mat::Scalar> ev;
+  return stability_measure(acl, time, ev);
+}
+
+namespace detail {
+
+/// The margin the solvers demand of a closed loop: discrete time every |z| < 1 − √ε,
+/// continuous time every Re s < −√ε (riccati.hpp, finish_solution).
+template <typename S>
+S stability_margin() {
+  return std::sqrt(std::numeric_limits<S>::epsilon());
+}
+
+/// Jury's stability test (the Schur–Cohn reduction) of a real polynomial
+/// a[n] z^n + ... + a[1] z + a[0] with a[n] > 0, n <= 3: true iff every root lies strictly
+/// inside the unit circle.
+///
+/// E. I. Jury, "Theory and Application of the z-Transform Method", Wiley 1964; in the form of
+/// K. J. Åström and B. Wittenmark, "Computer-Controlled Systems", 3rd ed. (1997), §3.2
+/// (Jury's stability criterion): each row of Jury's table is the previous one minus the
+/// reflection α = a[0]/a[n] times the previous one reversed, and with a[n] > 0 every root is
+/// inside the unit circle iff the leading coefficient stays positive in every row, i.e.
+/// |a[0]| < a[n] at every reduction. Here the rows are kept unnormalized (multiplied by
+/// a[n] > 0), so a reduction is q[j] = a[n] a[j+1] − a[0] a[n−1−j] with no division, and the
+/// leading coefficient of the next row is a[n]² − a[0]². Every comparison is strict and a NaN
+/// fails it, so a non-finite polynomial is refused.
+template <typename S>
+bool jury_stable(std::array<S, 4> a, int n) {
+  for (int deg = n; deg >= 1; --deg) {
+    const S lead = a[static_cast<std::size_t>(deg)], a0 = a[0];
+    if (!(std::abs(a0) < lead)) return false;
+    std::array<S, 4> q{};
+    for (int j = 0; j < deg; ++j)
+      q[static_cast<std::size_t>(j)] = lead * a[static_cast<std::size_t>(j + 1)] -
+                                       a0 * a[static_cast<std::size_t>(deg - 1 - j)];
+    a = q;  // q[deg − 1] = lead² − a0² > 0
+  }
+  return true;
+}
+
+/// Whether every eigenvalue z of the square matrix m has |z| < 1 − margin: the discrete-time
+/// closed-loop test of the solvers, made without computing eigenvalues for n <= 3.
+///
+/// For n <= 3 the characteristic polynomial det(zI − m) is formed from the trace, the
+/// principal 2×2 minors and the determinant, its roots are scaled by ρ = 1/(1 − margin)
+/// (p(z) → p(z/ρ)·ρ^n, i.e. a[k] ← a[k] ρ^(n−k)), and Jury's test asks whether they are inside
+/// the unit circle. Larger matrices fall back to the eigenvalues (the closed-form
+/// coefficients, and the polynomial's conditioning, are only good for small n).
+///
+/// Agreement with the eigenvalue test (stability_measure(m) < 1 − margin): both are exact in
+/// exact arithmetic; in floating point they can differ only when the spectral radius is within
+/// rounding of the threshold 1 − margin. tests/design/test_structure.cpp measures that band on
+/// random, defective and rig closed loops: the decisions agree whenever |ρ(m) − (1 − margin)|
+/// exceeds 1e-12 (double) / 1e-5 (float) relative to max(1, |m|); see docs/design-math.md.
+template <typename Derived>
+bool schur_stable(const Eigen::MatrixBase<Derived>& m, typename Derived::Scalar margin) {
+  using S = typename Derived::Scalar;
+  const Eigen::Index n = m.rows();
+  if (n == 0) return true;
+  if (n <= 3) {
+    std::array<S, 4> a{};
+    a[static_cast<std::size_t>(n)] = S(1);
+    if (n == 1) {
+      a[0] = -m(0, 0);
+    } else if (n == 2) {
+      a[1] = -(m(0, 0) + m(1, 1));
+      a[0] = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
+    } else {
+      a[2] = -(m(0, 0) + m(1, 1) + m(2, 2));
+      a[1] = (m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0)) + (m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0)) +
+             (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1));
+      a[0] = -(m(0, 0) * (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1)) -
+               m(0, 1) * (m(1, 0) * m(2, 2) - m(1, 2) * m(2, 0)) +
+               m(0, 2) * (m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0)));
+    }
+    const S rho = S(1) / (S(1) - margin);
+    S scale = rho;
+    for (Eigen::Index k = n - 1; k >= 0; --k) {
+      a[static_cast<std::size_t>(k)] *= scale;
+      scale *= rho;
+    }
+    return jury_stable(a, static_cast<int>(n));
+  }
+  if constexpr (Derived::RowsAtCompileTime == Eigen::Dynamic ||
+                Derived::RowsAtCompileTime > 3) {
+    return stability_measure(WorkSquare<S>(m), TimeDomain::discrete) < S(1) - margin;
+  }
+  return false;  // not reached: a fixed size <= 3 took the branch above
+}
+
+}  // namespace detail
 
 }  // namespace lqdg

@@ -112,8 +112,8 @@ Json solution_to_json(const RiccatiSolution<double, N, M, D>& sol, bool game,
   j["P"] = matrix_to_json(sol.P);
   j["K"] = matrix_to_json(sol.K);
   if (game) j["Kd"] = matrix_to_json(sol.Kd);
-  j["closed_loop_eigenvalues"] = eigenvalues_to_json(sol.closed_loop_eigenvalues);
-  j["controller_eigenvalues"] = eigenvalues_to_json(sol.controller_eigenvalues);
+  j["closed_loop_eigenvalues"] = eigenvalues_to_json(sol.closed_loop_eigenvalues());
+  j["controller_eigenvalues"] = eigenvalues_to_json(sol.controller_eigenvalues());
   j["saddle_margin"] = game ? number_or_null(sol.saddle_margin) : Json(nullptr);
   j["residual"] = number_or_null(sol.residual);
   j["iterations"] = sol.iterations;
