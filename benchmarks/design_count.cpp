@@ -79,9 +79,11 @@ Loops loops() {
 
 #ifdef LQDG_COUNT_STABLE
 [[gnu::noinline]] int lqdg_count_stable(const Loops& l, long n) {
-  const Eigen::Matrix3d game = l.game, controller = l.controller;
+  Eigen::Matrix3d game = l.game, controller = l.controller;
   int ok = 0;
   for (long k = 0; k < n; ++k) {
+    // The matrices may have changed, as far as the compiler knows: no hoisting out of the loop.
+    asm volatile("" : : "g"(&game), "g"(&controller) : "memory");
     ok += lqdg::detail::schur_stable(game, lqdg::detail::stability_margin<double>()) ? 1 : 0;
     ok += lqdg::detail::schur_stable(controller, lqdg::detail::stability_margin<double>()) ? 1 : 0;
   }

@@ -137,7 +137,7 @@ Top exp_block_top(const Top& top) {
     rhs(i, i) += b[0];
   }
   if (k > 0) rhs.rightCols(k) = S(2) * u.rightCols(k);
-  out = Eigen::PartialPivLU<Sq>(d).solve(rhs);
+  out = solve_columns(Eigen::PartialPivLU<Sq>(d), rhs);
   // Squaring: [[X₁, X₂], [0, I]]² = [[X₁², X₁X₂ + X₂], [0, I]].
   for (int i = 0; i < s; ++i) {
     Top sq = left(out) * out;

@@ -71,6 +71,20 @@ struct Dims {
   using CVecN = BoundedMatrix<std::complex<S>, N, 1, MaxN, 1>;
 };
 
+/// dec⁻¹ b for a factorization `dec` (PartialPivLU, LLT, ...), one column of b at a time.
+/// Eigen solves a right-hand side of several columns with its blocked triangular solver (TRSM,
+/// with packing into aligned panels), which for the <= 12x12 systems of the design code costs
+/// many times the arithmetic: in the rig-axis synthesis the doubling iteration's two 3x3 solves
+/// per step were half of all instructions. A single column of a fixed-size system is solved by
+/// unrolled substitution instead, a bounded-dynamic one by Eigen's vector solver; the
+/// arithmetic is the same substitution, so the results agree to rounding.
+template <typename Dec, typename Rhs>
+typename Rhs::PlainObject solve_columns(const Dec& dec, const Eigen::MatrixBase<Rhs>& b) {
+  typename Rhs::PlainObject x(b.rows(), b.cols());
+  for (Eigen::Index j = 0; j < b.cols(); ++j) x.col(j) = dec.solve(b.col(j));
+  return x;
+}
+
 /// True when every coefficient is finite (no NaN, no inf).
 template <typename Derived>
 bool all_finite(const Eigen::MatrixBase<Derived>& m) {

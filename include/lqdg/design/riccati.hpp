@@ -212,9 +212,10 @@ Status validate_problem(const RiccatiProblem<S, N, M, D>& p, Message& msg) {
 template <typename S, int N, int M, int D>
 typename Dims<S, N, M, D>::NN coupling_matrix(const RiccatiProblem<S, N, M, D>& p) {
   using Dm = Dims<S, N, M, D>;
-  typename Dm::NN g = p.B * Eigen::LLT<typename Dm::MM>(p.R).solve(p.B.transpose());
+  typename Dm::NN g = p.B * solve_columns(Eigen::LLT<typename Dm::MM>(p.R), p.B.transpose());
   if constexpr (D != 0) {
-    if (p.is_game()) g -= p.E * Eigen::LLT<typename Dm::DD>(p.Rd).solve(p.E.transpose());
+    if (p.is_game())
+      g -= p.E * solve_columns(Eigen::LLT<typename Dm::DD>(p.Rd), p.E.transpose());
   }
   return (g + g.transpose()) * S(0.5);
 }
@@ -285,7 +286,7 @@ void finish_solution(const RiccatiProblem<S, N, M, D>& p, TimeDomain time,
     const typename Dm::MDN btpa = bt.transpose() * P * p.A;
     const typename Dm::MDMD lhs = rt + bt.transpose() * P * bt;
     const Eigen::PartialPivLU<typename Dm::MDMD> lu(lhs);
-    const typename Dm::MDN gains = lu.solve(btpa);
+    const typename Dm::MDN gains = solve_columns(lu, btpa);
     sol.K = gains.topRows(m);
     if constexpr (D != 0) sol.Kd = -gains.bottomRows(d);
     res = p.Q + p.A.transpose() * P * p.A - btpa.transpose() * gains - P;
@@ -408,8 +409,8 @@ RiccatiSolution<S, N, M, D> solve_discrete(const RiccatiProblem<S, N, M, D>& p,
   for (int k = 0; k < opt.max_iterations && !converged; ++k) {
     sol.iterations = k + 1;
     const Eigen::PartialPivLU<NN> w(eye + g * h);
-    const NN v1 = w.solve(a);  // W^-1 A
-    const NN v2 = w.solve(g);  // W^-1 G
+    const NN v1 = solve_columns(w, a);  // W^-1 A
+    const NN v2 = solve_columns(w, g);  // W^-1 G
     NN h_next = h + a.transpose() * h * v1;
     NN g_next = g + a * v2 * a.transpose();
     a = (a * v1).eval();
