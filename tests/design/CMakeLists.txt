@@ -9,11 +9,11 @@
 # runs on its own (`test_riccati`). The no-allocation check of the solvers is in
 # control/test_no_heap.cpp (it compiles them with Eigen's malloc assertion, so it must stay an
 # executable of its own).
-foreach(module riccati axis_design)  # support/riccati_reference.hpp reads JSON
+foreach(module riccati axis_design expm)  # JSON: support/riccati_reference.hpp, expm_reference
   lqdg_add_test(test_${module} SOURCES test_${module}.cpp
                 LIBS nlohmann_json::nlohmann_json lqdg::design_instances)
 endforeach()
-foreach(module structure expm)
+foreach(module structure)
   lqdg_add_test(test_${module} SOURCES test_${module}.cpp LIBS lqdg::design_instances)
 endforeach()
 lqdg_add_test(test_bryson SOURCES test_bryson.cpp LABELS loop)

@@ -16,10 +16,13 @@ namespace detail {
 /// The degrees m of the diagonal [m/m] Padé approximants of e^x that the scaling-and-squaring
 /// method uses, and θ_m: the largest ‖M‖₁ for which the approximant's backward error is at most
 /// the unit roundoff. N. J. Higham, "The scaling and squaring method for the matrix exponential
-/// revisited", SIAM J. Matrix Anal. Appl. 26(4) (2005) 1179–1193, Table 2.3 (double) and the
-/// single-precision values of the same analysis (MATLAB's expm since R2006a).
+/// revisited", SIAM J. Matrix Anal. Appl. 26(4) (2005) 1179–1193, Table 2.3 (double), and for
+/// float the same bound at u = 2^-24, where m = 7 is the last degree worth its cost (the values
+/// MATLAB's expm uses for single; recomputed from the backward-error series with mpmath for
+/// this code: they agree to 9 digits, the double ones to 15). The rig's ZOH at 2 ms has
+/// ‖M‖₁ ≈ 0.07: m = 5 in double, m = 3 in float, no squaring.
 template <typename S>
-struct PadeDegrees {  // double (and anything at least as precise: the bounds only tighten)
+struct PadeDegrees {  // double (a wider type would get double's accuracy, not its own)
   static constexpr int count = 5;
   static constexpr std::array<int, 5> degree{3, 5, 7, 9, 13};
   static constexpr std::array<double, 5> theta{1.495585217958292e-2, 2.539398330063230e-1,
@@ -33,6 +36,33 @@ struct PadeDegrees<float> {
   static constexpr std::array<double, 3> theta{4.258730016922831e-1, 1.880152677804762e0,
                                                3.925724783138660e0};
 };
+
+/// The degree m of the Padé approximant and the number s of squarings for ‖M‖₁ = norm1
+/// (finite, ≥ 0): Higham (2005), Algorithm 2.3 — the smallest m with norm1 ≤ θ_m, else the
+/// largest m and the smallest s with norm1 / 2^s ≤ θ_m.
+struct PadeChoice {
+  int degree = 3;
+  int squarings = 0;
+};
+template <typename S>
+PadeChoice pade_choice(S norm1) {
+  using Deg = PadeDegrees<S>;
+  const double norm = double(norm1);
+  PadeChoice out;
+  out.degree = Deg::degree[Deg::count - 1];
+  for (std::size_t i = 0; i < std::size_t(Deg::count); ++i) {
+    if (norm <= Deg::theta[i]) {
+      out.degree = Deg::degree[i];
+      return out;
+    }
+  }
+  const double theta_max = Deg::theta[Deg::count - 1];
+  int s = std::max(0, static_cast<int>(std::ceil(std::log2(norm / theta_max))));
+  while (std::ldexp(norm, -s) > theta_max) ++s;  // log2's rounding, either way
+  while (s > 0 && std::ldexp(norm, -(s - 1)) <= theta_max) --s;
+  out.squarings = s;
+  return out;
+}
 
 /// Coefficients b_0..b_m of the [m/m] Padé numerator p_m(x) = Σ b_j x^j (q_m(x) = p_m(−x)),
 /// scaled as in Higham (2005) so that b_m = 1.
@@ -86,21 +116,8 @@ Top exp_block_top(const Top& top) {
     out.setConstant(std::numeric_limits<S>::quiet_NaN());
     return out;
   }
-  using Deg = PadeDegrees<S>;
-  int m = Deg::degree[Deg::count - 1];
-  for (int i = 0; i < Deg::count; ++i) {
-    if (double(norm) <= Deg::theta[static_cast<std::size_t>(i)]) {
-      m = Deg::degree[static_cast<std::size_t>(i)];
-      break;
-    }
-  }
-  int s = 0;
-  const double theta_max = Deg::theta[Deg::count - 1];
-  if (double(norm) > theta_max) {
-    s = std::max(0, static_cast<int>(std::ceil(std::log2(double(norm) / theta_max))));
-    while (std::ldexp(double(norm), -s) > theta_max) ++s;  // log2's rounding, either way
-    while (s > 0 && std::ldexp(double(norm), -(s - 1)) <= theta_max) --s;
-  }
+  const PadeChoice choice = pade_choice<S>(norm);
+  const int m = choice.degree, s = choice.squarings;
   const Top a = s > 0 ? (top * std::ldexp(S(1), -s)).eval() : top;
   const S* b = pade_coefficients<S>(m);
   const auto left = [n](const Top& x) { return x.template leftCols<NR>(n); };

@@ -198,11 +198,12 @@ bool jury_stable(std::array<S, 4> a, int n) {
 /// the unit circle. Larger matrices fall back to the eigenvalues (the closed-form
 /// coefficients, and the polynomial's conditioning, are only good for small n).
 ///
-/// Agreement with the eigenvalue test (stability_measure(m) < 1 − margin): both are exact in
-/// exact arithmetic; in floating point they can differ only when the spectral radius is within
-/// rounding of the threshold 1 − margin. tests/design/test_structure.cpp measures that band on
-/// random, defective and rig closed loops: the decisions agree whenever |ρ(m) − (1 − margin)|
-/// exceeds 1e-12 (double) / 1e-5 (float) relative to max(1, |m|); see docs/design-math.md.
+/// Agreement with the eigenvalue test it replaces (stability_measure(m) < 1 − margin): both
+/// are exact in exact arithmetic; in floating point they can differ only when the spectral
+/// radius is within the rounding of the eigenvalues themselves of the threshold 1 − margin
+/// (about ε·cond for a simple eigenvalue, ε^(1/k) for a k-fold defective one), where neither
+/// decision is better founded than the other. tests/design/test_structure.cpp measures that
+/// band (docs/design-math.md, "Closed-loop stability without eigenvalues").
 template <typename Derived>
 bool schur_stable(const Eigen::MatrixBase<Derived>& m, typename Derived::Scalar margin) {
   using S = typename Derived::Scalar;
