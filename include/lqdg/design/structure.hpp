@@ -17,6 +17,7 @@
 #include <Eigen/QR>
 
 #include <array>
+#include <type_traits>
 
 #include "lqdg/design/linalg.hpp"
 #include "lqdg/design/status.hpp"
@@ -162,82 +163,107 @@ S stability_margin() {
   return std::sqrt(std::numeric_limits<S>::epsilon());
 }
 
-/// Jury's stability test (the Schur–Cohn reduction) of a real polynomial
-/// a[n] z^n + ... + a[1] z + a[0] with a[n] > 0, n <= 3: true iff every root lies strictly
+/// Jury's stability test of a monic real polynomial z^n + a[n−1] z^(n−1) + ... + a[0],
+/// n <= 3, in the closed form of its table's conditions: true iff every root lies strictly
 /// inside the unit circle.
-///
-/// E. I. Jury, "Theory and Application of the z-Transform Method", Wiley 1964; in the form of
-/// K. J. Åström and B. Wittenmark, "Computer-Controlled Systems", 3rd ed. (1997), §3.2
-/// (Jury's stability criterion): each row of Jury's table is the previous one minus the
-/// reflection α = a[0]/a[n] times the previous one reversed, and with a[n] > 0 every root is
-/// inside the unit circle iff the leading coefficient stays positive in every row, i.e.
-/// |a[0]| < a[n] at every reduction. Here the rows are kept unnormalized (multiplied by
-/// a[n] > 0), so a reduction is q[j] = a[n] a[j+1] − a[0] a[n−1−j] with no division, and the
-/// leading coefficient of the next row is a[n]² − a[0]². Every comparison is strict and a NaN
-/// fails it, so a non-finite polynomial is refused.
-template <typename S>
-bool jury_stable(std::array<S, 4> a, int n) {
-  for (int deg = n; deg >= 1; --deg) {
-    const S lead = a[static_cast<std::size_t>(deg)], a0 = a[0];
-    if (!(std::abs(a0) < lead)) return false;
-    std::array<S, 4> q{};
-    for (int j = 0; j < deg; ++j)
-      q[static_cast<std::size_t>(j)] = lead * a[static_cast<std::size_t>(j + 1)] -
-                                       a0 * a[static_cast<std::size_t>(deg - 1 - j)];
-    a = q;  // q[deg − 1] = lead² − a0² > 0
+///   n = 1:  |a0| < 1
+///   n = 2:  |a0| < 1,  p(1) = 1 + a1 + a0 > 0,  p(−1) = 1 − a1 + a0 > 0
+///           (the stability triangle)
+///   n = 3:  p(1) = 1 + a2 + a1 + a0 > 0,  −p(−1) = 1 − a2 + a1 − a0 > 0,  |a0| < 1,
+///           1 − a0² > |a1 − a0 a2|  (the first reduction of the table, |b0| > |b2|)
+/// E. I. Jury, "Theory and Application of the z-Transform Method", Wiley 1964; K. J. Åström
+/// and B. Wittenmark, "Computer-Controlled Systems", 3rd ed., Prentice Hall 1997, §3.2
+/// (Jury's stability criterion, with the second-order stability triangle). Written out
+/// rather than as the table's recursion because each condition is then a sum of a few terms:
+/// the recursion multiplies a small leading coefficient into the next row, and near a double
+/// root on the circle it lost five more digits than these (tests/design/test_structure.cpp).
+/// Every comparison is strict and a NaN fails it, so a non-finite polynomial is refused.
+template <typename W>
+bool jury_stable(const std::array<W, 4>& a, int n) {
+  if (!(std::abs(a[0]) < W(1))) return false;
+  if (n == 1) return true;
+  if (n == 2) return W(1) + a[1] + a[0] > W(0) && W(1) - a[1] + a[0] > W(0);
+  return W(1) + a[2] + a[1] + a[0] > W(0) && W(1) - a[2] + a[1] - a[0] > W(0) &&
+         W(1) - a[0] * a[0] > std::abs(a[1] - a[0] * a[2]);
+}
+
+/// The characteristic polynomial det(zI − m) = z^n + a[n−1] z^(n−1) + ... + a[0] of a square
+/// matrix with n <= 3 (trace, principal 2×2 minors, determinant), in the working type W.
+template <typename W, typename Derived>
+std::array<W, 4> characteristic_polynomial(const Eigen::MatrixBase<Derived>& mat) {
+  const Eigen::Index n = mat.rows();
+  const auto m = [&mat](Eigen::Index i, Eigen::Index j) { return W(mat(i, j)); };
+  std::array<W, 4> a{};
+  a[static_cast<std::size_t>(n)] = W(1);
+  if (n == 1) {
+    a[0] = -m(0, 0);
+  } else if (n == 2) {
+    a[1] = -(m(0, 0) + m(1, 1));
+    a[0] = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
+  } else if (n == 3) {
+    a[2] = -(m(0, 0) + m(1, 1) + m(2, 2));
+    a[1] = (m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0)) + (m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0)) +
+           (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1));
+    a[0] = -(m(0, 0) * (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1)) -
+             m(0, 1) * (m(1, 0) * m(2, 2) - m(1, 2) * m(2, 0)) +
+             m(0, 2) * (m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0)));
   }
-  return true;
+  return a;
+}
+
+/// Whether every root of the monic degree-n polynomial a lies in |z| < radius: Jury's test on
+/// p(radius·w)/radius^n, whose coefficients are a[k] / radius^(n−k).
+template <typename W>
+bool roots_inside(std::array<W, 4> a, int n, W radius) {
+  const W rho = W(1) / radius;
+  W scale = rho;
+  for (int k = n - 1; k >= 0; --k) {
+    a[static_cast<std::size_t>(k)] *= scale;
+    scale *= rho;
+  }
+  return jury_stable(a, n);
+}
+
+/// The relative half-width of the band around the threshold in which schur_stable hands the
+/// decision to the eigenvalues (see there): wide against the rounding of both methods.
+template <typename S>
+double jury_band() {
+  return sizeof(S) < sizeof(double) ? 1e-4 : 1e-6;
 }
 
 /// Whether every eigenvalue z of the square matrix m has |z| < 1 − margin: the discrete-time
-/// closed-loop test of the solvers, made without computing eigenvalues for n <= 3.
+/// closed-loop test of the solvers (riccati.hpp, finish_solution), which used to compute the
+/// eigenvalues and compare the spectral radius (stability_measure) with 1 − margin.
 ///
-/// For n <= 3 the characteristic polynomial det(zI − m) is formed from the trace, the
-/// principal 2×2 minors and the determinant, its roots are scaled by ρ = 1/(1 − margin)
-/// (p(z) → p(z/ρ)·ρ^n, i.e. a[k] ← a[k] ρ^(n−k)), and Jury's test asks whether they are inside
-/// the unit circle. Larger matrices fall back to the eigenvalues (the closed-form
-/// coefficients, and the polynomial's conditioning, are only good for small n).
-///
-/// Agreement with the eigenvalue test it replaces (stability_measure(m) < 1 − margin): both
-/// are exact in exact arithmetic; in floating point they can differ only when the spectral
-/// radius is within the rounding of the eigenvalues themselves of the threshold 1 − margin
-/// (about ε·cond for a simple eigenvalue, ε^(1/k) for a k-fold defective one), where neither
-/// decision is better founded than the other. tests/design/test_structure.cpp measures that
-/// band (docs/design-math.md, "Closed-loop stability without eigenvalues").
+/// For n <= 3 the characteristic polynomial is formed and Jury's test asks whether its roots
+/// lie inside the circle of radius r(1 − η), r = 1 − margin, η = jury_band<S>(): if so, the
+/// loop is stable; if they do not all lie inside r(1 + η), it is not. Only a spectral radius
+/// within r(1 ± η) — a closed-loop time constant of more than 1/η loop periods — falls back to
+/// the eigenvalues and the old comparison. The decisions are therefore the old ones whenever
+/// both the eigenvalue solver and the polynomial are accurate to better than η, which is
+/// rounding-level for simple eigenvalues and about ε^(1/2) for a defective one (1e-8 in double),
+/// far inside η = 1e-6. Float matrices are tested in double (their products are then nearly
+/// exact), where the eigenvalue solver's own rounding is the larger (up to 1e-5 for simple, 1e-3
+/// for defective eigenvalues), hence η = 1e-4. Larger matrices take the eigenvalues (the
+/// closed-form coefficients are only good for small n). tests/design/test_structure.cpp
+/// measures both methods against long-double eigenvalues near the threshold, and
+/// docs/design-math.md ("Closed-loop stability without eigenvalues") gives the figures.
 template <typename Derived>
 bool schur_stable(const Eigen::MatrixBase<Derived>& m, typename Derived::Scalar margin) {
   using S = typename Derived::Scalar;
+  using W = std::conditional_t<(sizeof(S) < sizeof(double)), double, S>;
   const Eigen::Index n = m.rows();
+  const auto by_eigenvalues = [&] {
+    return stability_measure(m.derived(), TimeDomain::discrete) < S(1) - margin;
+  };
   if (n == 0) return true;
-  if (n <= 3) {
-    std::array<S, 4> a{};
-    a[static_cast<std::size_t>(n)] = S(1);
-    if (n == 1) {
-      a[0] = -m(0, 0);
-    } else if (n == 2) {
-      a[1] = -(m(0, 0) + m(1, 1));
-      a[0] = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
-    } else {
-      a[2] = -(m(0, 0) + m(1, 1) + m(2, 2));
-      a[1] = (m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0)) + (m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0)) +
-             (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1));
-      a[0] = -(m(0, 0) * (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1)) -
-               m(0, 1) * (m(1, 0) * m(2, 2) - m(1, 2) * m(2, 0)) +
-               m(0, 2) * (m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0)));
-    }
-    const S rho = S(1) / (S(1) - margin);
-    S scale = rho;
-    for (Eigen::Index k = n - 1; k >= 0; --k) {
-      a[static_cast<std::size_t>(k)] *= scale;
-      scale *= rho;
-    }
-    return jury_stable(a, static_cast<int>(n));
-  }
-  if constexpr (Derived::RowsAtCompileTime == Eigen::Dynamic ||
-                Derived::RowsAtCompileTime > 3) {
-    return stability_measure(WorkSquare<S>(m), TimeDomain::discrete) < S(1) - margin;
-  }
-  return false;  // not reached: a fixed size <= 3 took the branch above
+  if (n > 3) return by_eigenvalues();
+  const std::array<W, 4> a = characteristic_polynomial<W>(m);
+  const int deg = static_cast<int>(n);
+  const W r = W(1) - W(margin), eta = W(jury_band<S>());
+  if (roots_inside(a, deg, r * (W(1) - eta))) return true;
+  if (!roots_inside(a, deg, r * (W(1) + eta))) return false;
+  return by_eigenvalues();
 }
 
 }  // namespace detail
