@@ -4,6 +4,7 @@
 #   tests/data/riccati_reference.json  Riccati solutions (tools/python/make_riccati_reference.py)
 #   tests/data/loop_reference.json     controller gains and closed-loop responses of the
 #                                      shipped config (tools/python/make_loop_reference.py)
+#   tests/data/expm_reference.json     matrix exponentials and ZOH blocks (tools/python/make_expm_reference.py)
 # Idempotent: the virtualenv is created only if missing and pip runs only when a pinned
 # version is not already installed.  Extra arguments go to make_riccati_reference.py
 # (e.g. --seed N).
@@ -20,3 +21,4 @@ export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
 mkdir -p "$(dirname "$out")"
 "$py" "$repo/tools/python/make_riccati_reference.py" --out "$out" "$@"
 "$py" "$repo/tools/python/make_loop_reference.py"
+"$py" "$repo/tools/python/make_expm_reference.py" --out "$repo/tests/data/expm_reference.json"
