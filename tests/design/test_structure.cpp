@@ -254,7 +254,7 @@ TEST(JuryTest, BoundaryCasesTheSolversMeet) {
   // refused, as by the eigenvalues.
   Eigen::Matrix3d m = Eigen::Vector3d(1 - 4e-16, 0.3, -0.5).asDiagonal();
   EXPECT_FALSE(detail::schur_stable(m, margin));
-  EXPECT_FALSE(eigen_stable<double, 3>(m, margin));
+  EXPECT_FALSE((eigen_stable<double, 3>(m, margin)));
   // Just inside and just outside the margin, real and complex.
   for (const double d : {1e-10, -1e-10}) {
     const double r = (1 - margin) * (1 + d);
@@ -283,11 +283,11 @@ TEST(JuryTest, RigDesignsDecideAsBefore) {
     ASSERT_TRUE(df.lqdg[a].ok() && df.lqir[a].ok() && df.lqr[a].ok());
     const double md = detail::stability_margin<double>();
     const float mf = detail::stability_margin<float>();
-    EXPECT_TRUE(eigen_stable<double, 3>(dd.lqdg[a].closed_loop, md));
-    EXPECT_TRUE(eigen_stable<double, 3>(dd.lqdg[a].controller_loop, md));
-    EXPECT_TRUE(eigen_stable<double, 2>(dd.lqr[a].closed_loop, md));
-    EXPECT_TRUE(eigen_stable<float, 3>(df.lqdg[a].closed_loop, mf));
-    EXPECT_TRUE(eigen_stable<float, 3>(df.lqdg[a].controller_loop, mf));
+    EXPECT_TRUE((eigen_stable<double, 3>(dd.lqdg[a].closed_loop, md)));
+    EXPECT_TRUE((eigen_stable<double, 3>(dd.lqdg[a].controller_loop, md)));
+    EXPECT_TRUE((eigen_stable<double, 2>(dd.lqr[a].closed_loop, md)));
+    EXPECT_TRUE((eigen_stable<float, 3>(df.lqdg[a].closed_loop, mf)));
+    EXPECT_TRUE((eigen_stable<float, 3>(df.lqdg[a].controller_loop, mf)));
     std::printf("axis %zu spectral radius: game %.9f, A - BK %.9f, LQR %.9f (float game %.7f)\n", a,
                 stability_measure(dd.lqdg[a].closed_loop, TimeDomain::discrete),
                 stability_measure(dd.lqdg[a].controller_loop, TimeDomain::discrete),
