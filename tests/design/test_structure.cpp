@@ -63,7 +63,8 @@ TEST(JuryTest, SecondOrderIsTheStabilityTriangle) {
   int inside = 0;
   for (int i = -60; i <= 60; ++i) {
     for (int j = -60; j <= 60; ++j) {
-      const double a1 = i / 20.0 + 1e-3, a0 = j / 40.0 + 1e-3;
+      // Offsets that keep every grid point off the triangle's edges (no rounding ties).
+      const double a1 = i / 20.0 + 1.23e-3, a0 = j / 40.0 + 0.71e-3;
       const bool triangle = std::abs(a0) < 1 && std::abs(a1) < 1 + a0;
       EXPECT_EQ(detail::jury_stable<double>({a0, a1, 1, 0}, 2), triangle) << a1 << " " << a0;
       inside += triangle;
