@@ -176,7 +176,8 @@ S stability_margin() {
 /// (Jury's stability criterion, with the second-order stability triangle). Written out
 /// rather than as the table's recursion because each condition is then a sum of a few terms:
 /// the recursion multiplies a small leading coefficient into the next row, and near a double
-/// root on the circle it lost five more digits than these (tests/design/test_structure.cpp).
+/// root on the circle it lost five more digits than these (the near-threshold experiment of
+/// tests/design/test_structure.cpp, run on it before it was replaced).
 /// Every comparison is strict and a NaN fails it, so a non-finite polynomial is refused.
 template <typename W>
 bool jury_stable(const std::array<W, 4>& a, int n) {
