@@ -288,10 +288,22 @@ class Receiver {
     }
     return -1;
   }
+  /// The session of (type, source, destination), if there is one. A (type, source,
+  /// destination) has at most one session (allocate() is only called when this found none), so
+  /// the session the last lookup or allocation returned is tried first: the frames of a
+  /// multi-frame transfer come one after the other, and each then costs one comparison instead
+  /// of a scan of the table.
   Session* find_session(std::uint8_t type, std::uint8_t source, std::uint8_t destination) {
     const std::uint8_t dst = monitor_ ? destination : 0U;
-    for (Session& s : sessions_) {
-      if (s.used && s.type == type && s.source == source && s.destination == dst) return &s;
+    const auto is = [&](const Session& s) {
+      return s.used && s.type == type && s.source == source && s.destination == dst;
+    };
+    if (is(sessions_[recent_])) return &sessions_[recent_];
+    for (std::size_t i = 0; i < Sessions; ++i) {
+      if (is(sessions_[i])) {
+        recent_ = i;
+        return &sessions_[i];
+      }
     }
     return nullptr;
   }
@@ -323,6 +335,7 @@ class Receiver {
       ++counters_.evicted;
     }
     *pick = Session{};
+    recent_ = static_cast<std::size_t>(pick - sessions_.data());
     pick->used = true;
     pick->type = type;
     pick->source = source;
@@ -358,6 +371,7 @@ class Receiver {
   std::array<Subscription, MaxTypes> types_{};
   std::size_t type_count_ = 0;
   std::array<Session, Sessions> sessions_{};
+  std::size_t recent_ = 0;  ///< index of the session find_session() tries first (< Sessions)
   RxCounters counters_{};
   RxTransfer transfer_{};
 };
