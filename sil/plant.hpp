@@ -40,7 +40,11 @@
 // command counts as 0), Ω_i' = (Ω_cmd,i − Ω_i)/rotor_tau_s; rotor_tau_s <= 0 means ideal rotors
 // (Ω = command from the start of the call). The lag is linear and decoupled from the body, so it
 // is integrated exactly (Ω(t) = c + (Ω0 − c) e^(−t/τ)), and the body is integrated with
-// classical RK4 using those exact rotor speeds at the stage times.
+// classical RK4 using those exact rotor speeds at the stage times. The right-hand side needs
+// sin and cos of roll and pitch at every stage: libm gives them at a substep's start, angle
+// addition with short Taylor series of the stage's small angle increment at the other three
+// stages (Attitude::shifted, within 2.5 ulp of the exact values; libm again for an increment
+// above 0.01 rad).
 //
 // Bearing friction per body axis (default 0): −c_v ω − c_c tanh(ω/ε), smooth in ω; ε =
 // coulomb_eps_rad_s. It acts on the body rates p, q, r (the gimbal joint rates equal them near
@@ -175,13 +179,16 @@ class Plant {
       const RotorTerms ta = rotor_terms(wa, wa_dot), tb = rotor_terms(wb, wb_dot),
                        tc = rotor_terms(wc, wc_dot);
       const Vec3 e0 = s_.euler, r0 = s_.rate;
-      const BodyDerivative k1 = body_derivative(e0, r0, ta, disturbance_nm);
-      const BodyDerivative k2 = body_derivative(add(e0, k1.euler_dot, 0.5 * h),
+      // sin/cos of roll and pitch: from libm at the substep's start, by angle addition at the
+      // other three stages (Attitude::shifted)
+      const Attitude t0 = Attitude::at(e0);
+      const BodyDerivative k1 = body_derivative(t0, r0, ta, disturbance_nm);
+      const BodyDerivative k2 = body_derivative(t0.shifted(e0, k1.euler_dot, 0.5 * h),
                                                 add(r0, k1.rate_dot, 0.5 * h), tb, disturbance_nm);
-      const BodyDerivative k3 = body_derivative(add(e0, k2.euler_dot, 0.5 * h),
+      const BodyDerivative k3 = body_derivative(t0.shifted(e0, k2.euler_dot, 0.5 * h),
                                                 add(r0, k2.rate_dot, 0.5 * h), tb, disturbance_nm);
-      const BodyDerivative k4 =
-          body_derivative(add(e0, k3.euler_dot, h), add(r0, k3.rate_dot, h), tc, disturbance_nm);
+      const BodyDerivative k4 = body_derivative(t0.shifted(e0, k3.euler_dot, h),
+                                                add(r0, k3.rate_dot, h), tc, disturbance_nm);
       for (std::size_t i = 0; i < 3; ++i) {
         s_.euler[i] = e0[i] + h / 6.0 *
                                   (k1.euler_dot[i] + 2.0 * k2.euler_dot[i] +
@@ -261,18 +268,64 @@ class Plant {
                                                const Vec3& disturbance_nm) const {
     return body_derivative(euler, rate, rotor_terms(w, w_dot), disturbance_nm);
   }
-  /// The same with the rotors' terms computed (inlined into step(): its 16 calls per control
-  /// step then keep their arrays in registers; the same operations in the same order).
+  /// The same with the rotors' terms computed.
+  [[nodiscard]] BodyDerivative body_derivative(const Vec3& euler, const Vec3& rate,
+                                               const RotorTerms& rt,
+                                               const Vec3& disturbance_nm) const {
+    return body_derivative(Attitude::at(euler), rate, rt, disturbance_nm);
+  }
+
+  /// What the right-hand side needs of the attitude: sin and cos of roll and pitch (yaw does
+  /// not enter the dynamics).
+  struct Attitude {
+    double sf = 0.0, cf = 1.0, st = 0.0, ct = 1.0;
+
+    [[nodiscard]] static Attitude at(const Vec3& euler) {
+      return {std::sin(euler[0]), std::cos(euler[0]), std::sin(euler[1]), std::cos(euler[1])};
+    }
+    /// The attitude at euler + k·rate, where *this is the attitude at `euler`: by angle
+    /// addition, sin(a + δ) = sin a cos δ + cos a sin δ and cos(a + δ) = cos a cos δ −
+    /// sin a sin δ, with sin δ and cos δ from their Taylor polynomials for |δ| <= kMaxStep
+    /// (truncation below 3e-22 relative: under a unit roundoff), else from libm at the sum.
+    /// An RK4 stage moves the angles by a fraction of a substep's rotation (about 1e-4 rad at
+    /// the SIL's 0.5 ms substeps), so the libm calls of three stages out of four are saved; the
+    /// result differs from sin/cos at the rounded sum by about an ulp.
+    [[nodiscard]] [[gnu::always_inline]] Attitude shifted(const Vec3& euler, const Vec3& rate,
+                                                          double k) const {
+      const double df = k * rate[0], dt = k * rate[1];
+      if (!(std::abs(df) <= kMaxStep && std::abs(dt) <= kMaxStep)) {
+        return at({euler[0] + df, euler[1] + dt, euler[2]});
+      }
+      double sdf = 0.0, cdf = 0.0, sdt = 0.0, cdt = 0.0;
+      small_sincos(df, sdf, cdf);
+      small_sincos(dt, sdt, cdt);
+      return {sf * cdf + cf * sdf, cf * cdf - sf * sdf, st * cdt + ct * sdt, ct * cdt - st * sdt};
+    }
+
+    static constexpr double kMaxStep = 0.01;  ///< rad: |δ| up to which the polynomials serve
+    /// sin δ to δ⁷ and cos δ to δ⁸ (Horner): the next terms, δ⁹/9! and δ¹⁰/10!, are below
+    /// 2.8e-24 and 2.8e-27 at |δ| = 0.01.
+    [[gnu::always_inline]] static void small_sincos(double d, double& s, double& c) {
+      const double d2 = d * d;
+      s = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
+      c = 1.0 - d2 * 0.5 *
+                    (1.0 - d2 * (1.0 / 12.0) *
+                               (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
+    }
+  };
+
+  /// The right-hand side at a given attitude's sines and cosines (inlined into step(): its 16
+  /// calls per control step then keep their arrays in registers).
   [[nodiscard]] [[gnu::always_inline]] BodyDerivative body_derivative(
-      const Vec3& euler, const Vec3& rate, const RotorTerms& rt, const Vec3& disturbance_nm) const {
+      const Attitude& att, const Vec3& rate, const RotorTerms& rt,
+      const Vec3& disturbance_nm) const {
     const RigParams& r = p_.rig;
     const Vec3& u = rt.u;
     const Vec3 fr = friction_torque(rate);
     const double h = rt.h;
     const double yaw_reaction = rt.yaw_reaction;
     const double pr = rate[0], qr = rate[1], rr = rate[2];
-    const double sf = std::sin(euler[0]), cf = std::cos(euler[0]);
-    const double st = std::sin(euler[1]), ct_raw = std::cos(euler[1]);
+    const double sf = att.sf, cf = att.cf, st = att.st, ct_raw = att.ct;
     BodyDerivative d;
     d.rate_dot[0] = ((r.iyy - r.izz) * qr * rr - qr * h + u[0] + fr[0] + disturbance_nm[0]) / r.ixx;
     d.rate_dot[1] = ((r.izz - r.ixx) * pr * rr + pr * h + u[1] + fr[1] + disturbance_nm[1]) / r.iyy;

@@ -410,6 +410,50 @@ TEST(PlantDynamics, NeverNaNAtGimbalLock) {
   }
 }
 
+TEST(PlantModel, AngleAdditionAtTheStagesMatchesTheSinesOfTheSum) {
+  // Plant::step takes sin/cos of roll and pitch at RK4's stages 2-4 by angle addition from the
+  // substep's start (Plant::Attitude::shifted). Against sin/cos of the exact sum in long double
+  // (80-bit on x86, 128-bit on aarch64): within 2.5 ulp of 1 over the whole circle and every
+  // step up to kMaxStep; beyond it, libm at the rounded sum, exactly.
+  using A = Plant::Attitude;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ang(-kPi, kPi), step(-A::kMaxStep, A::kMaxStep);
+  const auto err = [](double got, long double want) {
+    return static_cast<double>(std::abs(static_cast<long double>(got) - want));
+  };
+  double worst = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    const Vec3 e{ang(rng), ang(rng), ang(rng)};
+    const Vec3 rate{step(rng), step(rng), 0.0};
+    const double scale = (k % 4 == 0) ? 1e-3 : 1.0;  // small steps too
+    const A a = A::at(e).shifted(e, rate, scale);
+    const long double f = static_cast<long double>(e[0]) + static_cast<long double>(scale * rate[0]);
+    const long double t = static_cast<long double>(e[1]) + static_cast<long double>(scale * rate[1]);
+    worst = std::max({worst, err(a.sf, std::sin(f)), err(a.cf, std::cos(f)),
+                      err(a.st, std::sin(t)), err(a.ct, std::cos(t))});
+  }
+  std::printf("angle addition: worst error %.3g (ulp of 1: %.3g)\n", worst,
+              std::numeric_limits<double>::epsilon());
+  EXPECT_LE(worst, 2.5 * std::numeric_limits<double>::epsilon());
+  EXPECT_GT(worst, 0.0);  // it is not libm at the sum (the reference would then be exact)
+
+  // Larger steps: libm at the rounded sum (the same bits), also for a NaN step.
+  const Vec3 e{0.3, -0.7, 1.1};
+  for (const double d : {0.0100001, -0.5, 3.0}) {
+    const A a = A::at(e).shifted(e, {d, 0.001, 0.0}, 1.0);
+    const A want = A::at({e[0] + d, e[1] + 0.001, e[2]});
+    EXPECT_EQ(a.sf, want.sf) << d;
+    EXPECT_EQ(a.cf, want.cf) << d;
+    EXPECT_EQ(a.st, want.st) << d;
+    EXPECT_EQ(a.ct, want.ct) << d;
+  }
+  const A n = A::at(e).shifted(e, {std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0}, 1.0);
+  EXPECT_TRUE(std::isnan(n.sf) && std::isnan(n.cf));
+  const A z = A::at(e).shifted(e, {0.0, 0.0, 0.0}, 0.5);
+  EXPECT_EQ(z.sf, A::at(e).sf);
+  EXPECT_EQ(z.ct, A::at(e).ct);
+}
+
 TEST(PlantModel, RotationAndQuaternionAgree) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> ang(-3.1, 3.1), pit(-1.5, 1.5);
