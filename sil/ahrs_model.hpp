@@ -61,10 +61,22 @@ struct AhrsModelParams {
 
 /// Unit quaternion (x, y, z, w) of the rotation vector v (rad).
 [[nodiscard]] inline Vec4 quaternion_from_rotation_vector(const Vec3& v) {
-  const double angle = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-  // sin(angle/2)/angle, with its series below 1e-4 rad (error < 1e-18).
-  const double k = angle < 1e-4 ? 0.5 - angle * angle / 48.0 : std::sin(0.5 * angle) / angle;
-  return {k * v[0], k * v[1], k * v[2], std::cos(0.5 * angle)};
+  const double a2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+  const double angle = std::sqrt(a2);
+  double k = 0.0, w = 0.0;  // sin(angle/2)/angle and cos(angle/2)
+  if (angle < 1e-2) {
+    // Their Taylor series to a⁶ and a⁸ (Horner): the next terms, a⁸/185794560 and
+    // a¹⁰/3715891200, are below 6e-25 at 0.01 rad. The SIL's sensor noise (a few mrad) is
+    // always here, which saves two libm calls per measurement.
+    k = 0.5 * (1.0 - a2 * (1.0 / 24.0) * (1.0 - a2 * (1.0 / 80.0) * (1.0 - a2 * (1.0 / 168.0))));
+    w = 1.0 - a2 * 0.125 *
+                  (1.0 - a2 * (1.0 / 48.0) *
+                             (1.0 - a2 * (1.0 / 120.0) * (1.0 - a2 * (1.0 / 224.0))));
+  } else {
+    k = std::sin(0.5 * angle) / angle;
+    w = std::cos(0.5 * angle);
+  }
+  return {k * v[0], k * v[1], k * v[2], w};
 }
 
 /// Every float field rounded through float16 the way serialize() does it (saturated cast).
@@ -137,8 +149,8 @@ class AhrsModel {
     Vec3 n_angle{}, n_rate{};
     for (std::size_t i = 0; i < 3; ++i) n_angle[i] = p_.angle_noise_rad[i] * rng_.normal();
     for (std::size_t i = 0; i < 3; ++i) n_rate[i] = p_.rate_noise_rad_s[i] * rng_.normal();
-    const Vec4 q =
-        quaternion_multiply(quaternion_xyzw(s.euler), quaternion_from_rotation_vector(n_angle));
+    const Vec4 truth = quaternion_xyzw(s.euler);
+    const Vec4 q = quaternion_multiply(truth, quaternion_from_rotation_vector(n_angle));
     const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     dronecan::AhrsSolution m{};
     std::uint64_t ts = usec(t_ns);
@@ -150,10 +162,12 @@ class AhrsModel {
     for (std::size_t i = 0; i < 3; ++i) {
       m.angular_velocity[i] = static_cast<float>(s.rate[i] + p_.gyro_bias_rad_s[i] + n_rate[i]);
     }
-    // Rᵀ (0, 0, −g): minus g times the bottom row of R.
-    const Mat3 r = rotation_matrix(s.euler);
+    // Rᵀ (0, 0, −g): minus g times the bottom row of R, from the true attitude's quaternion
+    // (x, y, z, w): [2(xz − wy), 2(yz + wx), 1 − 2(x² + y²)] (no further sin/cos).
+    const double x = truth[0], y = truth[1], z = truth[2], qw = truth[3];
+    const Vec3 bottom{2.0 * (x * z - qw * y), 2.0 * (y * z + qw * x), 1.0 - 2.0 * (x * x + y * y)};
     for (std::size_t i = 0; i < 3; ++i) {
-      m.linear_acceleration[i] = static_cast<float>(-p_.gravity_m_s2 * r[2][i]);
+      m.linear_acceleration[i] = static_cast<float>(-p_.gravity_m_s2 * bottom[i]);
     }
     return m;
   }

@@ -8,6 +8,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
+#include <random>
 #include <span>
 
 #include "lqdg/dronecan/ahrs.hpp"
@@ -152,6 +154,33 @@ TEST(PlantAhrs, NoiseBiasAndUnitQuaternion) {
   EXPECT_EQ(m1.orientation_xyzw, m2.orientation_xyzw);
   EXPECT_EQ(m1.angular_velocity, m2.angular_velocity);
   EXPECT_NE(m1.angular_velocity, m3.angular_velocity);
+}
+
+TEST(PlantAhrs, ErrorRotationQuaternionAgainstLongDouble) {
+  // quaternion_from_rotation_vector takes sin(a/2)/a and cos(a/2) from their series below
+  // 0.01 rad (where the sensor noise lives) and from libm above: both within 2 ulp of the
+  // closed form in long double, on either side of the switch and across the range.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  double worst = 0.0;
+  for (const double angle : {0.0, 1e-9, 1e-4, 2e-3, 0.0099999, 0.01, 0.0100001, 0.3, 3.0}) {
+    for (int k = 0; k < 200; ++k) {
+      Vec3 dir{unit(rng), unit(rng), unit(rng)};
+      const double len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+      const Vec3 v{angle * dir[0] / len, angle * dir[1] / len, angle * dir[2] / len};
+      const Vec4 q = quaternion_from_rotation_vector(v);
+      const long double a = std::sqrt(static_cast<long double>(v[0]) * v[0] +
+                                      static_cast<long double>(v[1]) * v[1] +
+                                      static_cast<long double>(v[2]) * v[2]);
+      const long double kk = a > 0 ? std::sin(a / 2) / a : 0.5L;
+      for (std::size_t i = 0; i < 3; ++i) {
+        worst = std::max(worst, static_cast<double>(std::abs(q[i] - kk * v[i])));
+      }
+      worst = std::max(worst, static_cast<double>(std::abs(q[3] - std::cos(a / 2))));
+    }
+  }
+  std::printf("error rotation quaternion: worst error %.3g\n", worst);
+  EXPECT_LE(worst, 2.0 * std::numeric_limits<double>::epsilon());
 }
 
 TEST(PlantAhrs, GravityAndFloat16Rounding) {
