@@ -101,8 +101,10 @@ Vec3 SimRig::advance(std::uint64_t to_us, const Vec4& omega_cmd, Disturbance& di
     if (ahrs_latency_us_ > 0 && delivery > cur && delivery < next) next = delivery;
     const double a = flight_time_s(cur), b = flight_time_s(next);
     const Vec3 d = held() ? Vec3{} : disturbance.mean(a, b);
-    plant_.set_substeps(static_cast<int>(std::lround(
-        substeps * static_cast<double>(next - cur) / static_cast<double>(span_us))));
+    // this piece's share of the period's RK4 steps, rounded half up in integers
+    const std::uint64_t share =
+        (2U * static_cast<std::uint64_t>(substeps) * (next - cur) + span_us) / (2U * span_us);
+    plant_.set_substeps(static_cast<int>(share));
     step_plant(b - a, omega_cmd, d);
     for (std::size_t i = 0; i < 3; ++i) d_mean[i] += d[i] * (b - a) / span;
     cur = next;
