@@ -145,7 +145,7 @@ struct BodyDerivative {
 class Plant {
  public:
   explicit Plant(const PlantParams& params = {}, const PlantState& initial = {})
-      : p_(params), s_(initial) {
+      : p_(params), s_(initial), coef_(Coefficients::of(params)) {
     clamp_rotors();
   }
 
@@ -319,28 +319,27 @@ class Plant {
   [[nodiscard]] [[gnu::always_inline]] BodyDerivative body_derivative(
       const Attitude& att, const Vec3& rate, const RotorTerms& rt,
       const Vec3& disturbance_nm) const {
-    const RigParams& r = p_.rig;
     const Vec3& u = rt.u;
-    const Vec3 fr = friction_torque(rate);
+    const Vec3 fr = has_friction_ ? friction_torque(rate) : Vec3{};  // adding +0 is exact
     const double h = rt.h;
     const double yaw_reaction = rt.yaw_reaction;
     const double pr = rate[0], qr = rate[1], rr = rate[2];
     const double sf = att.sf, cf = att.cf, st = att.st, ct_raw = att.ct;
+    const Coefficients& c = coef_;
     BodyDerivative d;
-    d.rate_dot[0] = ((r.iyy - r.izz) * qr * rr - qr * h + u[0] + fr[0] + disturbance_nm[0]) / r.ixx;
-    d.rate_dot[1] = ((r.izz - r.ixx) * pr * rr + pr * h + u[1] + fr[1] + disturbance_nm[1]) / r.iyy;
+    d.rate_dot[0] = (c.jx * qr * rr - qr * h + u[0] + fr[0] + disturbance_nm[0]) * c.inv_i[0];
+    d.rate_dot[1] = (c.jy * pr * rr + pr * h + u[1] + fr[1] + disturbance_nm[1]) * c.inv_i[1];
     d.rate_dot[2] =
-        ((r.ixx - r.iyy) * pr * qr + u[2] + yaw_reaction + fr[2] + disturbance_nm[2]) / r.izz;
-    if (p_.cg_offset_m != 0.0) {  // the pendulum torque (file comment)
-      const double mgh = p_.mass_kg * kGravity * p_.cg_offset_m;
-      d.rate_dot[0] -= mgh * sf * ct_raw / r.ixx;
-      d.rate_dot[1] -= mgh * st / r.iyy;
+        (c.jz * pr * qr + u[2] + yaw_reaction + fr[2] + disturbance_nm[2]) * c.inv_i[2];
+    if (c.mgh != 0.0) {  // the pendulum torque (file comment)
+      d.rate_dot[0] -= c.mgh * sf * ct_raw * c.inv_i[0];
+      d.rate_dot[1] -= c.mgh * st * c.inv_i[1];
     }
     const double ct = std::copysign(std::max(std::abs(ct_raw), p_.min_cos_pitch), ct_raw);
-    const double a = qr * sf + rr * cf;
-    d.euler_dot[0] = pr + a * st / ct;
+    const double a_ct = (qr * sf + rr * cf) / ct;
+    d.euler_dot[0] = pr + a_ct * st;
     d.euler_dot[1] = qr * cf - rr * sf;
-    d.euler_dot[2] = a / ct;
+    d.euler_dot[2] = a_ct;
     return d;
   }
 
@@ -414,6 +413,30 @@ class Plant {
   // step()'s e^(-h/2τ), e^(-h/τ) for the h and τ they were computed with (NaN: none yet)
   double exp_h_ = std::numeric_limits<double>::quiet_NaN(), exp_tau_ = exp_h_;
   double e_half_ = 0.0, e_full_ = 0.0;
+  /// The right-hand side's constants, computed once from the parameters (which do not change
+  /// after construction but for the substep count): Euler's inertia differences, the inverse
+  /// inertias (a product instead of a division per rate and stage) and the pendulum's m g h.
+  struct Coefficients {
+    double jx = 0.0, jy = 0.0, jz = 0.0;  ///< Iyy − Izz, Izz − Ixx, Ixx − Iyy
+    Vec3 inv_i{};                         ///< 1/Ixx, 1/Iyy, 1/Izz
+    double mgh = 0.0;                     ///< N m: m g h of the CG offset (0: none)
+    static Coefficients of(const PlantParams& p) {
+      const RigParams& r = p.rig;
+      Coefficients c;
+      c.jx = r.iyy - r.izz;
+      c.jy = r.izz - r.ixx;
+      c.jz = r.ixx - r.iyy;
+      c.inv_i = {1.0 / r.ixx, 1.0 / r.iyy, 1.0 / r.izz};
+      c.mgh = p.cg_offset_m != 0.0 ? p.mass_kg * kGravity * p.cg_offset_m : 0.0;
+      return c;
+    }
+  };
+  Coefficients coef_;
+  /// Whether any bearing friction coefficient is non-zero (else the friction terms are skipped).
+  bool has_friction_ = std::any_of(p_.viscous_nms_per_rad.begin(), p_.viscous_nms_per_rad.end(),
+                                   [](double v) { return v != 0.0; }) ||
+                       std::any_of(p_.coulomb_nm.begin(), p_.coulomb_nm.end(),
+                                   [](double v) { return v != 0.0; });
 };
 
 }  // namespace lqdg::sil
