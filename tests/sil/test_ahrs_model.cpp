@@ -169,14 +169,14 @@ TEST(PlantAhrs, ErrorRotationQuaternionAgainstLongDouble) {
       const double len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
       const Vec3 v{angle * dir[0] / len, angle * dir[1] / len, angle * dir[2] / len};
       const Vec4 q = quaternion_from_rotation_vector(v);
-      const long double a = std::sqrt(static_cast<long double>(v[0]) * v[0] +
-                                      static_cast<long double>(v[1]) * v[1] +
-                                      static_cast<long double>(v[2]) * v[2]);
+      const auto wide = [](double x) { return static_cast<long double>(x); };
+      const long double a =
+          std::sqrt(wide(v[0]) * wide(v[0]) + wide(v[1]) * wide(v[1]) + wide(v[2]) * wide(v[2]));
       const long double kk = a > 0 ? std::sin(a / 2) / a : 0.5L;
       for (std::size_t i = 0; i < 3; ++i) {
-        worst = std::max(worst, static_cast<double>(std::abs(q[i] - kk * v[i])));
+        worst = std::max(worst, static_cast<double>(std::abs(wide(q[i]) - kk * wide(v[i]))));
       }
-      worst = std::max(worst, static_cast<double>(std::abs(q[3] - std::cos(a / 2))));
+      worst = std::max(worst, static_cast<double>(std::abs(wide(q[3]) - std::cos(a / 2))));
     }
   }
   std::printf("error rotation quaternion: worst error %.3g\n", worst);

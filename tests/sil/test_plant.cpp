@@ -427,8 +427,9 @@ TEST(PlantModel, AngleAdditionAtTheStagesMatchesTheSinesOfTheSum) {
     const Vec3 rate{step(rng), step(rng), 0.0};
     const double scale = (k % 4 == 0) ? 1e-3 : 1.0;  // small steps too
     const A a = A::at(e).shifted(e, rate, scale);
-    const long double f = static_cast<long double>(e[0]) + static_cast<long double>(scale * rate[0]);
-    const long double t = static_cast<long double>(e[1]) + static_cast<long double>(scale * rate[1]);
+    const auto wide = [](double x) { return static_cast<long double>(x); };
+    const long double f = wide(e[0]) + wide(scale * rate[0]);
+    const long double t = wide(e[1]) + wide(scale * rate[1]);
     worst = std::max({worst, err(a.sf, std::sin(f)), err(a.cf, std::cos(f)),
                       err(a.st, std::sin(t)), err(a.ct, std::cos(t))});
   }
