@@ -9,10 +9,10 @@
 //     guard-tx       the SocketCAN driver's transmit guard (dronecan::TxGuard::offer) on the
 //                    5 frames of a Solution, with a write that always succeeds (no system call)
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
+#include <string_view>
 
 #include "can_fixture.hpp"
+#include "count_args.hpp"
 #include "lqdg/dronecan/tx_guard.hpp"
 
 namespace {
@@ -88,35 +88,33 @@ volatile std::uint32_t g_written_id = 0;  // what the fake write "sends"
 }  // namespace
 
 int main(int argc, char** argv) {
-  const char* what = argc > 1 ? argv[1] : "solution-rx";
-  const long n = argc > 2 ? std::atol(argv[2]) : 10000;
-  if (n <= 0) {
-    std::fprintf(stderr, "usage: lqdg-can-count solution-rx|solution-node|raw-tx|raw-pop|guard-tx [N > 0]\n");
-    return 2;
-  }
+  const auto args = lqdg::bench::count_args(
+      argc, argv, "lqdg-can-count",
+      {"solution-rx", "solution-node", "raw-tx", "raw-pop", "guard-tx"});
+  if (!args) return 2;
+  const std::string_view what = args->mode;
+  const long n = args->n;
   static const SolutionStream s;
   static SolutionReceiver rx = make_solution_receiver();
   static dronecan::ControllerNode<double> node(node_settings(), 0);
   long ok = 0;
-  if (std::strcmp(what, "solution-rx") == 0) {
+  if (what == "solution-rx") {
     ok = lqdg_count_solution_rx(rx, s, n);
-  } else if (std::strcmp(what, "solution-node") == 0) {
+  } else if (what == "solution-node") {
     ok = lqdg_count_solution_node(node, s, n);
-  } else if (std::strcmp(what, "raw-tx") == 0) {
+  } else if (what == "raw-tx") {
     ok = lqdg_count_raw_tx(node, n);
-  } else if (std::strcmp(what, "raw-pop") == 0) {
+  } else if (what == "raw-pop") {
     ok = lqdg_count_raw_pop(node, n);
-  } else if (std::strcmp(what, "guard-tx") == 0) {
+  } else {  // "guard-tx"
     static dronecan::TxGuard guard(10'000);
     ok = lqdg_count_guard_tx(guard, s, n);
-  } else {
-    std::fprintf(stderr, "lqdg-can-count: unknown mode '%s'\n", what);
-    return 2;
   }
   if (ok != n) {
-    std::fprintf(stderr, "lqdg-can-count: %s succeeded %ld times of %ld\n", what, ok, n);
+    std::fprintf(stderr, "lqdg-can-count: %.*s succeeded %ld times of %ld\n",
+                 static_cast<int>(what.size()), what.data(), ok, n);
     return 1;
   }
-  std::printf("%ld x %s\n", n, what);
+  std::printf("%ld x %.*s\n", n, static_cast<int>(what.size()), what.data());
   return 0;
 }

@@ -11,9 +11,9 @@
 //   stable        the two closed-loop stability decisions as the solver makes them now
 //                 (detail::schur_stable, Jury's test)
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
+#include <string_view>
 
+#include "count_args.hpp"
 #include "lqdg/config/defaults.hpp"
 #include "lqdg/design/instances.hpp"
 
@@ -94,40 +94,42 @@ Loops loops() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const char* what = argc > 1 ? argv[1] : "design";
-  const long n = argc > 2 ? std::atol(argv[2]) : 10000;
-  if (n <= 0) {
-    std::fprintf(stderr, "usage: lqdg-design-count design|design-float|zoh|solve|eig|stable [N > 0]\n");
-    return 2;
-  }
-  if (std::strcmp(what, "design") == 0) {
+  const auto args = lqdg::bench::count_args(argc, argv, "lqdg-design-count",
+                                             {"design", "design-float", "zoh", "solve", "eig",
+#ifdef LQDG_COUNT_STABLE
+                                              "stable"
+#endif
+                                             });
+  if (!args) return 2;
+  const std::string_view what = args->mode;
+  const long n = args->n;
+  if (what == "design") {
     std::printf("%ld designs, %d ok\n", n, lqdg_count_designs(roll_game<double>(), n));
     return 0;
   }
-  if (std::strcmp(what, "design-float") == 0) {
+  if (what == "design-float") {
     std::printf("%ld float designs, %d ok\n", n, lqdg_count_designs(roll_game<float>(), n));
     return 0;
   }
-  if (std::strcmp(what, "zoh") == 0) {
+  if (what == "zoh") {
     std::printf("%ld ZOHs (%g)\n", n, lqdg_count_zohs(roll_game<double>(), n));
     return 0;
   }
-  if (std::strcmp(what, "solve") == 0) {
+  if (what == "solve") {
     Game d;
     lqdg::discretize_problem(roll_game<double>(), 0.002, d);
     std::printf("%ld solves, %d ok\n", n, lqdg_count_solves(d, n));
     return 0;
   }
-  if (std::strcmp(what, "eig") == 0) {
+  if (what == "eig") {
     std::printf("%ld eigenvalue pairs (%g)\n", n, lqdg_count_eigenvalues(loops(), n));
     return 0;
   }
 #ifdef LQDG_COUNT_STABLE
-  if (std::strcmp(what, "stable") == 0) {
+  if (what == "stable") {
     std::printf("%ld stability pairs, %d stable\n", n, lqdg_count_stable(loops(), n));
     return 0;
   }
 #endif
-  std::fprintf(stderr, "usage: lqdg-design-count design|design-float|zoh|solve|eig|stable [N > 0]\n");
-  return 2;
+  return 2;  // not reached: count_args() takes only the modes above
 }

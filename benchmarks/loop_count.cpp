@@ -4,9 +4,9 @@
 //   lqdg-loop-count loop|loop-float|inputs|inputs-float|controller|mixer [N]
 // ("inputs" runs only the harness that stamps the next input, to subtract from "loop").
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
+#include <string_view>
 
+#include "count_args.hpp"
 #include "loop_inputs.hpp"
 #include "lqdg/config/defaults.hpp"
 #include "lqdg/control/mixer.hpp"
@@ -73,28 +73,25 @@ int loop(long n, bool inputs_only) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const char* what = argc > 1 ? argv[1] : "loop";
-  const long n = argc > 2 ? std::atol(argv[2]) : 10000;
-  if (n <= 0) {
-    std::fprintf(stderr, "usage: lqdg-loop-count loop|loop-float|inputs|inputs-float|controller|mixer [N > 0]\n");
-    return 2;
-  }
-  if (std::strcmp(what, "loop") == 0) return loop<double>(n, false);
-  if (std::strcmp(what, "loop-float") == 0) return loop<float>(n, false);
-  if (std::strcmp(what, "inputs") == 0) return loop<double>(n, true);
-  if (std::strcmp(what, "inputs-float") == 0) return loop<float>(n, true);
+  const auto args = lqdg::bench::count_args(
+      argc, argv, "lqdg-loop-count",
+      {"loop", "loop-float", "inputs", "inputs-float", "controller", "mixer"});
+  if (!args) return 2;
+  const std::string_view what = args->mode;
+  const long n = args->n;
+  if (what == "loop") return loop<double>(n, false);
+  if (what == "loop-float") return loop<float>(n, false);
+  if (what == "inputs") return loop<double>(n, true);
+  if (what == "inputs-float") return loop<float>(n, true);
   const auto setup = lqdg::make_loop_setup<double>(lqdg::default_rig_config());
-  if (std::strcmp(what, "controller") == 0) {
+  if (what == "controller") {
     lqdg::AxisController<double> c(setup.gains[0], setup.limits[0], setup.dt, setup.bumpless_tau_s,
                                    lqdg::ControllerKind::lqdg);
     c.reset(0.0, lqdg::ControllerKind::lqdg);
     std::printf("%ld controller steps, u = %g\n", n, lqdg_count_controller_steps(c, n));
     return 0;
   }
-  if (std::strcmp(what, "mixer") == 0) {
-    std::printf("%ld mixer calls, sum %g\n", n, lqdg_count_mixer_calls(setup.mixer, n));
-    return 0;
-  }
-  std::fprintf(stderr, "usage: lqdg-loop-count loop|loop-float|inputs|inputs-float|controller|mixer [N > 0]\n");
-  return 2;
+  // "mixer", the one mode left (count_args() takes no other)
+  std::printf("%ld mixer calls, sum %g\n", n, lqdg_count_mixer_calls(setup.mixer, n));
+  return 0;
 }
