@@ -50,7 +50,8 @@ template <typename S>
   return ok;
 }
 
-/// The two closed loops of the roll-axis game design: A - BK + E Kd and A - BK.
+/// The two closed loops of the roll-axis game design, as the solver keeps them: A - BK + E Kd
+/// and A - BK.
 struct Loops {
   lqdg::WorkSquare<double> game, controller;
 };
@@ -59,10 +60,7 @@ Loops loops() {
   Game d;
   lqdg::discretize_problem(roll_game<double>(), 0.002, d);
   const auto s = lqdg::solve_discrete(d);
-  Loops l;
-  l.controller = d.A - d.B * s.K;
-  l.game = l.controller + d.E * s.Kd;
-  return l;
+  return {s.closed_loop, s.controller_loop};
 }
 
 [[gnu::noinline]] double lqdg_count_eigenvalues(const Loops& l, long n) {
