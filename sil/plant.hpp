@@ -320,7 +320,7 @@ class Plant {
       const Attitude& att, const Vec3& rate, const RotorTerms& rt,
       const Vec3& disturbance_nm) const {
     const Vec3& u = rt.u;
-    const Vec3 fr = has_friction_ ? friction_torque(rate) : Vec3{};  // adding +0 is exact
+    const Vec3 fr = coef_.friction ? friction_torque(rate) : Vec3{};  // adding +0 is exact
     const double h = rt.h;
     const double yaw_reaction = rt.yaw_reaction;
     const double pr = rate[0], qr = rate[1], rr = rate[2];
@@ -415,11 +415,13 @@ class Plant {
   double e_half_ = 0.0, e_full_ = 0.0;
   /// The right-hand side's constants, computed once from the parameters (which do not change
   /// after construction but for the substep count): Euler's inertia differences, the inverse
-  /// inertias (a product instead of a division per rate and stage) and the pendulum's m g h.
+  /// inertias (a product instead of a division per rate and stage), the pendulum's m g h and
+  /// whether there is any bearing friction (else its terms are skipped).
   struct Coefficients {
     double jx = 0.0, jy = 0.0, jz = 0.0;  ///< Iyy − Izz, Izz − Ixx, Ixx − Iyy
     Vec3 inv_i{};                         ///< 1/Ixx, 1/Iyy, 1/Izz
     double mgh = 0.0;                     ///< N m: m g h of the CG offset (0: none)
+    bool friction = false;                ///< some viscous or Coulomb coefficient is not 0
     static Coefficients of(const PlantParams& p) {
       const RigParams& r = p.rig;
       Coefficients c;
@@ -428,15 +430,15 @@ class Plant {
       c.jz = r.ixx - r.iyy;
       c.inv_i = {1.0 / r.ixx, 1.0 / r.iyy, 1.0 / r.izz};
       c.mgh = p.cg_offset_m != 0.0 ? p.mass_kg * kGravity * p.cg_offset_m : 0.0;
+      const auto nonzero = [](double v) { return v != 0.0; };
+      const Vec3& cv = p.viscous_nms_per_rad;
+      const Vec3& cc = p.coulomb_nm;
+      c.friction = std::any_of(cv.begin(), cv.end(), nonzero) ||
+                   std::any_of(cc.begin(), cc.end(), nonzero);
       return c;
     }
   };
   Coefficients coef_;
-  /// Whether any bearing friction coefficient is non-zero (else the friction terms are skipped).
-  bool has_friction_ = std::any_of(p_.viscous_nms_per_rad.begin(), p_.viscous_nms_per_rad.end(),
-                                   [](double v) { return v != 0.0; }) ||
-                       std::any_of(p_.coulomb_nm.begin(), p_.coulomb_nm.end(),
-                                   [](double v) { return v != 0.0; });
 };
 
 }  // namespace lqdg::sil
