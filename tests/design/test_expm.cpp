@@ -46,11 +46,7 @@ TEST(MatrixExponential, ZohOfDoubleIntegratorIsExact) {
 }
 
 const nlohmann::json& expm_json() {
-  static const nlohmann::json j = [] {
-    std::ifstream in(std::string(LQDG_TEST_DATA_DIR) + "/expm_reference.json");
-    if (!in) throw std::runtime_error("cannot open expm_reference.json");
-    return nlohmann::json::parse(in);
-  }();
+  static const nlohmann::json j = test::test_data_json("expm_reference.json");
   return j;
 }
 

@@ -7,7 +7,6 @@
 #include <bit>
 #include <cstdint>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
@@ -16,6 +15,7 @@
 
 #include "lqdg/host/candump_decode.hpp"
 #include "support/peak_rss.hpp"
+#include "support/test_data.hpp"
 
 #if defined(__has_feature)
 #if __has_feature(address_sanitizer)
@@ -30,10 +30,7 @@ using ojson = nlohmann::ordered_json;
 namespace cd = lqdg::host::candump;
 
 const json& vectors() {
-  static const json v = [] {
-    std::ifstream in(std::string(LQDG_TEST_DATA_DIR) + "/dronecan_vectors.json");
-    return json::parse(in);
-  }();
+  static const json v = lqdg::test::test_data_json("dronecan_vectors.json");
   return v;
 }
 

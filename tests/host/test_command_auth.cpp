@@ -21,6 +21,7 @@
 #include "lqdg/host/command_auth.hpp"
 #include "lqdg/host/command_lcm.hpp"
 #include "lqdg/host/lcm_url.hpp"
+#include "support/test_data.hpp"
 
 namespace lqdg::host {
 namespace {
@@ -51,10 +52,7 @@ double from_bits(std::uint64_t u) {
 }
 
 const json& vectors() {
-  static const json j = [] {
-    std::ifstream in(std::string(LQDG_TEST_DATA_DIR) + "/command_vectors.json");
-    return json::parse(in);
-  }();
+  static const json j = lqdg::test::test_data_json("command_vectors.json");
   return j;
 }
 

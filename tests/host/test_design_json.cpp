@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <random>
 #include <string>
@@ -20,6 +19,7 @@
 #include "lqdg/host/design_json.hpp"
 #include "lqdg/host/design_report.hpp"
 #include "lqdg/host/gains_header.hpp"
+#include "support/test_data.hpp"
 
 namespace {
 
@@ -29,10 +29,7 @@ using lqdg::Status;
 using lqdg::TimeDomain;
 
 const Json& reference() {
-  static const Json j = [] {
-    std::ifstream in(std::string(LQDG_TEST_DATA_DIR) + "/riccati_reference.json");
-    return Json::parse(in);
-  }();
+  static const Json j = lqdg::test::test_data_json<Json>("riccati_reference.json");
   return j;
 }
 

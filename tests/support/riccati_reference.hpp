@@ -2,7 +2,6 @@
 // scipy / SLICOT) into the core's bounded-dynamic problem type. Test-only code.
 #pragma once
 
-#include <fstream>
 #include <ostream>
 #include <stdexcept>
 #include <string>
@@ -11,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "lqdg/design/riccati.hpp"
+#include "support/test_data.hpp"
 
 namespace lqdg::test {
 
@@ -41,11 +41,7 @@ struct ReferenceCase {
 inline void PrintTo(const ReferenceCase& rc, std::ostream* os) { *os << rc.name; }
 
 inline const nlohmann::json& reference_json() {
-  static const nlohmann::json j = [] {
-    std::ifstream in(std::string(LQDG_TEST_DATA_DIR) + "/riccati_reference.json");
-    if (!in) throw std::runtime_error("cannot open riccati_reference.json");
-    return nlohmann::json::parse(in);
-  }();
+  static const nlohmann::json j = test_data_json("riccati_reference.json");
   return j;
 }
 
