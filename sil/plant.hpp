@@ -116,6 +116,44 @@ struct BodyDerivative {
   Vec3 rate_dot{};
 };
 
+/// sin x and cos x. For |x| <= kSinCosPolyMax (π/4) from their Taylor polynomials, sin to
+/// x¹⁷ and cos to x¹⁸ in Horner form: the first terms left out, x¹⁹/19! and x²⁰/20!, are
+/// below 1e-19 there, a thousandth of an ulp, so what is left is the evaluation's rounding
+/// (within 1.5 ulp of the true values; tests/sil/test_plant.cpp against long double). Beyond,
+/// or for NaN and ±inf, libm's sin and cos. The plant and the AHRS model take their angles'
+/// sines here: a pair costs about 30 instructions instead of about 180 for libm's sincos,
+/// and roll and pitch on the rig stay well inside ±45°.
+inline constexpr double kSinCosPolyMax = 0.7853981633974483;
+inline void sin_cos(double x, double& s, double& c) {
+  if (!(std::abs(x) <= kSinCosPolyMax)) {
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  const double x2 = x * x;
+  // sin x = x + x³·P(x²),  cos x = 1 − x²·(1/2 − x²·Q(x²)): the leading term added last
+  const double p =
+      -1.0 / 6.0 +
+      x2 * (1.0 / 120.0 +
+            x2 * (-1.0 / 5040.0 +
+                  x2 * (1.0 / 362880.0 +
+                        x2 * (-1.0 / 39916800.0 +
+                              x2 * (1.0 / 6227020800.0 +
+                                    x2 * (-1.0 / 1307674368000.0 +
+                                          x2 * (1.0 / 355687428096000.0)))))));
+  const double q =
+      1.0 / 24.0 +
+      x2 * (-1.0 / 720.0 +
+            x2 * (1.0 / 40320.0 +
+                  x2 * (-1.0 / 3628800.0 +
+                        x2 * (1.0 / 479001600.0 +
+                              x2 * (-1.0 / 87178291200.0 +
+                                    x2 * (1.0 / 20922789888000.0 +
+                                          x2 * (-1.0 / 6402373705728000.0)))))));
+  s = x + x * x2 * p;
+  c = 1.0 - x2 * (0.5 - x2 * q);
+}
+
 /// R = Rz(ψ) Ry(θ) Rx(φ): body → inertial.
 [[nodiscard]] inline Mat3 rotation_matrix(const Vec3& euler) {
   const double sf = std::sin(euler[0]), cf = std::cos(euler[0]);
@@ -129,9 +167,10 @@ struct BodyDerivative {
 /// Unit quaternion (x, y, z, w) of the same rotation (Hamilton, q = q_z(ψ) q_y(θ) q_x(φ)), the
 /// order of uavcan.equipment.ahrs.Solution.orientation_xyzw; w >= 0 is not enforced.
 [[nodiscard]] inline Vec4 quaternion_xyzw(const Vec3& euler) {
-  const double sf = std::sin(0.5 * euler[0]), cf = std::cos(0.5 * euler[0]);
-  const double st = std::sin(0.5 * euler[1]), ct = std::cos(0.5 * euler[1]);
-  const double sp = std::sin(0.5 * euler[2]), cp = std::cos(0.5 * euler[2]);
+  double sf = 0.0, cf = 0.0, st = 0.0, ct = 0.0, sp = 0.0, cp = 0.0;
+  sin_cos(0.5 * euler[0], sf, cf);
+  sin_cos(0.5 * euler[1], st, ct);
+  sin_cos(0.5 * euler[2], sp, cp);
   return {sf * ct * cp - cf * st * sp, cf * st * cp + sf * ct * sp, cf * ct * sp - sf * st * cp,
           cf * ct * cp + sf * st * sp};
 }
@@ -159,16 +198,15 @@ class Plant {
     const Vec4 c = clamped_command(omega_cmd);
     if (!(p_.rotor_tau_s > 0.0)) s_.omega = c;  // ideal rotors
     // e^(-t/τ) at the stage times 0, h/2, h: the same for every substep, and for every call
-    // with the same h and τ (the SIL's pieces mostly have one length): kept from the last call
+    // with the same h and τ. The SIL's pieces come in two lengths as a rule (the period split
+    // at the AHRS delivery), so the last two are kept, each with the h and τ it was made for.
     const bool lag = p_.rotor_tau_s > 0.0;
-    if (lag && (h != exp_h_ || p_.rotor_tau_s != exp_tau_)) {
-      exp_h_ = h;
-      exp_tau_ = p_.rotor_tau_s;
-      e_half_ = std::exp(-0.5 * h / p_.rotor_tau_s);
-      e_full_ = std::exp(-h / p_.rotor_tau_s);
+    double e_half = 0.0, e_full = 0.0;
+    if (lag) {
+      const RotorDecay& d = rotor_decay(h);
+      e_half = d.e_half;
+      e_full = d.e_full;
     }
-    const double e_half = lag ? e_half_ : 0.0;
-    const double e_full = lag ? e_full_ : 0.0;
     for (int k = 0; k < n; ++k) {
       const Vec4 w0 = s_.omega;
       Vec4 wa{}, wa_dot{}, wb{}, wb_dot{}, wc{}, wc_dot{};
@@ -281,7 +319,10 @@ class Plant {
     double sf = 0.0, cf = 1.0, st = 0.0, ct = 1.0;
 
     [[nodiscard]] static Attitude at(const Vec3& euler) {
-      return {std::sin(euler[0]), std::cos(euler[0]), std::sin(euler[1]), std::cos(euler[1])};
+      Attitude a;
+      sin_cos(euler[0], a.sf, a.cf);
+      sin_cos(euler[1], a.st, a.ct);
+      return a;
     }
     /// The attitude at euler + k·rate, where *this is the attitude at `euler`: by angle
     /// addition, sin(a + δ) = sin a cos δ + cos a sin δ and cos(a + δ) = cos a cos δ −
@@ -410,9 +451,27 @@ class Plant {
   PlantParams p_;
   PlantState s_;
   double time_s_ = 0.0;
-  // step()'s e^(-h/2τ), e^(-h/τ) for the h and τ they were computed with (NaN: none yet)
-  double exp_h_ = std::numeric_limits<double>::quiet_NaN(), exp_tau_ = exp_h_;
-  double e_half_ = 0.0, e_full_ = 0.0;
+  /// step()'s e^(-h/2τ) and e^(-h/τ) for the h and τ they were computed with (NaN: none yet).
+  struct RotorDecay {
+    double h = std::numeric_limits<double>::quiet_NaN(), tau = h;
+    double e_half = 0.0, e_full = 0.0;
+  };
+  /// The decay for substep h at the current τ: one of the two kept, else computed into the
+  /// older slot.
+  const RotorDecay& rotor_decay(double h) {
+    for (const RotorDecay& d : decay_) {
+      if (d.h == h && d.tau == p_.rotor_tau_s) return d;
+    }
+    RotorDecay& d = decay_[decay_next_];
+    decay_next_ ^= 1U;
+    d.h = h;
+    d.tau = p_.rotor_tau_s;
+    d.e_half = std::exp(-0.5 * h / p_.rotor_tau_s);
+    d.e_full = std::exp(-h / p_.rotor_tau_s);
+    return d;
+  }
+  std::array<RotorDecay, 2> decay_{};
+  std::size_t decay_next_ = 0;
   /// The right-hand side's constants, computed once from the parameters (which do not change
   /// after construction but for the substep count): Euler's inertia differences, the inverse
   /// inertias (a product instead of a division per rate and stage), the pendulum's m g h and
