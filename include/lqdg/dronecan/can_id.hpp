@@ -164,19 +164,33 @@ inline constexpr std::uint8_t kTransferIdMask = 0x1FU;
     f.len = static_cast<std::uint8_t>(payload.size() + 1U);
     return 1;
   }
-  // Multi-frame: the stream is CRC (low byte first) followed by the payload.
+  // Multi-frame: the stream is CRC (low byte first) followed by the payload. The payload is
+  // longer than 7 bytes, so the first frame is the CRC and 5 payload bytes, and every frame
+  // but the last is full: whole 7-byte copies (fixed size, no call), the last one shorter.
   const std::uint16_t crc = crc16_add(crc_seed, payload);
-  const std::size_t total = payload.size() + 2U;
-  std::size_t pos = 0;  // position in the stream
+  const std::uint8_t* p = payload.data();
+  std::size_t left = payload.size();  // payload bytes not yet framed
   for (std::size_t i = 0; i < n; ++i) {
     CanFrame& f = out[i];
     f = CanFrame{};
     f.id = id;
-    const std::size_t k = std::min(kFramePayloadMax, total - pos);
-    for (std::size_t j = 0; j < k; ++j, ++pos) {
-      f.data[j] = pos == 0U   ? static_cast<std::uint8_t>(crc & 0xFFU)
-                  : pos == 1U ? static_cast<std::uint8_t>(crc >> 8)
-                              : payload[pos - 2U];
+    std::size_t k = 0;  // stream bytes in this frame
+    if (i == 0U) {
+      f.data[0] = static_cast<std::uint8_t>(crc & 0xFFU);
+      f.data[1] = static_cast<std::uint8_t>(crc >> 8);
+      std::copy_n(p, kFramePayloadMax - 2U, f.data.begin() + 2);
+      k = kFramePayloadMax;
+      p += kFramePayloadMax - 2U;
+      left -= kFramePayloadMax - 2U;
+    } else if (left >= kFramePayloadMax) {
+      std::copy_n(p, kFramePayloadMax, f.data.begin());
+      k = kFramePayloadMax;
+      p += kFramePayloadMax;
+      left -= kFramePayloadMax;
+    } else {
+      std::copy_n(p, left, f.data.begin());
+      k = left;
+      left = 0;
     }
     f.data[k] = tail::make(i == 0U, i + 1U == n, (i & 1U) != 0U, meta.transfer_id);
     f.len = static_cast<std::uint8_t>(k + 1U);

@@ -164,7 +164,7 @@ class Receiver {
         s->in_progress = false;
         return reject(RxError::too_long);
       }
-      std::copy(data, data + n, s->buf.begin() + s->len);
+      copy_bytes(data, n, s->buf.data() + s->len);
       s->len = static_cast<std::uint16_t>(s->len + n);
       s->last_us = timestamp_us;
       s->next_toggle ^= 1U;
@@ -204,12 +204,12 @@ class Receiver {
     s->start_us = timestamp_us;
     s->last_us = timestamp_us;
     if (eot) {
-      std::copy(data, data + n, s->buf.begin());
+      copy_bytes(data, n, s->buf.data());
       s->len = static_cast<std::uint16_t>(n);
       return deliver(*s, sub, m, timestamp_us);
     }
     s->crc = static_cast<std::uint16_t>(data[0] | (data[1] << 8));
-    std::copy(data + 2, data + n, s->buf.begin());
+    std::copy_n(data + 2, kFramePayloadMax - 2U, s->buf.begin());  // a full frame: 5 bytes
     s->len = static_cast<std::uint16_t>(first);
     s->in_progress = true;
     s->next_toggle = 1U;
@@ -348,6 +348,16 @@ class Receiver {
   static bool is_first_frame(const Session& s, const std::uint8_t* data) {
     return s.len >= 5U && data[0] == (s.crc & 0xFFU) && data[1] == (s.crc >> 8) &&
            std::equal(data + 2, data + 7, s.buf.begin());
+  }
+
+  /// n (0..7) data bytes of a frame into a session's buffer: a full frame's 7 as one
+  /// fixed-size copy (inlined, no call), a shorter last frame's byte by byte.
+  static void copy_bytes(const std::uint8_t* from, std::size_t n, std::uint8_t* to) {
+    if (n == kFramePayloadMax) {
+      std::copy_n(from, kFramePayloadMax, to);
+    } else {
+      for (std::size_t i = 0; i < n; ++i) to[i] = from[i];
+    }
   }
 
   RxResult reject(RxError e) {
