@@ -3,7 +3,10 @@
 // (tools/python/make_dronecan_vectors.py, the PyPI `dronecan` package).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdint>
+#include <random>
+#include <span>
 #include <string>
 
 #include "lqdg/dronecan/crc.hpp"
@@ -34,6 +37,35 @@ TEST(DroneCanCrc, MatchesReference) {
     const Bytes data = from_hex(c[1].get<std::string>());
     EXPECT_EQ(dc::crc16_add(c[0].get<std::uint16_t>(), data), c[2].get<std::uint16_t>())
         << c[1].get<std::string>();
+  }
+}
+
+TEST(DroneCanCrc, TwoBytesAtATimeEqualsTheByteLoop) {
+  // crc16_add takes two bytes per table step (crc.hpp); the byte-at-a-time definition is the
+  // reference, over every length 0..130 (odd and even: the last byte alone), every start
+  // offset in a buffer (alignment), and random seeds and data.
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> byte(0, 255);
+  Bytes buf(140);
+  for (int trial = 0; trial < 20; ++trial) {
+    for (auto& b : buf) b = static_cast<std::uint8_t>(byte(rng));
+    const int hi = byte(rng);
+    const auto seed = static_cast<std::uint16_t>(hi << 8 | byte(rng));
+    for (std::size_t off = 0; off < 4; ++off) {
+      for (std::size_t n = 0; n + off <= 134; ++n) {
+        const std::span<const std::uint8_t> s(buf.data() + off, n);
+        ASSERT_EQ(dc::crc16_add(seed, s), dc::crc16_add_bytewise(seed, s))
+            << "length " << n << " offset " << off << " seed " << seed;
+      }
+    }
+  }
+  // every value of the table pair: one two-byte step from every CRC state's high byte
+  for (unsigned hi = 0; hi < 256U; ++hi) {
+    for (unsigned b0 = 0; b0 < 256U; b0 += 51U) {
+      const std::array<std::uint8_t, 2> two{static_cast<std::uint8_t>(b0), 0x5AU};
+      const auto c = static_cast<std::uint16_t>(hi << 8 | 0x3CU);
+      ASSERT_EQ(dc::crc16_add(c, two), dc::crc16_add_bytewise(c, two)) << hi << " " << b0;
+    }
   }
 }
 

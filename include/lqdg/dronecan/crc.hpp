@@ -31,15 +31,43 @@ constexpr std::array<std::uint16_t, 256> make_table() {
   return t;
 }
 inline constexpr std::array<std::uint16_t, 256> kTable = make_table();
+
+// Two bytes per step ("slicing by 2"). The table step is linear over XOR (T[a ^ b] = T[a] ^
+// T[b]), so for c' = after b0 and c'' = after b1:
+//   c'' = T[(c & 0xFF) ^ b1] ^ T2[(c >> 8) ^ b0],  T2[i] = (T[i] << 8) ^ T[T[i] >> 8]
+// (16-bit arithmetic): T2 is the table of a byte followed by a zero byte. 512 more bytes of
+// flash; half the dependent steps. tests/dronecan/test_crc.cpp checks it against the byte
+// loop on every length and offset.
+constexpr std::array<std::uint16_t, 256> make_table2(const std::array<std::uint16_t, 256>& t) {
+  std::array<std::uint16_t, 256> t2{};
+  for (unsigned i = 0; i < 256U; ++i) {
+    t2[i] = static_cast<std::uint16_t>(((t[i] << 8) & 0xFFFFU) ^ t[t[i] >> 8]);
+  }
+  return t2;
+}
+inline constexpr std::array<std::uint16_t, 256> kTable2 = make_table2(kTable);
 }  // namespace crc_detail
 
 [[nodiscard]] constexpr std::uint16_t crc16_add(std::uint16_t crc, std::uint8_t byte) {
   return static_cast<std::uint16_t>((crc << 8) ^ crc_detail::kTable[((crc >> 8) ^ byte) & 0xFFU]);
 }
 
+/// The byte-at-a-time definition, kept as the reference the two-byte loop is tested against.
+[[nodiscard]] constexpr std::uint16_t crc16_add_bytewise(std::uint16_t crc,
+                                                         std::span<const std::uint8_t> bytes) {
+  for (const std::uint8_t b : bytes) crc = crc16_add(crc, b);
+  return crc;
+}
+
 [[nodiscard]] constexpr std::uint16_t crc16_add(std::uint16_t crc,
                                                 std::span<const std::uint8_t> bytes) {
-  for (const std::uint8_t b : bytes) crc = crc16_add(crc, b);
+  const std::size_t n = bytes.size();
+  std::size_t i = 0;
+  for (; i + 1U < n; i += 2U) {
+    crc = static_cast<std::uint16_t>(crc_detail::kTable[(crc & 0xFFU) ^ bytes[i + 1U]] ^
+                                     crc_detail::kTable2[(crc >> 8) ^ bytes[i]]);
+  }
+  if (i < n) crc = crc16_add(crc, bytes[i]);
   return crc;
 }
 
