@@ -83,6 +83,40 @@ TEST(DroneCanBits, RandomFieldsRoundTripAndBoundsAreKept) {
   EXPECT_EQ(w.size_bytes(), 2U);
 }
 
+TEST(DroneCanBits, Float16FieldsAreThe16BitFieldAtEveryOffset) {
+  // write_f16 / read_f16 store two bytes directly at a byte boundary (bits.hpp): at every bit
+  // offset, with room and without, they give the bytes, offsets and flags of the general
+  // 16-bit field, and read back what was written.
+  std::mt19937_64 rng(9);
+  for (unsigned lead = 0; lead < 24U; ++lead) {
+    for (std::size_t size = 0; size <= 6U; ++size) {
+      const auto h = static_cast<std::uint16_t>(rng());
+      const auto pre = dc::truncate_unsigned(rng(), lead);
+      std::vector<std::uint8_t> a(size), b(size);  // exactly sized: ASan sees any overrun
+      dc::BitWriter wa(a), wb(b);
+      wa.write_unsigned(pre, lead);
+      wb.write_unsigned(pre, lead);
+      wa.write_f16(h);
+      wb.write_unsigned(h, 16);
+      wa.write_f16(h);  // a second one: after an overflow nothing more is written
+      wb.write_unsigned(h, 16);
+      ASSERT_EQ(a, b) << "lead " << lead << " size " << size;
+      ASSERT_EQ(wa.bit_offset(), wb.bit_offset());
+      ASSERT_EQ(wa.overflow(), wb.overflow());
+
+      dc::BitReader ra(a), rb(a);
+      EXPECT_EQ(ra.read_unsigned(lead), rb.read_unsigned(lead));
+      const std::uint16_t got = ra.read_f16();
+      EXPECT_EQ(got, static_cast<std::uint16_t>(rb.read_unsigned(16)));
+      EXPECT_EQ(ra.bit_offset(), rb.bit_offset());
+      EXPECT_EQ(ra.truncated(), rb.truncated());
+      if (!wa.overflow()) {
+        EXPECT_EQ(got, h);  // everything fitted
+      }
+    }
+  }
+}
+
 TEST(DroneCanBits, Casts) {
   EXPECT_EQ(dc::saturate_signed(9000, 14), 8191);
   EXPECT_EQ(dc::saturate_signed(-9000, 14), -8192);

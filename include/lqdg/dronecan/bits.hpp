@@ -179,7 +179,18 @@ class BitWriter {
     write_unsigned(static_cast<std::uint64_t>(v), bits);  // two's complement, low bits
   }
   constexpr void write_bool(bool b) { write_unsigned(b ? 1U : 0U, 1); }
-  constexpr void write_f16(std::uint16_t h) { write_unsigned(h, 16); }
+  /// A float16 field. At a byte boundary with room (every float16 of the types here but
+  /// those after an odd-length field) it is two plain stores; else the general path.
+  constexpr void write_f16(std::uint16_t h) {
+    if (!overflow_ && (bit_ & 7U) == 0U && capacity_bits() - bit_ >= 16U) {
+      const std::size_t byte = bit_ / 8U;
+      buf_[byte] = static_cast<std::uint8_t>(h & 0xFFU);
+      buf_[byte + 1U] = static_cast<std::uint8_t>(h >> 8);
+      bit_ += 16U;
+      return;
+    }
+    write_unsigned(h, 16);
+  }
   constexpr void skip(unsigned bits) { write_unsigned(0, bits); }  // void fields
 
   [[nodiscard]] constexpr std::size_t bit_offset() const { return bit_; }
@@ -244,7 +255,14 @@ class BitReader {
                             : static_cast<std::int64_t>(u);
   }
   [[nodiscard]] constexpr bool read_bool() { return read_unsigned(1) != 0U; }
+  /// A float16 field: two plain loads at a byte boundary with 16 bits left, else the general
+  /// path (which also handles a truncated payload).
   [[nodiscard]] constexpr std::uint16_t read_f16() {
+    if ((bit_ & 7U) == 0U && remaining_bits() >= 16U) {
+      const std::size_t byte = bit_ / 8U;
+      bit_ += 16U;
+      return static_cast<std::uint16_t>(buf_[byte] | (buf_[byte + 1U] << 8));
+    }
     return static_cast<std::uint16_t>(read_unsigned(16));
   }
   constexpr void skip(unsigned bits) { (void)read_unsigned(bits); }
