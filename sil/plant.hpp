@@ -63,6 +63,7 @@
 #include "lqdg/base/units.hpp"
 #include "lqdg/config/rig_config.hpp"
 #include "lqdg/control/mixer.hpp"
+#include "sil/sin_cos.hpp"
 
 namespace lqdg::sil {
 
@@ -115,44 +116,6 @@ struct BodyDerivative {
   Vec3 euler_dot{};
   Vec3 rate_dot{};
 };
-
-/// sin x and cos x. For |x| <= kSinCosPolyMax (π/4) from their Taylor polynomials, sin to
-/// x¹⁷ and cos to x¹⁸ in Horner form: the first terms left out, x¹⁹/19! and x²⁰/20!, are
-/// below 1e-19 there, a thousandth of an ulp, so what is left is the evaluation's rounding
-/// (within 1.5 ulp of the true values; tests/sil/test_plant.cpp against long double). Beyond,
-/// or for NaN and ±inf, libm's sin and cos. The plant and the AHRS model take their angles'
-/// sines here: a pair costs about 30 instructions instead of about 180 for libm's sincos,
-/// and roll and pitch on the rig stay well inside ±45°.
-inline constexpr double kSinCosPolyMax = 0.7853981633974483;
-inline void sin_cos(double x, double& s, double& c) {
-  if (!(std::abs(x) <= kSinCosPolyMax)) {
-    s = std::sin(x);
-    c = std::cos(x);
-    return;
-  }
-  const double x2 = x * x;
-  // sin x = x + x³·P(x²),  cos x = 1 − x²·(1/2 − x²·Q(x²)): the leading term added last
-  const double p =
-      -1.0 / 6.0 +
-      x2 * (1.0 / 120.0 +
-            x2 * (-1.0 / 5040.0 +
-                  x2 * (1.0 / 362880.0 +
-                        x2 * (-1.0 / 39916800.0 +
-                              x2 * (1.0 / 6227020800.0 +
-                                    x2 * (-1.0 / 1307674368000.0 +
-                                          x2 * (1.0 / 355687428096000.0)))))));
-  const double q =
-      1.0 / 24.0 +
-      x2 * (-1.0 / 720.0 +
-            x2 * (1.0 / 40320.0 +
-                  x2 * (-1.0 / 3628800.0 +
-                        x2 * (1.0 / 479001600.0 +
-                              x2 * (-1.0 / 87178291200.0 +
-                                    x2 * (1.0 / 20922789888000.0 +
-                                          x2 * (-1.0 / 6402373705728000.0)))))));
-  s = x + x * x2 * p;
-  c = 1.0 - x2 * (0.5 - x2 * q);
-}
 
 /// R = Rz(ψ) Ry(θ) Rx(φ): body → inertial.
 [[nodiscard]] inline Mat3 rotation_matrix(const Vec3& euler) {

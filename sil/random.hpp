@@ -2,14 +2,17 @@
 //
 // std::normal_distribution and std::uniform_real_distribution are implementation-defined
 // (libstdc++ and libc++ give different sequences for one seed), so the SIL draws its own:
-// std::mt19937_64 (fully specified by the standard) → 53-bit uniforms → Box–Muller. The
-// sequence for a seed is then the same with every standard library; only the last ulp of
-// std::log/std::cos/std::sin may differ between C libraries. No heap, no exceptions.
+// std::mt19937_64 (fully specified by the standard) → 53-bit uniforms → Box–Muller, whose
+// sine and cosine are the SIL's own (sin_cos.hpp: polynomials after an exact quarter-turn
+// reduction). The sequence for a seed is then the same with every standard library; only the
+// last ulp of std::log may differ between C libraries. No heap, no exceptions.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 #include <random>
+
+#include "sil/sin_cos.hpp"
 
 namespace lqdg::sil {
 
@@ -35,10 +38,11 @@ class NormalSource {
     const double u1 = 1.0 - uniform();  // (0, 1]: log(u1) is finite
     const double u2 = uniform();
     const double radius = std::sqrt(-2.0 * std::log(u1));
-    const double angle = 6.283185307179586 * u2;
-    spare_ = radius * std::sin(angle);
+    double s = 0.0, c = 0.0;
+    sin_cos_turn(u2, s, c);  // sin and cos of 2π·u2
+    spare_ = radius * s;
     have_spare_ = true;
-    return radius * std::cos(angle);
+    return radius * c;
   }
 
  private:

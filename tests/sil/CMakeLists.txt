@@ -1,12 +1,12 @@
 # sil/: the simulated rig, one file and one executable per module of sil/ (label sil): the
 # plant dynamics (plant.hpp), the disturbance torques (disturbance.hpp), the AHRS model
-# (ahrs_model.hpp), and that their per-step path allocates nothing (test_sil_no_heap.cpp; it
-# replaces the global operator new, support/alloc_counter.hpp, which is why it is an executable
-# of its own). Then scenarios, metrics and closed-loop flights (test_sil.cpp).
+# (ahrs_model.hpp), their sines and cosines (sin_cos.hpp), and that their per-step path
+# allocates nothing (test_sil_no_heap.cpp; it replaces the global operator new,
+# support/alloc_counter.hpp, which is why it is an executable of its own). Then scenarios, metrics and closed-loop flights (test_sil.cpp).
 #
 # One executable per module rather than one for the folder: each builds and runs on its own
 # (`test_plant`), and the counting operator new stays out of the other tests.
-foreach(module plant disturbance ahrs_model sil_no_heap)
+foreach(module plant disturbance ahrs_model sin_cos sil_no_heap)
   lqdg_add_test(test_${module} SOURCES test_${module}.cpp LIBS lqdg::sil LABELS sil)
 endforeach()
 if(TARGET lqdg-sil)

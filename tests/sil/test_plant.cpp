@@ -410,54 +410,6 @@ TEST(PlantDynamics, NeverNaNAtGimbalLock) {
   }
 }
 
-TEST(PlantModel, PolynomialSinCosIsWithinOneAndAHalfUlpInsideItsRangeAndLibmOutside) {
-  // sin_cos (plant.hpp): Taylor polynomials for |x| <= π/4. Against long double (80-bit on
-  // x86, 128-bit on aarch64), in ulps of each result, over the range and near 0; beyond it,
-  // libm's bits exactly.
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> in(-kSinCosPolyMax, kSinCosPolyMax);
-  const auto ulps = [](double got, long double want) {
-    const double w = static_cast<double>(want);
-    const double ulp = std::nextafter(std::abs(w), std::numeric_limits<double>::infinity()) -
-                       std::abs(w);
-    return static_cast<double>(std::abs(static_cast<long double>(got) - want)) / ulp;
-  };
-  double worst_s = 0.0, worst_c = 0.0;
-  for (int k = 0; k < 40000; ++k) {
-    double x = in(rng);
-    if (k % 4 == 1) x *= 1e-3;
-    if (k % 4 == 2) x *= 1e-9;
-    if (k == 0) x = kSinCosPolyMax;
-    if (k == 1) x = -kSinCosPolyMax;
-    double s = 0.0, c = 0.0;
-    sin_cos(x, s, c);
-    const auto lx = static_cast<long double>(x);
-    worst_s = std::max(worst_s, ulps(s, std::sin(lx)));
-    worst_c = std::max(worst_c, ulps(c, std::cos(lx)));
-  }
-  std::printf("polynomial sin/cos: worst %.3g ulp (sin), %.3g ulp (cos)\n", worst_s, worst_c);
-  EXPECT_LE(worst_s, 1.5);
-  EXPECT_LE(worst_c, 1.5);
-  EXPECT_GT(worst_s + worst_c, 0.0);  // not exact everywhere: it is not long double's sin
-
-  for (const double x : {std::nextafter(kSinCosPolyMax, 1.0), -1.0, 2.5, -40.0, 1e6,
-                         std::numeric_limits<double>::infinity()}) {
-    double s = 0.0, c = 0.0;
-    sin_cos(x, s, c);
-    if (std::isnan(std::sin(x))) {
-      EXPECT_TRUE(std::isnan(s) && std::isnan(c)) << x;
-    } else {
-      EXPECT_EQ(s, std::sin(x)) << x;
-      EXPECT_EQ(c, std::cos(x)) << x;
-    }
-  }
-  double s = 0.0, c = 0.0;
-  sin_cos(std::numeric_limits<double>::quiet_NaN(), s, c);
-  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
-  sin_cos(0.0, s, c);
-  EXPECT_TRUE(s == 0.0 && c == 1.0);
-}
-
 TEST(PlantModel, AngleAdditionAtTheStagesMatchesTheSinesOfTheSum) {
   // Plant::step takes sin/cos of roll and pitch at RK4's stages 2-4 by angle addition from the
   // substep's start (Plant::Attitude::shifted). Against sin/cos of the exact sum in long double
