@@ -179,8 +179,8 @@ class BitWriter {
     write_unsigned(static_cast<std::uint64_t>(v), bits);  // two's complement, low bits
   }
   constexpr void write_bool(bool b) { write_unsigned(b ? 1U : 0U, 1); }
-  /// A float16 field. At a byte boundary with room (every float16 of the types here but
-  /// those after an odd-length field) it is two plain stores; else the general path.
+  /// A float16 field. At a byte boundary with room (where every float16 of esc.Status and
+  /// ahrs.Solution starts) it is two plain stores; anywhere else the general path.
   constexpr void write_f16(std::uint16_t h) {
     if (!overflow_ && (bit_ & 7U) == 0U && capacity_bits() - bit_ >= 16U) {
       const std::size_t byte = bit_ / 8U;
