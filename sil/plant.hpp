@@ -41,10 +41,10 @@
 // (Ω = command from the start of the call). The lag is linear and decoupled from the body, so it
 // is integrated exactly (Ω(t) = c + (Ω0 − c) e^(−t/τ)), and the body is integrated with
 // classical RK4 using those exact rotor speeds at the stage times. The right-hand side needs
-// sin and cos of roll and pitch at every stage: libm gives them at a substep's start, angle
-// addition with short Taylor series of the stage's small angle increment at the other three
-// stages (Attitude::shifted, within 2.5 ulp of the exact values; libm again for an increment
-// above 0.01 rad).
+// sin and cos of roll and pitch at every stage: sin_cos (sin_cos.hpp: polynomials inside
+// ±45°, libm beyond) gives them at a substep's start, angle addition with short Taylor series
+// of the stage's small angle increment at the other three stages (Attitude::shifted, within
+// 2.5 ulp of the exact values; sin_cos again for an increment above 0.01 rad).
 //
 // Bearing friction per body axis (default 0): −c_v ω − c_c tanh(ω/ε), smooth in ω; ε =
 // coulomb_eps_rad_s. It acts on the body rates p, q, r (the gimbal joint rates equal them near
@@ -180,8 +180,8 @@ class Plant {
       const RotorTerms ta = rotor_terms(wa, wa_dot), tb = rotor_terms(wb, wb_dot),
                        tc = rotor_terms(wc, wc_dot);
       const Vec3 e0 = s_.euler, r0 = s_.rate;
-      // sin/cos of roll and pitch: from libm at the substep's start, by angle addition at the
-      // other three stages (Attitude::shifted)
+      // sin/cos of roll and pitch: from sin_cos at the substep's start, by angle addition at
+      // the other three stages (Attitude::shifted)
       const Attitude t0 = Attitude::at(e0);
       const BodyDerivative k1 = body_derivative(t0, r0, ta, disturbance_nm);
       const BodyDerivative k2 = body_derivative(t0.shifted(e0, k1.euler_dot, 0.5 * h),
@@ -290,10 +290,10 @@ class Plant {
     /// The attitude at euler + k·rate, where *this is the attitude at `euler`: by angle
     /// addition, sin(a + δ) = sin a cos δ + cos a sin δ and cos(a + δ) = cos a cos δ −
     /// sin a sin δ, with sin δ and cos δ from their Taylor polynomials for |δ| <= kMaxStep
-    /// (truncation below 3e-22 relative: under a unit roundoff), else from libm at the sum.
+    /// (truncation below 3e-22 relative: under a unit roundoff), else from at() at the sum.
     /// An RK4 stage moves the angles by a fraction of a substep's rotation (about 1e-4 rad at
-    /// the SIL's 0.5 ms substeps), so the libm calls of three stages out of four are saved; the
-    /// result differs from sin/cos at the rounded sum by about an ulp.
+    /// the SIL's 0.5 ms substeps), so three stages out of four need no sin/cos of their own;
+    /// the result differs from sin/cos at the rounded sum by about an ulp.
     [[nodiscard]] [[gnu::always_inline]] Attitude shifted(const Vec3& euler, const Vec3& rate,
                                                           double k) const {
       const double df = k * rate[0], dt = k * rate[1];

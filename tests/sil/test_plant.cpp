@@ -414,7 +414,7 @@ TEST(PlantModel, AngleAdditionAtTheStagesMatchesTheSinesOfTheSum) {
   // Plant::step takes sin/cos of roll and pitch at RK4's stages 2-4 by angle addition from the
   // substep's start (Plant::Attitude::shifted). Against sin/cos of the exact sum in long double
   // (80-bit on x86, 128-bit on aarch64): within 2.5 ulp of 1 over the whole circle and every
-  // step up to kMaxStep; beyond it, libm at the rounded sum, exactly.
+  // step up to kMaxStep; beyond it, Attitude::at (sin_cos) at the rounded sum, exactly.
   using A = Plant::Attitude;
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> ang(-kPi, kPi), step(-A::kMaxStep, A::kMaxStep);
@@ -436,9 +436,9 @@ TEST(PlantModel, AngleAdditionAtTheStagesMatchesTheSinesOfTheSum) {
   std::printf("angle addition: worst error %.3g (ulp of 1: %.3g)\n", worst,
               std::numeric_limits<double>::epsilon());
   EXPECT_LE(worst, 2.5 * std::numeric_limits<double>::epsilon());
-  EXPECT_GT(worst, 0.0);  // it is not libm at the sum (the reference would then be exact)
+  EXPECT_GT(worst, 0.0);  // it is not sin/cos at the sum
 
-  // Larger steps: libm at the rounded sum (the same bits), also for a NaN step.
+  // Larger steps: at() at the rounded sum (the same bits), also for a NaN step.
   const Vec3 e{0.3, -0.7, 1.1};
   for (const double d : {0.0100001, -0.5, 3.0}) {
     const A a = A::at(e).shifted(e, {d, 0.001, 0.0}, 1.0);
