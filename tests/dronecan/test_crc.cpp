@@ -42,8 +42,8 @@ TEST(DroneCanCrc, MatchesReference) {
 
 TEST(DroneCanCrc, TwoBytesAtATimeEqualsTheByteLoop) {
   // crc16_add takes two bytes per table step (crc.hpp); the byte-at-a-time definition is the
-  // reference, over every length 0..130 (odd and even: the last byte alone), every start
-  // offset in a buffer (alignment), and random seeds and data.
+  // reference, over every length 0..131 (odd and even: the last byte alone) at start offsets
+  // 0..3 in a buffer (alignment), with random seeds and data.
   std::mt19937 rng(5);
   std::uniform_int_distribution<int> byte(0, 255);
   Bytes buf(140);
@@ -52,14 +52,15 @@ TEST(DroneCanCrc, TwoBytesAtATimeEqualsTheByteLoop) {
     const int hi = byte(rng);
     const auto seed = static_cast<std::uint16_t>(hi << 8 | byte(rng));
     for (std::size_t off = 0; off < 4; ++off) {
-      for (std::size_t n = 0; n + off <= 134; ++n) {
+      for (std::size_t n = 0; n <= 131; ++n) {
         const std::span<const std::uint8_t> s(buf.data() + off, n);
         ASSERT_EQ(dc::crc16_add(seed, s), dc::crc16_add_bytewise(seed, s))
             << "length " << n << " offset " << off << " seed " << seed;
       }
     }
   }
-  // every value of the table pair: one two-byte step from every CRC state's high byte
+  // one two-byte step into each of the second table's 256 entries (index (crc >> 8) ^ b0),
+  // for several b0
   for (unsigned hi = 0; hi < 256U; ++hi) {
     for (unsigned b0 = 0; b0 < 256U; b0 += 51U) {
       const std::array<std::uint8_t, 2> two{static_cast<std::uint8_t>(b0), 0x5AU};

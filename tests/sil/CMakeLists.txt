@@ -2,7 +2,8 @@
 # plant dynamics (plant.hpp), the disturbance torques (disturbance.hpp), the AHRS model
 # (ahrs_model.hpp), their sines and cosines (sin_cos.hpp), and that their per-step path
 # allocates nothing (test_sil_no_heap.cpp; it replaces the global operator new,
-# support/alloc_counter.hpp, which is why it is an executable of its own). Then scenarios, metrics and closed-loop flights (test_sil.cpp).
+# support/alloc_counter.hpp, which is why it is an executable of its own). Then scenarios,
+# metrics and closed-loop flights (test_sil.cpp).
 #
 # One executable per module rather than one for the folder: each builds and runs on its own
 # (`test_plant`), and the counting operator new stays out of the other tests.

@@ -24,9 +24,8 @@ double ulps(double got, long double want) {
 }
 
 TEST(SinCos, PolynomialsAreWithinOneAndAHalfUlpInsideTheirRangeAndLibmOutside) {
-  // sin_cos: Taylor polynomials for |x| <= π/4. Against long double (80-bit on
-  // x86, 128-bit on aarch64), in ulps of each result, over the range and near 0; beyond it,
-  // libm's bits exactly.
+  // sin_cos: Taylor polynomials for |x| <= π/4, in ulps of each result against long double,
+  // over the range, near 0 and at its ends; beyond it, libm's bits exactly.
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> in(-kSinCosPolyMax, kSinCosPolyMax);
   double worst_s = 0.0, worst_c = 0.0;
@@ -66,10 +65,10 @@ TEST(SinCos, PolynomialsAreWithinOneAndAHalfUlpInsideTheirRangeAndLibmOutside) {
 }
 
 TEST(SinCos, QuarterTurnsReduceExactlyForBoxMuller) {
-  // sin_cos_turn(u) = sin and cos of 2π·u for the 53-bit uniforms of NormalSource: against
-  // long double's sin(2π·u) with 2π·u formed in long double, within 2 ulp of each value's
-  // magnitude scale (1 near the axes: the absolute error is what Box–Muller's sample sees,
-  // at most a few 1e-16), over [0, 1) and at the quarter-turn boundaries, both sides.
+  // sin_cos_turn(u) = sin and cos of 2π·u for the 53-bit uniforms of NormalSource, against
+  // long double's sin and cos of 2π·u formed in long double: the absolute error (what a
+  // Box–Muller sample sees) within 2 ulp of 1, over [0, 1) and on both sides of every
+  // eighth of a turn, where the reduction switches quarter.
   std::mt19937_64 rng(13);
   const long double two_pi = 6.283185307179586476925286766559L;
   double worst = 0.0;
@@ -95,7 +94,7 @@ TEST(SinCos, QuarterTurnsReduceExactlyForBoxMuller) {
   double s = 1.0, c = 0.0;
   sin_cos_turn(0.25, s, c);
   EXPECT_EQ(s, 1.0);
-  EXPECT_EQ(c, -0.0);
+  EXPECT_EQ(c, 0.0);
   sin_cos_turn(0.5, s, c);
   EXPECT_EQ(s, 0.0);
   EXPECT_EQ(c, -1.0);
