@@ -161,8 +161,8 @@ class Plant {
     const Vec4 c = clamped_command(omega_cmd);
     if (!(p_.rotor_tau_s > 0.0)) s_.omega = c;  // ideal rotors
     // e^(-t/τ) at the stage times 0, h/2, h: the same for every substep, and for every call
-    // with the same h and τ. The SIL's pieces come in two lengths as a rule (the period split
-    // at the AHRS delivery), so the last two are kept, each with the h and τ it was made for.
+    // with the same h (τ is fixed at construction). The SIL's pieces come in two lengths as a
+    // rule (the period split at the AHRS delivery), so the last two are kept, each with its h.
     const bool lag = p_.rotor_tau_s > 0.0;
     double e_half = 0.0, e_full = 0.0;
     if (lag) {
@@ -414,21 +414,20 @@ class Plant {
   PlantParams p_;
   PlantState s_;
   double time_s_ = 0.0;
-  /// step()'s e^(-h/2τ) and e^(-h/τ) for the h and τ they were computed with (NaN: none yet).
+  /// step()'s e^(-h/2τ) and e^(-h/τ) for the substep h they were computed with (NaN: none
+  /// yet). τ is the parameters', which do not change after construction.
   struct RotorDecay {
-    double h = std::numeric_limits<double>::quiet_NaN(), tau = h;
+    double h = std::numeric_limits<double>::quiet_NaN();
     double e_half = 0.0, e_full = 0.0;
   };
-  /// The decay for substep h at the current τ: one of the two kept, else computed into the
-  /// older slot.
+  /// The decay for substep h: one of the two kept, else computed into the older slot.
   const RotorDecay& rotor_decay(double h) {
     for (const RotorDecay& d : decay_) {
-      if (d.h == h && d.tau == p_.rotor_tau_s) return d;
+      if (d.h == h) return d;
     }
     RotorDecay& d = decay_[decay_next_];
     decay_next_ ^= 1U;
     d.h = h;
-    d.tau = p_.rotor_tau_s;
     d.e_half = std::exp(-0.5 * h / p_.rotor_tau_s);
     d.e_full = std::exp(-h / p_.rotor_tau_s);
     return d;

@@ -12,7 +12,7 @@ namespace lqdg::sil {
 /// sin x and cos x. For |x| <= kSinCosPolyMax (π/4) from their Taylor polynomials, sin to
 /// x¹⁷ and cos to x¹⁸ in Horner form: the first terms left out, x¹⁹/19! and x²⁰/20!, are
 /// below 1e-19 there, a thousandth of an ulp, so what is left is the evaluation's rounding
-/// (within 1.5 ulp of the true values; tests/sil/test_plant.cpp against long double). Beyond,
+/// (within 1.5 ulp of the true values; tests/sil/test_sin_cos.cpp against long double). Beyond,
 /// or for NaN and ±inf, libm's sin and cos.
 inline constexpr double kSinCosPolyMax = 0.7853981633974483;
 inline void sin_cos(double x, double& s, double& c) {
