@@ -40,6 +40,12 @@ TEST(DroneCanCrc, MatchesReference) {
   }
 }
 
+/// The byte-at-a-time definition: the reference the two-byte loop is checked against.
+std::uint16_t crc_bytewise(std::uint16_t crc, std::span<const std::uint8_t> bytes) {
+  for (const std::uint8_t b : bytes) crc = dc::crc16_add(crc, b);
+  return crc;
+}
+
 TEST(DroneCanCrc, TwoBytesAtATimeEqualsTheByteLoop) {
   // crc16_add takes two bytes per table step (crc.hpp); the byte-at-a-time definition is the
   // reference, over every length 0..131 (odd and even: the last byte alone) at start offsets
@@ -54,7 +60,7 @@ TEST(DroneCanCrc, TwoBytesAtATimeEqualsTheByteLoop) {
     for (std::size_t off = 0; off < 4; ++off) {
       for (std::size_t n = 0; n <= 131; ++n) {
         const std::span<const std::uint8_t> s(buf.data() + off, n);
-        ASSERT_EQ(dc::crc16_add(seed, s), dc::crc16_add_bytewise(seed, s))
+        ASSERT_EQ(dc::crc16_add(seed, s), crc_bytewise(seed, s))
             << "length " << n << " offset " << off << " seed " << seed;
       }
     }
@@ -65,7 +71,7 @@ TEST(DroneCanCrc, TwoBytesAtATimeEqualsTheByteLoop) {
     for (unsigned b0 = 0; b0 < 256U; b0 += 51U) {
       const std::array<std::uint8_t, 2> two{static_cast<std::uint8_t>(b0), 0x5AU};
       const auto c = static_cast<std::uint16_t>(hi << 8 | 0x3CU);
-      ASSERT_EQ(dc::crc16_add(c, two), dc::crc16_add_bytewise(c, two)) << hi << " " << b0;
+      ASSERT_EQ(dc::crc16_add(c, two), crc_bytewise(c, two)) << hi << " " << b0;
     }
   }
 }

@@ -52,13 +52,6 @@ inline constexpr std::array<std::uint16_t, 256> kTable2 = make_table2(kTable);
   return static_cast<std::uint16_t>((crc << 8) ^ crc_detail::kTable[((crc >> 8) ^ byte) & 0xFFU]);
 }
 
-/// The byte-at-a-time definition, kept as the reference the two-byte loop is tested against.
-[[nodiscard]] constexpr std::uint16_t crc16_add_bytewise(std::uint16_t crc,
-                                                         std::span<const std::uint8_t> bytes) {
-  for (const std::uint8_t b : bytes) crc = crc16_add(crc, b);
-  return crc;
-}
-
 [[nodiscard]] constexpr std::uint16_t crc16_add(std::uint16_t crc,
                                                 std::span<const std::uint8_t> bytes) {
   const std::size_t n = bytes.size();

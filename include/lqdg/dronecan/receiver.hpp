@@ -351,12 +351,12 @@ class Receiver {
   }
 
   /// n (0..7) data bytes of a frame into a session's buffer: a full frame's 7 as one
-  /// fixed-size copy (inlined, no call), a shorter last frame's byte by byte.
+  /// fixed-size copy (inlined, no call), a shorter last frame's as they come.
   static void copy_bytes(const std::uint8_t* from, std::size_t n, std::uint8_t* to) {
     if (n == kFramePayloadMax) {
       std::copy_n(from, kFramePayloadMax, to);
     } else {
-      for (std::size_t i = 0; i < n; ++i) to[i] = from[i];
+      std::copy_n(from, n, to);
     }
   }
 
